@@ -1,0 +1,109 @@
+// gairl sweep: expands a sweep config into `gairl run`s and runs them with local worker
+// processes, or writes a Slurm job-array script for them (experiment/sweep_*.h, slurm.h).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "apps/command.h"
+#include "gairl/core/error.h"
+#include "gairl/experiment/slurm.h"
+#include "gairl/experiment/sweep_config.h"
+#include "gairl/experiment/sweep_runner.h"
+#include "gairl/pipeline/gairl_trainer.h"
+
+namespace gairl::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SweepArgs {
+  std::string config;
+  int jobs = 1;
+  std::string profile;
+  std::string slurm;
+  std::string out;
+  bool dry_run = false;
+};
+
+void dry_run(const SweepGrid& g) {
+  int ready = 0;
+  for (const RunSpec& r : g.runs) {
+    std::string state = run_finished(r.dir) ? "finished" : fs::exists(r.dir) ? "unfinished" : "new";
+    std::string check = "ready";
+    try {
+      (void)load_gairl_config(r.config, r.overrides);
+      ++ready;
+    } catch (const Error& e) {
+      check = std::string("cannot run yet: ") + e.what();
+    }
+    std::printf("%-60s %-10s %s\n", r.name.c_str(), state.c_str(), check.c_str());
+    std::string cmd = "gairl";
+    for (const std::string& a : r.args()) cmd += " " + shell_quote(a);
+    std::printf("    %s\n", cmd.c_str());
+  }
+  std::printf("%zu runs in %s; %d with a config that loads now\n", g.runs.size(),
+              g.out.string().c_str(), ready);
+}
+
+void sweep_command(const SweepArgs& a) {
+  const SweepConfig cfg = load_sweep_config(a.config);
+  SweepGrid grid = expand_sweep(cfg, a.profile);
+  if (!a.out.empty()) {
+    grid.out = a.out;
+    for (RunSpec& r : grid.runs) r.dir = grid.out / r.name;
+  }
+  if (a.dry_run) return dry_run(grid);
+  if (!a.slurm.empty()) {
+    fs::create_directories(grid.out);
+    {
+      std::ofstream m(grid.out / ("sweep-" + grid.name + ".json"));
+      m << grid.meta.dump(2) << '\n';
+    }
+    const std::string text =
+        slurm_script(grid, cfg.settings.slurm, self_executable(), fs::current_path());
+    std::ofstream f(a.slurm);
+    f << text;
+    if (!f) throw IoError(a.slurm + ": cannot be written");
+    f.close();
+    fs::permissions(a.slurm, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+    std::printf("wrote %s: %zu array tasks into %s; submit with: sbatch %s\n", a.slurm.c_str(),
+                grid.runs.size(), grid.out.string().c_str(), a.slurm.c_str());
+    return;
+  }
+  SweepRunOptions opt;
+  opt.jobs = a.jobs;
+  const SweepRunResult r = run_sweep(grid, opt);
+  std::printf("sweep %s: %d done, %d skipped (finished before), %d failed; results in %s\n",
+              grid.name.c_str(), r.done, r.skipped, r.failed, grid.out.string().c_str());
+  if (r.failed > 0) {
+    std::string names;
+    for (const RunReport& rep : r.runs)
+      if (rep.outcome == RunOutcome::kFailed || rep.outcome == RunOutcome::kConflict)
+        names += "\n  " + rep.name + ": " + rep.detail;
+    throw Error(std::to_string(r.failed) + " run(s) failed:" + names);
+  }
+}
+
+const CommandRegistrar kSweep(22, [](CLI::App& root) {
+  auto args = std::make_shared<SweepArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "sweep",
+      "run a grid of `gairl run`s (task × demonstration quality × α × seed) from a sweep config "
+      "(configs/paper/*.toml): local worker processes, or a Slurm job-array script");
+  cmd->add_option("config", args->config, "sweep config (TOML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--jobs,-j", args->jobs, "worker processes at a time (default 1)");
+  cmd->add_option("--profile", args->profile, "\"fast\": the config's [fast] profile (smoke runs)");
+  cmd->add_option("--slurm", args->slurm,
+                  "write a Slurm job-array script to this file instead of running");
+  cmd->add_option("--out", args->out, "folder of the run folders (default: the config's out)");
+  cmd->add_flag("--dry-run", args->dry_run,
+                "list the runs, their state and whether their config loads; run nothing");
+  cmd->callback([args] { sweep_command(*args); });
+});
+
+}  // namespace
+}  // namespace gairl::app

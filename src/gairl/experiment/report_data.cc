@@ -1,0 +1,272 @@
+// Reading finished runs and aggregating their seeds for `gairl report` (report.h).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "gairl/core/error.h"
+#include "gairl/experiment/report.h"
+#include "gairl/pipeline/gairl_trainer.h"
+
+namespace gairl {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& agent_order() {
+  static const std::vector<std::string> kOrder = {"gairl", "gail", "dqnd", "td3d",
+                                                  "dqnh",  "td3h", "bc"};
+  return kOrder;
+}
+
+std::string agent_title(const std::string& a) {
+  std::string t = a;
+  for (char& ch : t) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  return t;
+}
+
+TaskReference builtin_reference(const std::string& env) {
+  // The paper normalizes with "optimal performance as 1": the return of the optimal
+  // demonstrator (DQN/TD3 trained on the true reward). Until those demonstrators are trained
+  // and evaluated here, tasks other than CartPole use Gymnasium's registered reward_threshold
+  // ("solved") as a stand-in; docs/reproduction.md says so beside every number.
+  if (env == "CartPole-v1")
+    return {500, 0, "maximum return (500 steps); the optimal controller reaches it every episode",
+            0};
+  if (env == "MountainCar-v0")
+    return {-110, -200,
+            "Gymnasium reward_threshold -110 (stand-in); 0 = -200, an episode that never "
+            "reaches the flag",
+            -1};
+  if (env == "LunarLander-v2" || env == "LunarLanderContinuous-v2")
+    return {200, 0, "Gymnasium reward_threshold 200 (stand-in)", -1};
+  if (env == "InvertedDoublePendulum-v4")
+    return {9100, 0, "Gymnasium reward_threshold 9100 (stand-in)", -1};
+  if (env == "Hopper-v4") return {3800, 0, "Gymnasium reward_threshold 3800 (stand-in)", -1};
+  if (env == "HalfCheetah-v4") return {4800, 0, "Gymnasium reward_threshold 4800 (stand-in)", -1};
+  throw ConfigError(
+      fmt::format("report: no reference (optimal return) for {}; give the task's "
+                  "`optimal` in the sweep config",
+                  env));
+}
+
+std::string paper_label(const std::string& env, const std::string& quality) {
+  if (env == "CartPole-v1") return quality == "optimal" ? "CO" : "CS";
+  if (env == "MountainCar-v0") return "MC";
+  if (env == "LunarLander-v2" || env == "LunarLanderContinuous-v2") return "LL";
+  if (env == "InvertedDoublePendulum-v4") return "IDP";
+  if (env == "Hopper-v4") return "HP";
+  if (env == "HalfCheetah-v4") return "HC";
+  return env + "-" + quality;
+}
+
+namespace {
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream f(p);
+  if (!f) return nlohmann::json();
+  return nlohmann::json::parse(f, nullptr, false);
+}
+
+double json_number(const nlohmann::json& j, double fallback = std::nan("")) {
+  if (j.is_number()) return j.get<double>();
+  if (j.is_string()) {
+    const std::string s = j.get<std::string>();
+    if (s == "nan") return std::nan("");
+    if (s == "inf") return INFINITY;
+    if (s == "-inf") return -INFINITY;
+  }
+  return fallback;
+}
+
+CurveXY read_curve(const fs::path& p) {
+  CurveXY c;
+  std::ifstream f(p);
+  std::string line;
+  std::getline(f, line);  // header: env_steps,mean,std,episodes
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::string a, b;
+    if (!std::getline(ss, a, ',') || !std::getline(ss, b, ',')) continue;
+    try {
+      c.x.push_back(std::stod(a));
+      c.y.push_back(std::stod(b));
+    } catch (const std::exception&) {
+      throw IoError(fmt::format("{}: malformed line \"{}\"", p.string(), line));
+    }
+  }
+  return c;
+}
+
+void add_run(const fs::path& dir, LoadedResults& out) {
+  nlohmann::json s = read_json(dir / "summary.json");
+  if (!s.is_object() || !s.contains("agents") || !s["agents"].is_object()) {
+    out.skipped.push_back(dir.string());
+    return;
+  }
+  RunResult r;
+  r.dir = dir;
+  r.env = s.value("env", "");
+  r.seed = s.value("seed", 0);
+  r.alpha = json_number(s.value("alpha", nlohmann::json()), 0);
+  r.quality = s.contains("config") ? s["config"].value("demo_quality", "") : "";
+  const nlohmann::json meta = read_json(dir / "run.json");
+  r.label = meta.is_object() ? meta.value("label", "") : "";
+  if (r.label.empty()) r.label = paper_label(r.env, r.quality);
+  if (meta.is_object() && meta.contains("quality")) r.quality = meta["quality"].get<std::string>();
+  r.summary = std::move(s);
+  if (fs::is_directory(dir / "curves"))
+    for (const auto& e : fs::directory_iterator(dir / "curves"))
+      if (e.path().extension() == ".csv") r.curves[e.path().stem().string()] = read_curve(e.path());
+  out.runs.push_back(std::move(r));
+}
+
+void read_sweep_meta(const fs::path& p, LoadedResults& out) {
+  const nlohmann::json j = read_json(p);
+  if (!j.is_object() || !j.contains("tasks")) return;
+  for (const auto& t : j["tasks"]) {
+    const std::string label = t.value("label", "");
+    const std::string env = t.value("env", "");
+    TaskReference ref;
+    try {
+      ref = builtin_reference(env);
+    } catch (const ConfigError&) {
+      ref = {NAN, 0, "", -1};
+    }
+    const double opt = json_number(t.value("optimal", nlohmann::json()));
+    const double low = json_number(t.value("low", nlohmann::json()));
+    if (!std::isnan(opt)) {
+      ref.optimal = opt;
+      ref.source = t.value("optimal_source", "");
+      if (ref.source.empty()) ref.source = "the sweep config's `optimal`";
+      ref.optimal_variance = -1;
+    }
+    if (!std::isnan(low)) ref.low = low;
+    if (!label.empty() && !std::isnan(ref.optimal)) out.references[label] = ref;
+  }
+}
+
+}  // namespace
+
+LoadedResults load_results(const std::vector<fs::path>& dirs) {
+  LoadedResults out;
+  for (const fs::path& d : dirs) {
+    if (!fs::exists(d)) throw IoError(fmt::format("{}: no such folder", d.string()));
+    std::vector<fs::path> found;
+    if (fs::exists(d / "summary.json") || fs::exists(d / "run.json")) found.push_back(d);
+    for (const auto& e : fs::recursive_directory_iterator(d)) {
+      const fs::path& p = e.path();
+      if (p.filename() == "run.json" || p.filename() == "summary.json") {
+        if (p.parent_path() != d) found.push_back(p.parent_path());
+      } else if (p.extension() == ".json" && p.filename().string().rfind("sweep-", 0) == 0) {
+        read_sweep_meta(p, out);
+      }
+    }
+    std::sort(found.begin(), found.end());
+    found.erase(std::unique(found.begin(), found.end()), found.end());
+    for (const fs::path& run : found) add_run(run, out);
+  }
+  if (out.runs.empty())
+    throw ConfigError(
+        "report: no finished run (a folder with summary.json) under the given "
+        "folders");
+  return out;
+}
+
+namespace {
+
+MeanCi pooled_ci(const Pooled& p, double level = 0.95) {
+  MeanCi m;
+  m.n = static_cast<int>(p.n);
+  m.mean = p.mean;
+  if (p.n >= 2) {
+    m.std = p.std * std::sqrt(double(p.n) / double(p.n - 1));
+    m.half = student_t_quantile(0.5 + level / 2, double(p.n - 1)) * m.std / std::sqrt(double(p.n));
+  }
+  return m;
+}
+
+int label_rank(const std::string& label) {
+  static const std::vector<std::string> kPaper = {"CO", "CS", "MC", "LL", "IDP", "HP", "HC"};
+  auto it = std::find(kPaper.begin(), kPaper.end(), label);
+  return it == kPaper.end() ? static_cast<int>(kPaper.size())
+                            : static_cast<int>(it - kPaper.begin());
+}
+
+}  // namespace
+
+std::vector<GroupAggregate> aggregate(const LoadedResults& results) {
+  std::map<std::pair<std::string, double>, std::vector<const RunResult*>> by_group;
+  for (const RunResult& r : results.runs) by_group[{r.label, r.alpha}].push_back(&r);
+  std::vector<GroupAggregate> groups;
+  for (const auto& [key, runs] : by_group) {
+    GroupAggregate g;
+    g.label = key.first;
+    g.alpha = key.second;
+    g.env = runs[0]->env;
+    g.quality = runs[0]->quality;
+    auto ref = results.references.find(g.label);
+    g.reference = ref != results.references.end() ? ref->second : builtin_reference(g.env);
+    try {
+      g.paper_alpha = std::abs(default_alpha(g.env) - g.alpha) < 1e-12;
+    } catch (const ConfigError&) {
+    }
+    std::vector<double> dm, ds, dv;
+    std::vector<int64_t> dn;
+    for (const RunResult* r : runs) {
+      g.seeds.push_back(r->seed);
+      const auto& d = r->summary["demonstrations"];
+      dm.push_back(json_number(d["mean"]));
+      ds.push_back(json_number(d["std"]));
+      dn.push_back(d.value("episodes", 0));
+      dv.push_back(ds.back() * ds.back());
+    }
+    g.demos = mean_ci(dm);
+    g.demos_pooled = pooled_ci(pool_groups(dm, ds, dn));
+    g.demos_variance = mean_ci(dv);
+    const double span = g.reference.optimal - g.reference.low;
+    for (const std::string& a : agent_order()) {
+      std::vector<double> ret, norm, var, steps, wall, fb;
+      std::vector<CurveXY> curves;
+      for (const RunResult* r : runs) {
+        const auto& agents = r->summary["agents"];
+        if (!agents.contains(a)) continue;
+        const auto& s = agents[a];
+        ret.push_back(json_number(s["eval"]["mean"]));
+        norm.push_back((ret.back() - g.reference.low) / span);
+        if (s.contains("test_runs")) var.push_back(json_number(s["test_runs"]["variance"]));
+        steps.push_back(json_number(s.value("env_steps", nlohmann::json()), 0));
+        wall.push_back(json_number(s.value("wall_s", nlohmann::json()), 0));
+        const auto& f = r->summary.value("feedback", nlohmann::json::object());
+        fb.push_back(a == "bc"      ? 0
+                     : a == "gairl" ? json_number(f.value("events", nlohmann::json()), 0)
+                                    : json_number(f.value("part1_events", nlohmann::json()), 0));
+        auto c = r->curves.find(a);
+        if (c != r->curves.end()) curves.push_back(c->second);
+      }
+      if (ret.empty()) continue;
+      AgentAggregate& ag = g.agents[a];
+      ag.ret = mean_ci(ret);
+      ag.normalized = mean_ci(norm);
+      ag.variance = mean_ci(var);
+      ag.env_steps = mean_ci(steps);
+      ag.wall_s = mean_ci(wall);
+      ag.feedback = mean_ci(fb);
+      ag.curve = align_curves(curves);
+    }
+    std::sort(g.seeds.begin(), g.seeds.end());
+    groups.push_back(std::move(g));
+  }
+  std::stable_sort(groups.begin(), groups.end(),
+                   [](const GroupAggregate& a, const GroupAggregate& b) {
+                     const int ra = label_rank(a.label), rb = label_rank(b.label);
+                     if (ra != rb) return ra < rb;
+                     if (a.label != b.label) return a.label < b.label;
+                     return a.alpha < b.alpha;
+                   });
+  return groups;
+}
+
+}  // namespace gairl

@@ -1,0 +1,383 @@
+// The report's figures (SVG, optional PNG), index.html and report.json (report.h).
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+
+#include "gairl/core/error.h"
+#include "gairl/core/settings.h"
+#include "gairl/experiment/report.h"
+#include "gairl/experiment/svg.h"
+
+namespace gairl {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string quality_text(const GroupAggregate& g) {
+  return g.quality.empty() ? "" : g.quality + " demonstrations";
+}
+
+std::string ci_text(const MeanCi& m, int digits = 1) {
+  if (m.n == 0 || std::isnan(m.mean)) return "–";
+  if (m.n < 2) return fmt::format("{:.{}f}", m.mean, digits);
+  return fmt::format("{:.{}f} ± {:.{}f}", m.mean, digits, m.half, digits);
+}
+
+std::string seeds_text(const GroupAggregate& g) {
+  return fmt::format("{} seed{}", g.seeds.size(), g.seeds.size() == 1 ? "" : "s");
+}
+
+// The groups Figs. 2–9 use: per task, the paper's α if it was run, else the smallest α.
+std::vector<const GroupAggregate*> main_groups(const std::vector<GroupAggregate>& groups) {
+  std::vector<const GroupAggregate*> out;
+  for (const GroupAggregate& g : groups) {
+    if (!out.empty() && out.back()->label == g.label) {
+      if (g.paper_alpha && !out.back()->paper_alpha) out.back() = &g;
+      continue;
+    }
+    out.push_back(&g);
+  }
+  return out;
+}
+
+bool interactive(const std::string& a) { return a != "bc"; }
+
+// Figs. 2–8: learning curves of the four interactive agents with the demonstrations' and the
+// optimal return as reference lines.
+std::string curves_svg(const GroupAggregate& g) {
+  SvgFigure f(820, 470);
+  SvgPanel p{90, 50, 690, 320};
+  double x_hi = 1, y_lo = std::min(g.reference.low, g.demos_pooled.lo()),
+         y_hi = std::max(g.reference.optimal, g.demos_pooled.hi());
+  if (std::isnan(y_lo)) y_lo = 0;
+  if (std::isnan(y_hi)) y_hi = 1;
+  for (const auto& [a, ag] : g.agents) {
+    if (!interactive(a)) continue;
+    for (size_t i = 0; i < ag.curve.x.size(); ++i) {
+      x_hi = std::max(x_hi, ag.curve.x[i]);
+      y_lo = std::min(y_lo, ag.curve.y[i].lo());
+      y_hi = std::max(y_hi, ag.curve.y[i].hi());
+    }
+  }
+  p.x_lo = 0;
+  p.x_hi = x_hi;
+  p.y_lo = y_lo;
+  p.y_hi = y_hi;
+  f.axes(p, "environment steps", "mean true return per episode",
+         fmt::format("{} ({}): {}, α = {}, {}", g.label, g.env, quality_text(g), g.alpha,
+                     seeds_text(g)));
+  std::vector<SvgFigure::Entry> legend;
+  const std::string dc = series_colour("demonstrations");
+  if (g.demos_pooled.n > 0) {
+    f.hband(p, g.demos_pooled.lo(), g.demos_pooled.hi(), dc, 0.15);
+    f.hline(p, g.demos_pooled.mean, dc, "6 4", "ref-demos");
+    legend.push_back({"demonstrations", dc, "6 4"});
+  }
+  f.hline(p, g.reference.optimal, series_colour("optimal"), "2 3", "ref-optimal");
+  legend.push_back({"optimal", series_colour("optimal"), "2 3"});
+  for (const std::string& a : agent_order()) {
+    auto it = g.agents.find(a);
+    if (it == g.agents.end() || !interactive(a) || it->second.curve.x.empty()) continue;
+    const AlignedCurve& c = it->second.curve;
+    std::vector<double> m, lo, hi;
+    for (const MeanCi& y : c.y) {
+      m.push_back(y.mean);
+      lo.push_back(y.lo());
+      hi.push_back(y.hi());
+    }
+    f.band(p, c.x, lo, hi, series_colour(a));
+    f.line(p, c.x, m, series_colour(a), 2, "", "curve");
+    legend.push_back({agent_title(a), series_colour(a), ""});
+  }
+  f.legend(p.left, p.top + p.height + 56, legend, p.width);
+  f.text(p.left, p.top + p.height + 82,
+         "Lines: mean over seeds; shaded: 95 % CI (Student t). Demonstrations: mean and 95 % CI "
+         "of the demonstrated episodes.",
+         11);
+  f.text(p.left, p.top + p.height + 97, "Optimal: " + g.reference.source, 11);
+  return f.str();
+}
+
+// Fig. 1: normalized final performance of the five agents against α, a panel per task.
+std::string alpha_svg(const std::vector<GroupAggregate>& groups,
+                      const std::vector<std::string>& labels) {
+  const int cols = std::min<int>(3, static_cast<int>(labels.size()));
+  const int rows = (static_cast<int>(labels.size()) + cols - 1) / cols;
+  const int pw = 300, ph = 210;
+  SvgFigure f(cols * (pw + 90) + 20, rows * (ph + 90) + 90);
+  std::set<std::string> shown;
+  for (size_t k = 0; k < labels.size(); ++k) {
+    std::vector<const GroupAggregate*> gs;
+    for (const GroupAggregate& g : groups)
+      if (g.label == labels[k]) gs.push_back(&g);
+    SvgPanel p{90.0 + static_cast<double>(k % cols) * (pw + 90),
+               40.0 + static_cast<double>(k / cols) * (ph + 90), double(pw), double(ph)};
+    std::vector<std::string> xl;
+    p.y_lo = 0;
+    p.y_hi = 1.05;
+    for (const GroupAggregate* g : gs) {
+      xl.push_back(fmt::format("{}", g->alpha));
+      for (const auto& [a, ag] : g->agents) {
+        p.y_lo = std::min(p.y_lo, ag.normalized.lo());
+        p.y_hi = std::max(p.y_hi, ag.normalized.hi());
+      }
+    }
+    f.axes(p, "α", "normalized final return", fmt::format("{} ({})", labels[k], gs[0]->env), xl);
+    f.hline(p, 1, series_colour("optimal"), "2 3", "ref-optimal");
+    const auto& order = agent_order();
+    for (size_t ai = 0; ai < order.size(); ++ai) {
+      const std::string& a = order[ai];
+      std::vector<double> x, y;
+      const double dx = (static_cast<double>(ai) - 3) * 0.04;  // agents side by side
+      for (size_t i = 0; i < gs.size(); ++i) {
+        auto it = gs[i]->agents.find(a);
+        if (it == gs[i]->agents.end()) continue;
+        const MeanCi& m = it->second.normalized;
+        x.push_back(static_cast<double>(i) + dx);
+        y.push_back(m.mean);
+        f.error_bar(p, x.back(), m.lo(), m.hi(), series_colour(a));
+        f.marker(p, x.back(), m.mean, series_colour(a));
+      }
+      if (x.empty()) continue;
+      f.line(p, x, y, series_colour(a), 1.5, "", "alpha-line");
+      shown.insert(a);
+    }
+  }
+  std::vector<SvgFigure::Entry> legend;
+  for (const std::string& a : agent_order())
+    if (shown.count(a)) legend.push_back({agent_title(a), series_colour(a), ""});
+  legend.push_back({"optimal = 1", series_colour("optimal"), "2 3"});
+  const double y = 40.0 + rows * (ph + 90) - 20;
+  f.legend(90, y, legend, cols * (pw + 90) - 100);
+  f.text(90, y + 22,
+         "Final mean true return per 100 episodes, normalized (R − low)/(optimal − low); "
+         "bars: 95 % CI over seeds.",
+         11);
+  return f.str();
+}
+
+// Fig. 9: variance of the final policies over the test runs, with the demonstrator's.
+std::string variance_svg(const std::vector<const GroupAggregate*>& gs) {
+  const int cols = std::min<int>(4, static_cast<int>(gs.size()));
+  const int rows = (static_cast<int>(gs.size()) + cols - 1) / cols;
+  const int pw = 230, ph = 200;
+  SvgFigure f(cols * (pw + 95) + 20, rows * (ph + 100) + 80);
+  std::set<std::string> shown;
+  for (size_t k = 0; k < gs.size(); ++k) {
+    const GroupAggregate& g = *gs[k];
+    std::vector<std::pair<std::string, MeanCi>> bars;
+    bars.push_back({"demonstrations", g.demos_variance});
+    for (const std::string& a : agent_order()) {
+      auto it = g.agents.find(a);
+      if (it != g.agents.end() && interactive(a) && it->second.variance.n > 0)
+        bars.push_back({a, it->second.variance});
+    }
+    if (g.reference.optimal_variance >= 0) {
+      MeanCi o;
+      o.n = 1;
+      o.mean = g.reference.optimal_variance;
+      bars.push_back({"optimal", o});
+    }
+    SvgPanel p{95.0 + static_cast<double>(k % cols) * (pw + 95),
+               40.0 + static_cast<double>(k / cols) * (ph + 100), double(pw), double(ph)};
+    std::vector<std::string> xl;
+    p.y_lo = 0;
+    p.y_hi = 1;
+    for (const auto& [name, m] : bars) {
+      xl.push_back(name == "demonstrations" ? "demo"
+                   : name == "optimal"      ? "opt"
+                                            : agent_title(name));
+      p.y_hi = std::max(p.y_hi, std::isnan(m.hi()) ? 0 : m.hi());
+    }
+    f.axes(p, "", "variance of return", fmt::format("{} (α = {})", g.label, g.alpha), xl);
+    for (size_t i = 0; i < bars.size(); ++i) {
+      const auto& [name, m] = bars[i];
+      if (std::isnan(m.mean)) continue;
+      f.bar(p, static_cast<double>(i), 0.35, m.mean, series_colour(name));
+      if (m.n >= 2) f.error_bar(p, static_cast<double>(i), std::max(0.0, m.lo()), m.hi(), "#000");
+      shown.insert(name);
+    }
+  }
+  std::vector<SvgFigure::Entry> legend;
+  for (const std::string& a : {std::string("demonstrations"), std::string("gairl"),
+                               std::string("gail"), std::string("dqnd"), std::string("td3d"),
+                               std::string("dqnh"), std::string("td3h"), std::string("optimal")})
+    if (shown.count(a))
+      legend.push_back({a == "demonstrations" || a == "optimal" ? a : agent_title(a),
+                        series_colour(a), "", true});
+  const double y = 40.0 + rows * (ph + 100) - 25;
+  f.legend(95, y, legend, cols * (pw + 95) - 100);
+  f.text(95, y + 22,
+         "Variance of the final policy's return over its test runs (demonstrations: over the "
+         "demonstrated episodes), mean over seeds; bars: 95 % CI.",
+         11);
+  return f.str();
+}
+
+nlohmann::json ci_json(const MeanCi& m) {
+  return {{"n", m.n},
+          {"mean", detail::number_json(m.mean)},
+          {"std", detail::number_json(m.std)},
+          {"ci95", detail::number_json(m.half)}};
+}
+
+std::string html_table(const GroupAggregate& g) {
+  std::string t = fmt::format(
+      "<h3>{} — {}, {}, α = {} ({}: {})</h3>\n<table>\n<tr><th>agent</th><th>final return "
+      "(mean ± 95 % CI)</th><th>normalized</th><th>variance over test runs</th><th>env "
+      "steps</th><th>wall s</th><th>feedback events</th></tr>\n",
+      xml_escape(g.label), xml_escape(g.env), xml_escape(quality_text(g)), g.alpha, seeds_text(g),
+      fmt::join(g.seeds, ", "));
+  const double span = g.reference.optimal - g.reference.low;
+  MeanCi dn = g.demos;
+  dn.mean = (dn.mean - g.reference.low) / span;
+  dn.half /= std::abs(span);
+  t += fmt::format(
+      "<tr><td>demonstrations</td><td>{}</td><td>{}</td><td>{}</td><td>–</td><td>–</td>"
+      "<td>–</td></tr>\n",
+      ci_text(g.demos), ci_text(dn, 3), ci_text(g.demos_variance));
+  for (const std::string& a : agent_order()) {
+    auto it = g.agents.find(a);
+    if (it == g.agents.end()) continue;
+    const AgentAggregate& ag = it->second;
+    t += fmt::format(
+        "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0f}</td><td>{:.1f}</td>"
+        "<td>{:.0f}</td></tr>\n",
+        agent_title(a), ci_text(ag.ret), ci_text(ag.normalized, 3), ci_text(ag.variance),
+        ag.env_steps.mean, ag.wall_s.mean, ag.feedback.mean);
+  }
+  t += fmt::format(
+      "</table>\n<p class=\"note\">Optimal = {} (normalized 1), low = {} "
+      "(normalized 0): {}.</p>\n",
+      g.reference.optimal, g.reference.low, xml_escape(g.reference.source));
+  return t;
+}
+
+bool have_program(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  if (!path) return false;
+  std::string p = path;
+  size_t start = 0;
+  while (start <= p.size()) {
+    const size_t end = p.find(':', start);
+    const std::string dir =
+        p.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (!dir.empty() && ::access((fs::path(dir) / name).c_str(), X_OK) == 0) return true;
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return false;
+}
+
+}  // namespace
+
+ReportFiles write_report(const std::vector<GroupAggregate>& groups, const fs::path& out) {
+  fs::create_directories(out);
+  ReportFiles files;
+  std::vector<std::pair<std::string, std::string>> figures;  // file, caption
+  auto save = [&](const std::string& name, const std::string& svg, const std::string& caption) {
+    const fs::path p = out / name;
+    std::ofstream f(p);
+    f << svg;
+    if (!f) throw IoError(fmt::format("{}: cannot be written", p.string()));
+    files.svg.push_back(p);
+    figures.push_back({name, caption});
+  };
+  const std::vector<const GroupAggregate*> main = main_groups(groups);
+  // Fig. 1 when some task was run at several α.
+  std::vector<std::string> alpha_labels;
+  for (const GroupAggregate& g : groups) {
+    int n = 0;
+    for (const GroupAggregate& h : groups) n += h.label == g.label;
+    if (n >= 2 && (alpha_labels.empty() || alpha_labels.back() != g.label))
+      alpha_labels.push_back(g.label);
+  }
+  if (!alpha_labels.empty())
+    save("alpha-sweep.svg", alpha_svg(groups, alpha_labels),
+         "Fig. 1: effect of α on the five agents' normalized final performance.");
+  for (const GroupAggregate* g : main) {
+    bool any = false;
+    for (const auto& [a, ag] : g->agents) any = any || (interactive(a) && !ag.curve.x.empty());
+    if (any)
+      save(fmt::format("curves-{}-alpha{}.svg", g->label, g->alpha), curves_svg(*g),
+           fmt::format("Learning curves, {} ({}), α = {}.", g->label, quality_text(*g), g->alpha));
+  }
+  save("variance.svg", variance_svg(main),
+       "Fig. 9: variance of the final policies over the test runs.");
+  if (have_program("rsvg-convert")) {
+    for (const fs::path& s : files.svg) {
+      fs::path png = s;
+      png.replace_extension(".png");
+      const std::string cmd = "rsvg-convert -f png -o '" + png.string() + "' '" + s.string() + "'";
+      if (std::system(cmd.c_str()) == 0) files.png.push_back(png);
+    }
+  }
+
+  // report.json: every number of the tables.
+  nlohmann::json j = nlohmann::json::array();
+  for (const GroupAggregate& g : groups) {
+    nlohmann::json agents = nlohmann::json::object();
+    for (const auto& [a, ag] : g.agents)
+      agents[a] = {{"return", ci_json(ag.ret)},        {"normalized", ci_json(ag.normalized)},
+                   {"variance", ci_json(ag.variance)}, {"env_steps", ci_json(ag.env_steps)},
+                   {"wall_s", ci_json(ag.wall_s)},     {"feedback", ci_json(ag.feedback)},
+                   {"curve_points", ag.curve.x.size()}};
+    j.push_back({{"label", g.label},
+                 {"env", g.env},
+                 {"quality", g.quality},
+                 {"alpha", g.alpha},
+                 {"paper_alpha", g.paper_alpha},
+                 {"seeds", g.seeds},
+                 {"reference",
+                  {{"optimal", g.reference.optimal},
+                   {"low", g.reference.low},
+                   {"source", g.reference.source}}},
+                 {"demonstrations",
+                  {{"over_seeds", ci_json(g.demos)},
+                   {"pooled", ci_json(g.demos_pooled)},
+                   {"variance", ci_json(g.demos_variance)}}},
+                 {"agents", agents}});
+  }
+  files.json = out / "report.json";
+  {
+    std::ofstream f(files.json);
+    f << nlohmann::json{{"groups", j}}.dump(2) << '\n';
+    if (!f) throw IoError(fmt::format("{}: cannot be written", files.json.string()));
+  }
+
+  std::string h =
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>gairl "
+      "report</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;"
+      "padding:0 1em}table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid "
+      "#bbb;padding:3px 8px;text-align:right}td:first-child,th:first-child{text-align:left}"
+      "img{max-width:100%;border:1px solid #eee}.note{color:#555;font-size:90%}</style>"
+      "</head><body>\n<h1>GAIRL experiments: report</h1>\n<p>Final return: the mean true "
+      "return over the final evaluation episodes (the paper's mean per 100 episodes), averaged "
+      "over seeds with a Student-t 95 % confidence interval (± half-width; none with one "
+      "seed). Normalized: (R − low) / (optimal − low). Variance: of the final policy's return "
+      "over its test runs (the paper's stability analysis). Env steps and wall time include "
+      "Part 1's; feedback events: those each agent's training used (GAIRL all, the others "
+      "Part 1's, BC none).</p>\n";
+  h += "<h2>Figures</h2>\n";
+  for (const auto& [name, caption] : figures)
+    h += fmt::format(
+        "<figure><img src=\"{0}\" alt=\"{1}\"><figcaption>{1}</figcaption>"
+        "</figure>\n",
+        name, xml_escape(caption));
+  h += "<h2>Tables</h2>\n";
+  for (const GroupAggregate& g : groups) h += html_table(g);
+  h += "</body></html>\n";
+  files.html = out / "index.html";
+  std::ofstream f(files.html);
+  f << h;
+  if (!f) throw IoError(fmt::format("{}: cannot be written", files.html.string()));
+  return files;
+}
+
+}  // namespace gairl

@@ -1,0 +1,54 @@
+// Running a sweep's grid on this machine: N worker processes, each a `gairl run` in its own run
+// folder; finished runs are skipped, killed or failed ones start again from scratch (gairl run
+// has no mid-run checkpoints), a failing run is reported and the others go on; progress and an
+// ETA after every change and every `progress_every_s`.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "gairl/experiment/sweep_config.h"
+
+namespace gairl {
+
+struct SweepRunOptions {
+  // The program and leading arguments; the run's args() follow. Default: this executable.
+  std::vector<std::string> program;
+  int jobs = 1;                  // worker processes at a time
+  double progress_every_s = 30;  // a progress line at least this often while runs go on
+  double poll_s = 0.1;           // how often the workers' exits are collected
+  std::function<void(const std::string&)> log;  // progress sink (default: stderr)
+};
+
+enum class RunOutcome { kSkipped, kDone, kFailed, kConflict };
+
+struct RunReport {
+  std::string name;
+  RunOutcome outcome = RunOutcome::kFailed;
+  std::string detail;      // "exit 2", "killed by signal 9", the conflict, …
+  double wall_s = 0;       // of this attempt (0 when skipped)
+  bool restarted = false;  // the folder held an unfinished run that was removed first
+};
+
+struct SweepRunResult {
+  std::vector<RunReport> runs;  // in grid order
+  int skipped = 0, done = 0, failed = 0;
+};
+
+// True when `dir` holds a finished run: summary.json parses and has an "agents" object.
+bool run_finished(const std::filesystem::path& dir);
+
+// Runs every run of the grid that has not finished; writes <out>/sweep-<name>.json and each
+// run's run.json (its arguments) and run.log (its stdout and stderr). A finished folder whose
+// run.json lists other arguments is a conflict: reported, left alone.
+SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& options);
+
+// The path of the running executable (/proc/self/exe).
+std::filesystem::path self_executable();
+
+// "1h02m", "4m12s", "9s".
+std::string format_duration(double seconds);
+
+}  // namespace gairl

@@ -1,0 +1,179 @@
+// `gairl report` on synthetic runs with known means and CIs: values of the aggregates, the
+// figures drawn, the HTML tables and report.json (experiment/report.h).
+#include "gairl/experiment/report.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <regex>
+
+#include "gairl/core/error.h"
+#include "test_dir.h"
+
+namespace gairl {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::fresh_dir;
+using testing::read_file;
+using testing::write_file;
+
+constexpr double kT2 = 4.302652729911275;  // t(0.975, 2): three seeds
+
+// A run folder as `gairl run` leaves it, with the numbers given.
+void fake_run(const fs::path& dir, const std::string& quality, double alpha, int seed,
+              double gairl_mean, double variance, double demo_mean,
+              const std::vector<std::pair<double, double>>& gairl_curve) {
+  nlohmann::json agents;
+  for (const char* a : {"gairl", "gail", "dqnd", "dqnh", "bc"}) {
+    const double m = std::string(a) == "gairl" ? gairl_mean : 100 + seed;
+    agents[a] = {{"eval", {{"mean", m}, {"std", 1.0}, {"episodes", 100}}},
+                 {"test_runs", {{"runs", 10}, {"variance", variance}}},
+                 {"env_steps", 1000 * (seed + 1)},
+                 {"wall_s", 2.0}};
+  }
+  const nlohmann::json s = {
+      {"env", "CartPole-v1"},
+      {"seed", seed},
+      {"alpha", alpha},
+      {"demonstrations", {{"mean", demo_mean}, {"std", 10.0}, {"episodes", 10}}},
+      {"agents", agents},
+      {"feedback", {{"events", 300 + seed}, {"part1_events", 100}}},
+      {"config", {{"demo_quality", quality}}}};
+  write_file(dir / "summary.json", s.dump());
+  std::string csv = "env_steps,mean,std,episodes\n";
+  for (const auto& [x, y] : gairl_curve)
+    csv += std::to_string(x) + "," + std::to_string(y) + ",0,10\n";
+  write_file(dir / "curves" / "gairl.csv", csv);
+  // GAIL's points fall at different steps per seed (Part 1 ends at different steps).
+  write_file(
+      dir / "curves" / "gail.csv",
+      "env_steps,mean,std,episodes\n" + std::to_string(seed * 10) + ",0,0,10\n2000,200,0,10\n");
+}
+
+class ReportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fresh_dir("rep");
+    const double means[] = {400, 450, 500}, vars[] = {10, 20, 30}, demos[] = {100, 110, 120};
+    for (int s = 0; s < 3; ++s) {
+      fake_run(dir_ / "runs" / ("CS__a1__s" + std::to_string(s)), "suboptimal", 1.0, s, means[s],
+               vars[s], demos[s], {{1000, 100.0 * (s + 1)}, {2000, 100.0 * (s + 2)}});
+      fake_run(dir_ / "runs" / ("CS__a05__s" + std::to_string(s)), "suboptimal", 0.5, s, 250, 0,
+               demos[s], {{1000, 1}});
+    }
+    fake_run(dir_ / "runs" / "CO__a1__s0", "optimal", 1.0, 0, 500, 0, 500, {{1000, 500}});
+    fs::create_directories(dir_ / "runs" / "unfinished");
+    write_file(dir_ / "runs" / "unfinished" / "run.json", "{}");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  const GroupAggregate& group(const std::vector<GroupAggregate>& gs, const std::string& label,
+                              double alpha) {
+    for (const GroupAggregate& g : gs)
+      if (g.label == label && g.alpha == alpha) return g;
+    throw std::runtime_error("no group");
+  }
+  fs::path dir_;
+};
+
+TEST_F(ReportTest, AggregatesSeedsWithStudentT) {
+  const LoadedResults r = load_results({dir_ / "runs"});
+  EXPECT_EQ(r.runs.size(), 7u);
+  ASSERT_EQ(r.skipped.size(), 1u);
+  const std::vector<GroupAggregate> gs = aggregate(r);
+  ASSERT_EQ(gs.size(), 3u);
+  EXPECT_EQ(gs[0].label, "CO");  // the paper's order
+  const GroupAggregate& g = group(gs, "CS", 1.0);
+  EXPECT_TRUE(g.paper_alpha);
+  EXPECT_EQ(g.seeds, (std::vector<int>{0, 1, 2}));
+  const AgentAggregate& a = g.agents.at("gairl");
+  EXPECT_DOUBLE_EQ(a.ret.mean, 450);
+  EXPECT_NEAR(a.ret.std, 50, 1e-9);
+  EXPECT_NEAR(a.ret.half, kT2 * 50 / std::sqrt(3.0), 1e-6);
+  EXPECT_NEAR(a.normalized.mean, 0.9, 1e-12);  // CartPole: optimal 500, low 0
+  EXPECT_NEAR(a.normalized.half, kT2 * 0.1 / std::sqrt(3.0), 1e-8);
+  EXPECT_NEAR(a.variance.mean, 20, 1e-12);
+  EXPECT_NEAR(a.variance.half, kT2 * 10 / std::sqrt(3.0), 1e-6);
+  EXPECT_NEAR(a.env_steps.mean, 2000, 1e-9);
+  EXPECT_NEAR(a.feedback.mean, 301, 1e-9);
+  EXPECT_NEAR(g.agents.at("gail").feedback.mean, 100, 1e-9);
+  EXPECT_NEAR(g.agents.at("bc").feedback.mean, 0, 1e-9);
+  // Demonstrations: over seeds 110 ± t·10/√3; pooled over 30 episodes: population variance
+  // 100 (within) + 200/3 (between).
+  EXPECT_NEAR(g.demos.mean, 110, 1e-12);
+  EXPECT_NEAR(g.demos.half, kT2 * 10 / std::sqrt(3.0), 1e-6);
+  EXPECT_EQ(g.demos_pooled.n, 30);
+  EXPECT_NEAR(g.demos_pooled.std, std::sqrt((100 + 200.0 / 3) * 30 / 29), 1e-9);
+  EXPECT_NEAR(g.demos_variance.mean, 100, 1e-12);
+  // Curves: same steps in every seed → kept; different → interpolated on the common range.
+  ASSERT_EQ(a.curve.x.size(), 2u);
+  EXPECT_DOUBLE_EQ(a.curve.y[0].mean, 200);
+  EXPECT_DOUBLE_EQ(a.curve.y[1].mean, 300);
+  EXPECT_NEAR(a.curve.y[1].half, kT2 * 100 / std::sqrt(3.0), 1e-6);
+  const AlignedCurve& gail = g.agents.at("gail").curve;
+  EXPECT_EQ(gail.x.size(), 100u);
+  EXPECT_DOUBLE_EQ(gail.x.front(), 20);
+  EXPECT_DOUBLE_EQ(gail.x.back(), 2000);
+  EXPECT_NEAR(gail.y.back().mean, 200, 1e-9);
+  EXPECT_FALSE(group(gs, "CS", 0.5).paper_alpha);
+}
+
+TEST_F(ReportTest, WritesFiguresHtmlAndJson) {
+  const std::vector<GroupAggregate> gs = aggregate(load_results({dir_ / "runs"}));
+  const ReportFiles f = write_report(gs, dir_ / "report");
+  for (const char* name : {"alpha-sweep.svg", "curves-CS-alpha1.svg", "curves-CO-alpha1.svg",
+                           "variance.svg", "index.html", "report.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "report" / name)) << name;
+  EXPECT_FALSE(fs::exists(dir_ / "report" / "curves-CS-alpha0.5.svg"));  // not the paper's α
+  auto count = [](const std::string& text, const std::string& what) {
+    size_t n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  const std::string curves = read_file(dir_ / "report" / "curves-CS-alpha1.svg");
+  EXPECT_EQ(count(curves, "class=\"curve\""), 2u);  // GAIRL and GAIL have curves; BC never
+  EXPECT_EQ(count(curves, "class=\"band\""), 3u);   // their CIs and the demonstrations'
+  EXPECT_EQ(count(curves, "class=\"ref-optimal\""), 1u);
+  EXPECT_NE(curves.find("environment steps"), std::string::npos);
+  EXPECT_NE(curves.find("95 % CI"), std::string::npos);
+  const std::string alpha = read_file(dir_ / "report" / "alpha-sweep.svg");
+  EXPECT_EQ(count(alpha, "class=\"alpha-line\""), 5u);  // five agents in the CS panel
+  const std::string var = read_file(dir_ / "report" / "variance.svg");
+  EXPECT_EQ(count(var, "class=\"bar\""), 2u * 6u);  // demo, 4 agents, optimal (CartPole: 0)
+  const std::string html = read_file(dir_ / "report" / "index.html");
+  EXPECT_NE(html.find("450.0 ± 124.2"), std::string::npos);  // t·50/√3 = 124.20
+  EXPECT_NE(html.find("0.900 ± 0.248"), std::string::npos);
+  EXPECT_NE(html.find("<img src=\"curves-CS-alpha1.svg\""), std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(read_file(dir_ / "report" / "report.json"));
+  bool seen = false;
+  for (const auto& g : j["groups"])
+    if (g["label"] == "CS" && g["alpha"] == 1.0) {
+      EXPECT_NEAR(g["agents"]["gairl"]["return"]["ci95"].get<double>(), kT2 * 50 / std::sqrt(3.0),
+                  1e-6);
+      seen = true;
+    }
+  EXPECT_TRUE(seen);
+}
+
+TEST_F(ReportTest, SweepReferencesOverrideTheBuiltIn) {
+  write_file(dir_ / "runs" / "sweep-x.json",
+             R"({"tasks": [{"label": "CS", "env": "CartPole-v1", "optimal": 250, "low": 50,
+                 "optimal_source": "measured"}]})");
+  const std::vector<GroupAggregate> gs = aggregate(load_results({dir_ / "runs"}));
+  const GroupAggregate& g = group(gs, "CS", 1.0);
+  EXPECT_EQ(g.reference.source, "measured");
+  EXPECT_NEAR(g.agents.at("gairl").normalized.mean, (450.0 - 50) / 200, 1e-12);
+  EXPECT_NEAR(group(gs, "CO", 1.0).reference.optimal, 500, 0);  // other labels keep theirs
+}
+
+TEST_F(ReportTest, BadInput) {
+  EXPECT_THROW(load_results({dir_ / "missing"}), IoError);
+  fs::create_directories(dir_ / "empty");
+  EXPECT_THROW(load_results({dir_ / "empty"}), ConfigError);
+  EXPECT_THROW(builtin_reference("Pong-v5"), ConfigError);
+  EXPECT_EQ(paper_label("Hopper-v4", "suboptimal"), "HP");
+  EXPECT_EQ(builtin_reference("MountainCar-v0").low, -200);
+}
+
+}  // namespace
+}  // namespace gairl

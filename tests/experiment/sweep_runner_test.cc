@@ -1,0 +1,203 @@
+// The local sweep runner with a fake `gairl run` (a shell script): every run in its folder,
+// finished runs skipped, a failing run reported without stopping the others, a killed worker's
+// run started again, a killed sweep leaving no workers behind and resuming (sweep_runner.h).
+#include "gairl/experiment/sweep_runner.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "gairl/core/error.h"
+#include "test_dir.h"
+
+namespace gairl {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::fresh_dir;
+using testing::read_file;
+using testing::write_file;
+
+// Stands in for `gairl run CONFIG --set … --out DIR`: logs its call, writes its pid, fails or
+// kills itself when a marker file asks, sleeps as long as <root>/sleep says, writes summary.json.
+const char* kFakeRun = R"SH(#!/bin/sh
+out=""; prev=""
+for a in "$@"; do [ "$prev" = "--out" ] && out="$a"; prev="$a"; done
+name=$(basename "$out"); root=$(dirname "$out")
+echo "$name" >> "$root/invocations"
+echo $$ > "$out/pid"
+echo "training $name"
+if [ -f "$root/fail-$name" ]; then echo "boom in $name" >&2; exit 3; fi
+if [ -f "$root/kill-$name" ]; then rm -f "$root/kill-$name"; kill -9 $$; fi
+sleep "$(cat "$root/sleep" 2>/dev/null || echo 0.05)"
+echo '{"agents": {"gairl": {}}}' > "$out/summary.json"
+)SH";
+
+class SweepRunnerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fresh_dir("run");
+    write_file(dir_ / "fake-run.sh", kFakeRun);
+    grid_.name = "t";
+    grid_.out = dir_ / "out";
+    for (int i = 0; i < 5; ++i) {
+      RunSpec r;
+      r.label = "C";
+      r.env = "CartPole-v1";
+      r.quality = "optimal";
+      r.alpha = 1;
+      r.seed = i;
+      r.name = run_name(r.label, r.env, r.quality, r.alpha, r.seed);
+      r.dir = grid_.out / r.name;
+      r.config = dir_ / "base.toml";
+      r.overrides = {"seed=" + std::to_string(i)};
+      grid_.runs.push_back(r);
+    }
+    grid_.meta = {{"name", "t"}};
+    fs::create_directories(grid_.out);
+    opt_.program = {"/bin/sh", (dir_ / "fake-run.sh").string()};
+    opt_.jobs = 2;
+    opt_.poll_s = 0.01;
+    opt_.log = [this](const std::string& s) { log_ += s + "\n"; };
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::map<std::string, int> invocations() const {
+    std::map<std::string, int> n;
+    std::stringstream ss(read_file(grid_.out / "invocations"));
+    std::string line;
+    while (std::getline(ss, line)) ++n[line];
+    return n;
+  }
+  fs::path dir_;
+  SweepGrid grid_;
+  SweepRunOptions opt_;
+  std::string log_;
+};
+
+TEST_F(SweepRunnerTest, RunsEveryRunInItsFolderThenSkipsThem) {
+  SweepRunResult r = run_sweep(grid_, opt_);
+  EXPECT_EQ(r.done, 5);
+  EXPECT_EQ(r.failed, 0);
+  for (const RunSpec& s : grid_.runs) {
+    EXPECT_TRUE(run_finished(s.dir)) << s.name;
+    EXPECT_NE(read_file(s.dir / "run.log").find("training " + s.name), std::string::npos);
+    std::ifstream f(s.dir / "run.json");
+    EXPECT_EQ(nlohmann::json::parse(f)["args"], s.to_json()["args"]);
+  }
+  EXPECT_TRUE(fs::exists(grid_.out / "sweep-t.json"));
+  EXPECT_NE(log_.find("ETA"), std::string::npos);
+  r = run_sweep(grid_, opt_);
+  EXPECT_EQ(r.skipped, 5);
+  EXPECT_EQ(r.done, 0);
+  for (const auto& [name, n] : invocations()) EXPECT_EQ(n, 1) << name;
+}
+
+TEST_F(SweepRunnerTest, AFailingRunIsReportedAndTheOthersGoOn) {
+  write_file(grid_.out / ("fail-" + grid_.runs[1].name), "");
+  const SweepRunResult r = run_sweep(grid_, opt_);
+  EXPECT_EQ(r.done, 4);
+  EXPECT_EQ(r.failed, 1);
+  EXPECT_EQ(r.runs[1].outcome, RunOutcome::kFailed);
+  EXPECT_EQ(r.runs[1].detail, "exit 3");
+  EXPECT_NE(log_.find("FAILED " + grid_.runs[1].name + " (exit 3)"), std::string::npos);
+  EXPECT_NE(log_.find("boom in " + grid_.runs[1].name), std::string::npos);  // its last line
+  EXPECT_TRUE(run_finished(grid_.runs[4].dir));
+}
+
+TEST_F(SweepRunnerTest, AKilledWorkersRunStartsAgain) {
+  write_file(grid_.out / ("kill-" + grid_.runs[2].name), "");
+  SweepRunResult r = run_sweep(grid_, opt_);
+  EXPECT_EQ(r.failed, 1);
+  EXPECT_EQ(r.runs[2].detail, "killed by signal 9");
+  EXPECT_TRUE(fs::exists(grid_.runs[2].dir / "pid"));  // the unfinished folder is left
+  EXPECT_FALSE(run_finished(grid_.runs[2].dir));
+  r = run_sweep(grid_, opt_);
+  EXPECT_EQ(r.skipped, 4);
+  EXPECT_EQ(r.done, 1);
+  EXPECT_TRUE(r.runs[2].restarted);
+  EXPECT_TRUE(run_finished(grid_.runs[2].dir));
+  EXPECT_EQ(invocations()[grid_.runs[2].name], 2);
+  EXPECT_EQ(invocations()[grid_.runs[0].name], 1);
+}
+
+bool process_gone(pid_t pid) {
+  if (::kill(pid, 0) != 0) return true;
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const size_t close = stat.rfind(')');
+  return close == std::string::npos || stat.substr(close + 2, 1) == "Z";  // a zombie is dead
+}
+
+TEST_F(SweepRunnerTest, AKilledSweepLeavesNoWorkersAndResumes) {
+  write_file(grid_.out / "sleep", "30");
+  const pid_t sweep = ::fork();
+  ASSERT_GE(sweep, 0);
+  if (sweep == 0) {
+    SweepRunOptions o = opt_;
+    o.log = nullptr;
+    if (!::freopen("/dev/null", "w", stderr)) ::_exit(1);
+    run_sweep(grid_, o);
+    ::_exit(0);
+  }
+  // Wait for both workers to be training, then kill the sweep with SIGKILL.
+  std::vector<pid_t> workers;
+  for (int i = 0; i < 500 && workers.size() < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    workers.clear();
+    for (int k = 0; k < 2; ++k) {
+      const std::string pid = read_file(grid_.runs[k].dir / "pid");
+      if (!pid.empty() && pid.back() == '\n') workers.push_back(std::stoi(pid));
+    }
+  }
+  ASSERT_EQ(workers.size(), 2u);
+  ::kill(sweep, SIGKILL);
+  int status = 0;
+  ::waitpid(sweep, &status, 0);
+  for (pid_t w : workers) {
+    bool gone = false;
+    for (int i = 0; i < 300 && !gone; ++i) {
+      gone = process_gone(w);
+      if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_TRUE(gone) << "worker " << w << " outlived the sweep";
+  }
+  EXPECT_FALSE(run_finished(grid_.runs[0].dir));
+  fs::remove(grid_.out / "sleep");
+  const SweepRunResult r = run_sweep(grid_, opt_);
+  EXPECT_EQ(r.done, 5);
+  EXPECT_TRUE(r.runs[0].restarted);
+  EXPECT_TRUE(r.runs[1].restarted);
+  EXPECT_FALSE(r.runs[4].restarted);
+  for (const RunSpec& s : grid_.runs) EXPECT_TRUE(run_finished(s.dir));
+}
+
+TEST_F(SweepRunnerTest, AFinishedRunWithOtherArgumentsIsAConflict) {
+  run_sweep(grid_, opt_);
+  grid_.runs[3].overrides.push_back("part2.total_steps=10");
+  const SweepRunResult r = run_sweep(grid_, opt_);
+  EXPECT_EQ(r.runs[3].outcome, RunOutcome::kConflict);
+  EXPECT_NE(r.runs[3].detail.find("other arguments"), std::string::npos);
+  EXPECT_EQ(r.skipped, 4);
+  EXPECT_EQ(invocations()[grid_.runs[3].name], 1);  // left alone
+}
+
+TEST_F(SweepRunnerTest, BadJobsAndTornSummaries) {
+  opt_.jobs = 0;
+  EXPECT_THROW(run_sweep(grid_, opt_), ConfigError);
+  fs::create_directories(grid_.runs[0].dir);
+  write_file(grid_.runs[0].dir / "summary.json", "{\"agents\": {\"gai");  // torn write
+  EXPECT_FALSE(run_finished(grid_.runs[0].dir));
+  EXPECT_EQ(format_duration(3725), "1h02m");
+  EXPECT_EQ(format_duration(252), "4m12s");
+  EXPECT_EQ(format_duration(9), "9s");
+}
+
+}  // namespace
+}  // namespace gairl
