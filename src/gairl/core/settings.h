@@ -106,6 +106,11 @@ nlohmann::json number_json(double v);  // non-finite → "inf" / "-inf" / "nan"
 nlohmann::json number_json(float v);   // shortest decimal of the float, so 0.1f shows as 0.1
 std::string value_text(const nlohmann::json& v);  // TOML-like: 3, 0.5, "relu", [100, 100]
 
+bool is_bare_key(std::string_view key);  // letters, digits, '_' and '-' only
+// "unknown key 'x' (known: a, b; did you mean 'a'?)"
+std::string unknown_key_message(std::string_view key, const std::vector<std::string>& known);
+std::string type_name(const toml::node& n);  // "an integer", "a table", … for messages
+
 // TOML text of one value and of a table key.
 std::string toml_value(int64_t v);
 std::string toml_value(double v);
