@@ -37,8 +37,8 @@ TEST(LossesTest, MseValueAndGradient) {
   Rng rng(1);
   const MatD P = random_matrix(3, 5, rng), T = random_matrix(3, 5, rng);
   mse_loss(P, T, &g);
-  expect_grad([&](const Eigen::VectorXd& v) { return mse_loss<double>(unflat(v, 3, 5), T); }, P,
-              g, "mse");
+  expect_grad([&](const Eigen::VectorXd& v) { return mse_loss<double>(unflat(v, 3, 5), T); }, P, g,
+              "mse");
   Mat pf = P.cast<float>(), tf = T.cast<float>();
   EXPECT_NEAR(mse_loss(pf, tf), mse_loss(P, T), 1e-6);
   EXPECT_THROW(mse_loss(pf, Mat(3, 4)), ShapeError);
@@ -59,7 +59,9 @@ TEST(LossesTest, HuberIsSmoothL1WithDeltaOne) {
       if (std::abs(std::abs(P(i) - T(i)) - delta) < 1e-3) P(i) += 0.1;
     huber_loss(P, T, &g, delta);
     expect_grad(
-        [&](const Eigen::VectorXd& v) { return huber_loss<double>(unflat(v, 4, 6), T, nullptr, delta); },
+        [&](const Eigen::VectorXd& v) {
+          return huber_loss<double>(unflat(v, 4, 6), T, nullptr, delta);
+        },
         P, g, "huber");
   }
 }
@@ -82,8 +84,9 @@ TEST(LossesTest, BceWithLogitsIsStableAndCorrect) {
   MatD Y(2, 7);
   for (Eigen::Index i = 0; i < Y.size(); ++i) Y(i) = rng.uniform();
   bce_with_logits_loss(X, Y, &g);
-  expect_grad([&](const Eigen::VectorXd& v) { return bce_with_logits_loss<double>(unflat(v, 2, 7), Y); },
-              X, g, "bce");
+  expect_grad(
+      [&](const Eigen::VectorXd& v) { return bce_with_logits_loss<double>(unflat(v, 2, 7), Y); }, X,
+      g, "bce");
   EXPECT_NEAR(sigmoid(-1000.0), 0.0, 1e-300);
   EXPECT_DOUBLE_EQ(sigmoid(0.0), 0.5);
 }
@@ -104,8 +107,9 @@ TEST(LossesTest, LogSoftmaxAndCrossEntropy) {
   const MatD Z = random_matrix(4, 5, rng, 2.0);
   const std::vector<int> lab = {0, 3, 1, 1, 2};
   cross_entropy_loss(Z, lab, &g);
-  expect_grad([&](const Eigen::VectorXd& v) { return cross_entropy_loss<double>(unflat(v, 4, 5), lab); },
-              Z, g, "cross_entropy");
+  expect_grad(
+      [&](const Eigen::VectorXd& v) { return cross_entropy_loss<double>(unflat(v, 4, 5), lab); }, Z,
+      g, "cross_entropy");
   EXPECT_THROW(cross_entropy_loss(Z, std::vector<int>{0, 1}), ShapeError);
   EXPECT_THROW(cross_entropy_loss(Z, std::vector<int>{0, 1, 4, 0, 0}), ShapeError);
 }

@@ -14,8 +14,8 @@
 namespace gairl {
 namespace {
 
-constexpr int kSteps = 600;         // full-batch Adam steps
-constexpr int kTrain = 256;         // training points, uniform on [-2, 2]²
+constexpr int kSteps = 600;           // full-batch Adam steps
+constexpr int kTrain = 256;           // training points, uniform on [-2, 2]²
 constexpr float kMaxTestMse = 2e-3f;  // target variance is ≈ 0.19, so R² > 0.99
 
 float target(float x, float y) { return std::sin(x) * std::cos(y); }

@@ -15,8 +15,9 @@ enum class InitScheme {
   kTorchDefault,
   // xavier_uniform_(W, gain): W ~ U(±gain·√(6 / (fan_in + fan_out))); b = 0.
   kXavierUniform,
-  // orthogonal_(W, gain): W = gain · Q of the QR decomposition of a standard-normal matrix, the
-  // signs of Q's columns fixed by diag(R) (rows or columns orthonormal, whichever are fewer); b = 0.
+  // orthogonal_(W, gain): W = gain · Q of the QR decomposition of a standard-normal matrix,
+  // the signs of Q's columns fixed by diag(R) (rows or columns orthonormal, whichever are
+  // fewer); b = 0.
   kOrthogonal,
 };
 

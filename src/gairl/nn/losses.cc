@@ -24,15 +24,15 @@ template <typename T>
 void check_same(const char* fn, const char* a_name, const MatT<T>& a, const char* b_name,
                 const MatT<T>& b) {
   if (a.rows() != b.rows() || a.cols() != b.cols())
-    throw ShapeError(fmt::format("{}: {} is {} but {} is {}", fn, a_name, shape_of(a), b_name,
-                                 shape_of(b)));
+    throw ShapeError(
+        fmt::format("{}: {} is {} but {} is {}", fn, a_name, shape_of(a), b_name, shape_of(b)));
 }
 
 void check_labels(const char* fn, Eigen::Index classes, Eigen::Index batch,
                   std::span<const int> labels) {
   if (static_cast<Eigen::Index>(labels.size()) != batch)
-    throw ShapeError(fmt::format("{}: {} labels for a batch of {} logit columns", fn,
-                                 labels.size(), batch));
+    throw ShapeError(
+        fmt::format("{}: {} labels for a batch of {} logit columns", fn, labels.size(), batch));
   for (size_t j = 0; j < labels.size(); ++j)
     if (labels[j] < 0 || labels[j] >= classes)
       throw ShapeError(fmt::format("{}: label of sample {} is {}, expected 0 … {}", fn, j,
@@ -51,9 +51,10 @@ void check_upstream(const char* fn, const RowVecT<T>& d, Eigen::Index batch) {
 template <typename T>
 void check_log_std(const char* fn, const MatT<T>& mean, const MatT<T>& log_std) {
   if (log_std.rows() != mean.rows() || (log_std.cols() != 1 && log_std.cols() != mean.cols()))
-    throw ShapeError(fmt::format("{}: log_std is {} but the mean is {} (log_std needs {} rows and "
-                                 "1 or {} columns)",
-                                 fn, shape_of(log_std), shape_of(mean), mean.rows(), mean.cols()));
+    throw ShapeError(
+        fmt::format("{}: log_std is {} but the mean is {} (log_std needs {} rows and "
+                    "1 or {} columns)",
+                    fn, shape_of(log_std), shape_of(mean), mean.rows(), mean.cols()));
 }
 
 template <typename T>
@@ -93,7 +94,8 @@ T huber_loss(const MatT<T>& pred, const MatT<T>& target, MatT<T>* grad, T delta)
   check_same("huber_loss", "pred", pred, "target", target);
   const Eigen::Index n = pred.size();
   if (n == 0) throw ShapeError("huber_loss: empty input");
-  if (!(delta > T(0))) throw ShapeError(fmt::format("huber_loss: delta must be > 0 (got {})", delta));
+  if (!(delta > T(0)))
+    throw ShapeError(fmt::format("huber_loss: delta must be > 0 (got {})", delta));
   const auto d = (pred - target).array();
   const auto a = d.abs();
   const T value =
@@ -115,8 +117,7 @@ T bce_with_logits_loss(const MatT<T>& logits, const MatT<T>& targets, MatT<T>* g
   const T value = (x.max(T(0)) - x * y + (-x.abs()).exp().log1p()).sum() / T(n);
   if (grad != nullptr) {
     grad->resize(logits.rows(), logits.cols());
-    for (Eigen::Index i = 0; i < n; ++i)
-      (*grad)(i) = (sigmoid(logits(i)) - targets(i)) / T(n);
+    for (Eigen::Index i = 0; i < n; ++i) (*grad)(i) = (sigmoid(logits(i)) - targets(i)) / T(n);
   }
   return value;
 }
@@ -242,16 +243,16 @@ void gaussian_log_prob_backward(const MatT<T>& mean, const MatT<T>& log_std, con
     const VecT<T> g = (dlogp(j) * z.array() * inv_std).matrix();  // dlogp · (x − μ)/σ²
     if (dmean) dmean->col(j) = g;
     if (dx) dx->col(j) = -g;
-    if (dlog_std) dlog_std->col(log_std.cols() == 1 ? 0 : j).array() +=
-        dlogp(j) * (z.array().square() - T(1));
+    if (dlog_std)
+      dlog_std->col(log_std.cols() == 1 ? 0 : j).array() += dlogp(j) * (z.array().square() - T(1));
   }
 }
 
 template <typename T>
 void gaussian_entropy(const MatT<T>& log_std, Eigen::Index batch, RowVecT<T>& entropy) {
   if (log_std.cols() != 1 && log_std.cols() != batch)
-    throw ShapeError(fmt::format("gaussian_entropy: log_std is {} for a batch of {}",
-                                 shape_of(log_std), batch));
+    throw ShapeError(
+        fmt::format("gaussian_entropy: log_std is {} for a batch of {}", shape_of(log_std), batch));
   entropy.resize(batch);
   const T c = T(log_std.rows()) * (T(0.5) + kHalfLog2Pi<T>);
   for (Eigen::Index j = 0; j < batch; ++j) entropy(j) = std_col(log_std, j).sum() + c;
@@ -280,8 +281,8 @@ void gaussian_kl(const MatT<T>& old_mean, const MatT<T>& old_log_std, const MatT
     const auto lo = std_col(old_log_std, j).array();
     const auto ln = std_col(new_log_std, j).array();
     const auto dm = old_mean.col(j).array() - new_mean.col(j).array();
-    kl(j) = (ln - lo + ((T(2) * lo).exp() + dm.square()) * T(0.5) * (T(-2) * ln).exp() - T(0.5))
-                .sum();
+    kl(j) =
+        (ln - lo + ((T(2) * lo).exp() + dm.square()) * T(0.5) * (T(-2) * ln).exp() - T(0.5)).sum();
   }
 }
 
@@ -307,30 +308,29 @@ void gaussian_kl_backward(const MatT<T>& old_mean, const MatT<T>& old_log_std,
   }
 }
 
-#define GAIRL_INSTANTIATE_LOSSES(T)                                                              \
-  template T sigmoid<T>(T);                                                                      \
-  template T mse_loss<T>(const MatT<T>&, const MatT<T>&, MatT<T>*);                              \
-  template T huber_loss<T>(const MatT<T>&, const MatT<T>&, MatT<T>*, T);                         \
-  template T bce_with_logits_loss<T>(const MatT<T>&, const MatT<T>&, MatT<T>*);                  \
-  template void log_softmax<T>(const MatT<T>&, MatT<T>&);                                        \
-  template T cross_entropy_loss<T>(const MatT<T>&, std::span<const int>, MatT<T>*);              \
-  template void categorical_log_prob<T>(const MatT<T>&, std::span<const int>, RowVecT<T>&);      \
-  template void categorical_log_prob_backward<T>(const MatT<T>&, std::span<const int>,           \
-                                                 const RowVecT<T>&, MatT<T>&);                   \
-  template void categorical_entropy<T>(const MatT<T>&, RowVecT<T>&);                             \
-  template void categorical_entropy_backward<T>(const MatT<T>&, const RowVecT<T>&, MatT<T>&);    \
-  template void categorical_kl<T>(const MatT<T>&, const MatT<T>&, RowVecT<T>&);                  \
-  template void categorical_kl_backward<T>(const MatT<T>&, const MatT<T>&, const RowVecT<T>&,    \
-                                           MatT<T>&);                                            \
-  template void gaussian_log_prob<T>(const MatT<T>&, const MatT<T>&, const MatT<T>&,             \
-                                     RowVecT<T>&);                                               \
-  template void gaussian_log_prob_backward<T>(const MatT<T>&, const MatT<T>&, const MatT<T>&,    \
-                                              const RowVecT<T>&, MatT<T>*, MatT<T>*, MatT<T>*);  \
-  template void gaussian_entropy<T>(const MatT<T>&, Eigen::Index, RowVecT<T>&);                  \
-  template void gaussian_entropy_backward<T>(const MatT<T>&, const RowVecT<T>&, MatT<T>&);       \
-  template void gaussian_kl<T>(const MatT<T>&, const MatT<T>&, const MatT<T>&, const MatT<T>&,   \
-                               RowVecT<T>&);                                                     \
-  template void gaussian_kl_backward<T>(const MatT<T>&, const MatT<T>&, const MatT<T>&,          \
+#define GAIRL_INSTANTIATE_LOSSES(T)                                                                \
+  template T sigmoid<T>(T);                                                                        \
+  template T mse_loss<T>(const MatT<T>&, const MatT<T>&, MatT<T>*);                                \
+  template T huber_loss<T>(const MatT<T>&, const MatT<T>&, MatT<T>*, T);                           \
+  template T bce_with_logits_loss<T>(const MatT<T>&, const MatT<T>&, MatT<T>*);                    \
+  template void log_softmax<T>(const MatT<T>&, MatT<T>&);                                          \
+  template T cross_entropy_loss<T>(const MatT<T>&, std::span<const int>, MatT<T>*);                \
+  template void categorical_log_prob<T>(const MatT<T>&, std::span<const int>, RowVecT<T>&);        \
+  template void categorical_log_prob_backward<T>(const MatT<T>&, std::span<const int>,             \
+                                                 const RowVecT<T>&, MatT<T>&);                     \
+  template void categorical_entropy<T>(const MatT<T>&, RowVecT<T>&);                               \
+  template void categorical_entropy_backward<T>(const MatT<T>&, const RowVecT<T>&, MatT<T>&);      \
+  template void categorical_kl<T>(const MatT<T>&, const MatT<T>&, RowVecT<T>&);                    \
+  template void categorical_kl_backward<T>(const MatT<T>&, const MatT<T>&, const RowVecT<T>&,      \
+                                           MatT<T>&);                                              \
+  template void gaussian_log_prob<T>(const MatT<T>&, const MatT<T>&, const MatT<T>&, RowVecT<T>&); \
+  template void gaussian_log_prob_backward<T>(const MatT<T>&, const MatT<T>&, const MatT<T>&,      \
+                                              const RowVecT<T>&, MatT<T>*, MatT<T>*, MatT<T>*);    \
+  template void gaussian_entropy<T>(const MatT<T>&, Eigen::Index, RowVecT<T>&);                    \
+  template void gaussian_entropy_backward<T>(const MatT<T>&, const RowVecT<T>&, MatT<T>&);         \
+  template void gaussian_kl<T>(const MatT<T>&, const MatT<T>&, const MatT<T>&, const MatT<T>&,     \
+                               RowVecT<T>&);                                                       \
+  template void gaussian_kl_backward<T>(const MatT<T>&, const MatT<T>&, const MatT<T>&,            \
                                         const MatT<T>&, const RowVecT<T>&, MatT<T>*, MatT<T>*);
 
 GAIRL_INSTANTIATE_LOSSES(float)

@@ -105,7 +105,8 @@ template <typename T>
 void gaussian_kl(const MatT<T>& old_mean, const MatT<T>& old_log_std, const MatT<T>& new_mean,
                  const MatT<T>& new_log_std, RowVecT<T>& kl);
 // Gradients w.r.t. the new distribution (the old one is a constant):
-// dnew_mean = dkl·(μ_new − μ_old)/σ_new², dnew_log_std = dkl·(1 − (σ_old² + (μ_old − μ_new)²)/σ_new²).
+// dnew_mean = dkl·(μ_new − μ_old)/σ_new²,
+// dnew_log_std = dkl·(1 − (σ_old² + (μ_old − μ_new)²)/σ_new²).
 template <typename T>
 void gaussian_kl_backward(const MatT<T>& old_mean, const MatT<T>& old_log_std,
                           const MatT<T>& new_mean, const MatT<T>& new_log_std,

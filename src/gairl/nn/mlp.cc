@@ -224,9 +224,10 @@ const typename BasicMlp<T>::Matrix& BasicMlp<T>::forward_batch(const Eigen::Ref<
                                                                BasicMlpCache<T>& cache) const {
   check_ready("forward_batch");
   if (X.rows() != input_size())
-    throw ShapeError(fmt::format("{}: forward_batch input is {}, expected {} rows (one column per "
-                                 "sample)",
-                                 describe(), shape_str(X.rows(), X.cols()), input_size()));
+    throw ShapeError(
+        fmt::format("{}: forward_batch input is {}, expected {} rows (one column per "
+                    "sample)",
+                    describe(), shape_str(X.rows(), X.cols()), input_size()));
   const int L = num_layers();
   const Eigen::Index B = X.cols();
   cache.act_.resize(L + 1);
@@ -261,9 +262,10 @@ template <typename T>
 void BasicMlp<T>::backward_into(BasicMlpCache<T>& cache, const Eigen::Ref<const Matrix>& dY,
                                 Eigen::Ref<Vector> grad, GradMode mode, Matrix* dX) const {
   if (grad.size() != num_params())
-    throw ShapeError(fmt::format("{}: backward_into got a gradient buffer of {} values, the network "
-                                 "has {} parameters",
-                                 describe(), grad.size(), num_params()));
+    throw ShapeError(
+        fmt::format("{}: backward_into got a gradient buffer of {} values, the network "
+                    "has {} parameters",
+                    describe(), grad.size(), num_params()));
   backward_impl(cache, dY, grad.data(), mode, dX);
 }
 

@@ -51,8 +51,8 @@ template <typename T>
 class BasicMlpCache {
  public:
   bool empty() const { return act_.empty(); }
-  const MatT<T>& input() const { return act_.front(); }   // [input_size, batch]
-  const MatT<T>& output() const { return act_.back(); }   // [output_size, batch]
+  const MatT<T>& input() const { return act_.front(); }  // [input_size, batch]
+  const MatT<T>& output() const { return act_.back(); }  // [output_size, batch]
   Eigen::Index batch_size() const { return empty() ? 0 : act_.front().cols(); }
 
  private:

@@ -73,7 +73,8 @@ void Adam::step(Eigen::Ref<Vec> params, const Eigen::Ref<const Vec>& grads) {
   auto v = buffer(1).array();
   const double t = static_cast<double>(steps_);
   const float step_size = static_cast<float>(c.lr / (1.0 - std::pow(double(c.beta1), t)));
-  const float inv_bc2_sqrt = static_cast<float>(1.0 / std::sqrt(1.0 - std::pow(double(c.beta2), t)));
+  const float inv_bc2_sqrt =
+      static_cast<float>(1.0 / std::sqrt(1.0 - std::pow(double(c.beta2), t)));
   auto p = params.array();
   if (c.weight_decay != 0.0f) {
     const auto g = grads.array() + c.weight_decay * p;
@@ -108,9 +109,9 @@ void Rmsprop::step(Eigen::Ref<Vec> params, const Eigen::Ref<const Vec>& grads) {
   // With weight decay the decayed gradient is needed several times: materialise it once.
   Eigen::ArrayXf gd;
   if (c.weight_decay != 0.0f) gd = grads.array() + c.weight_decay * p;
-  const Eigen::Ref<const Eigen::ArrayXf> g =
-      c.weight_decay != 0.0f ? Eigen::Ref<const Eigen::ArrayXf>(gd)
-                             : Eigen::Ref<const Eigen::ArrayXf>(grads.array());
+  const Eigen::Ref<const Eigen::ArrayXf> g = c.weight_decay != 0.0f
+                                                 ? Eigen::Ref<const Eigen::ArrayXf>(gd)
+                                                 : Eigen::Ref<const Eigen::ArrayXf>(grads.array());
   auto s = buffer(0).array();
   s = c.alpha * s + (1.0f - c.alpha) * g.square();
   Eigen::ArrayXf avg;
@@ -133,9 +134,8 @@ void Rmsprop::step(Eigen::Ref<Vec> params, const Eigen::Ref<const Vec>& grads) {
 // ---- SGD ----
 
 Sgd::Sgd(Eigen::Index size, SgdConfig config)
-    : Optimizer(size,
-                config.momentum != 0 ? std::vector<std::string>{"momentum_buffer"}
-                                     : std::vector<std::string>{}),
+    : Optimizer(size, config.momentum != 0 ? std::vector<std::string>{"momentum_buffer"}
+                                           : std::vector<std::string>{}),
       config_(config) {
   if (config.nesterov && (config.momentum <= 0 || config.dampening != 0))
     throw ConfigError("SGD: Nesterov momentum requires momentum > 0 and dampening 0");
@@ -175,8 +175,7 @@ float clip_grad_norm(Eigen::Ref<Vec> grads, float max_norm) {
 namespace {
 void check_pair(const char* fn, Eigen::Index target, Eigen::Index source) {
   if (target != source)
-    throw ShapeError(
-        fmt::format("{}: target has {} values, source has {}", fn, target, source));
+    throw ShapeError(fmt::format("{}: target has {} values, source has {}", fn, target, source));
 }
 void check_nets(const char* fn, const Mlp& target, const Mlp& source) {
   if (!target.same_shape(source))

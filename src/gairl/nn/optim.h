@@ -28,7 +28,7 @@ class Optimizer {
   void step(Mlp& net) { step(net.params(), net.grads()); }
 
   virtual float lr() const = 0;
-  virtual void set_lr(float lr) = 0;  // e.g. for a learning-rate schedule
+  virtual void set_lr(float lr) = 0;     // e.g. for a learning-rate schedule
   virtual const char* name() const = 0;  // "Adam", "RMSprop", "SGD"
 
   Eigen::Index size() const { return size_; }
@@ -110,9 +110,9 @@ class Rmsprop : public Optimizer {
 };
 
 struct SgdConfig {
-  float lr = 1e-3f;           // step size (torch.optim.SGD default)
-  float momentum = 0.0f;      // heavy-ball momentum; 0 = plain SGD
-  float dampening = 0.0f;     // scales the gradient added to the momentum buffer by (1 − dampening)
+  float lr = 1e-3f;        // step size (torch.optim.SGD default)
+  float momentum = 0.0f;   // heavy-ball momentum; 0 = plain SGD
+  float dampening = 0.0f;  // scales the gradient added to the momentum buffer by (1 − dampening)
   float weight_decay = 0.0f;  // L2 term added to the gradient; off
   bool nesterov = false;      // Nesterov momentum (needs momentum > 0 and dampening 0)
 };

@@ -38,9 +38,7 @@ int64_t Tensor::numel() const {
   return n;
 }
 
-std::string Tensor::shape_string() const {
-  return fmt::format("[{}]", fmt::join(shape, ", "));
-}
+std::string Tensor::shape_string() const { return fmt::format("[{}]", fmt::join(shape, ", ")); }
 
 std::string Tensor::describe() const {
   return fmt::format("{} {}", dtype_name(dtype), shape_string());

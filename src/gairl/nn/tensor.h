@@ -18,17 +18,17 @@ int dtype_size(DType d);          // bytes per element
 
 struct Tensor {
   DType dtype = DType::kF32;
-  std::vector<int64_t> shape;       // C (row-major) order, as safetensors and PyTorch use; [] = scalar
+  std::vector<int64_t> shape;  // C (row-major) order, as safetensors and PyTorch use; [] = scalar
   std::vector<unsigned char> data;  // numel() · dtype_size(dtype) little-endian bytes
 
-  int64_t numel() const;                // product of shape (1 for a scalar)
-  std::string shape_string() const;     // "[100, 4]"
-  std::string describe() const;         // "F32 [100, 4]"
+  int64_t numel() const;             // product of shape (1 for a scalar)
+  std::string shape_string() const;  // "[100, 4]"
+  std::string describe() const;      // "F32 [100, 4]"
 
   static Tensor f32(std::vector<int64_t> shape, const float* values);
   static Tensor f64(std::vector<int64_t> shape, const double* values);
   static Tensor i64(std::vector<int64_t> shape, const int64_t* values);
-  static Tensor from_vec(const Vec& v);  // F32 [n]
+  static Tensor from_vec(const Vec& v);   // F32 [n]
   static Tensor from_vec(const VecD& v);  // F64 [n]
   // F32 [rows, cols] in row-major order (so a [out, in] weight reads as PyTorch's).
   static Tensor from_matrix(const Mat& m);
