@@ -16,6 +16,7 @@
 #include "gairl/core/rng.h"
 #include "gairl/core/space.h"
 #include "gairl/nn/mlp.h"
+#include "gairl/nn/tensor.h"
 
 namespace gairl {
 
@@ -25,7 +26,8 @@ enum class PolicyKind {
   kCategorical,    // TRPO/BC discrete: network outputs logits; act = argmax, sample ~ softmax
   kGaussian,       // TRPO/BC continuous: network outputs the mean; state-independent log_std
 };
-const char* policy_kind_name(PolicyKind k);  // "q_greedy", "deterministic", "categorical", "gaussian"
+const char* policy_kind_name(
+    PolicyKind k);  // "q_greedy", "deterministic", "categorical", "gaussian"
 
 class Policy {
  public:
@@ -56,14 +58,28 @@ class Policy {
   // Writes the folder (created if needed). Writes to temporary names then renames, so an
   // existing policy is never left half-overwritten.
   void save(const std::filesystem::path& dir) const;
+  // Also writes `extra_tensors` as DIR/`extra_file` (e.g. TD3's critic as "critic.safetensors",
+  // names "q1.0.weight", …) and records the file in policy.json's extra["files"].
+  void save(const std::filesystem::path& dir, const std::string& extra_file,
+            const TensorMap& extra_tensors) const;
   // Throws IoError naming the file and the field at fault for a missing or malformed folder.
   static Policy load(const std::filesystem::path& dir);
+  // The network input for an observation: obs, or (obs − mean) / std with a normaliser.
+  const Vec& net_input(const Vec& obs) const;
 
  private:
   PolicyKind kind_;
   Mlp net_;
   Space obs_space_, act_space_;
   std::string algo_, env_id_;
+  mutable Vec norm_buf_;  // normalised observation (act() allocates nothing else)
 };
+
+// (Parameters as tensors: mlp_to_tensors / mlp_from_tensors in nn/safetensors.h.)
+// {"sizes", "hidden", "output", "output_scale", "torch"}: the shape part of policy.json.
+nlohmann::json mlp_shape_json(const Mlp& net);
+// The inverse (IoError naming `source` and the field); `what` prefixes the field names.
+MlpConfig mlp_shape_from_json(const nlohmann::json& j, const std::string& source,
+                              const std::string& what = "network");
 
 }  // namespace gairl

@@ -1,0 +1,33 @@
+// Small helpers the learners share for checkpoint state: networks as flat parameter tensors and
+// checked reads of JSON fields, each failure an IoError naming the checkpoint and the entry.
+#pragma once
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "gairl/core/error.h"
+#include "gairl/nn/mlp.h"
+#include "gairl/nn/tensor.h"
+
+namespace gairl {
+
+// t[name] = the network's flat parameters (F32 [num_params]).
+void save_net(TensorMap& t, const std::string& name, const Mlp& net);
+// Restores them into a network of the same shape.
+void load_net(const TensorMap& t, const std::string& name, Mlp& net, const std::string& source);
+// A typed entry of a saved JSON state.
+template <class T>
+T json_field(const nlohmann::json& j, const std::string& key, const std::string& source) {
+  auto it = j.find(key);
+  if (it == j.end()) throw IoError(fmt::format("{}: state entry '{}' is missing", source, key));
+  try {
+    return it->template get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw IoError(
+        fmt::format("{}: state entry '{}' has the wrong type ({})", source, key, it->dump()));
+  }
+}
+
+}  // namespace gairl

@@ -1,0 +1,23 @@
+// Named-tensor files for policies and checkpoints in the safetensors format (8-byte little-endian
+// header length, JSON header with dtype/shape/data_offsets and __metadata__, then the bytes),
+// written atomically: to a temporary name in the same folder, then renamed over the target.
+#pragma once
+
+#include <filesystem>
+#include <utility>
+
+#include "gairl/nn/tensor.h"
+
+namespace gairl {
+
+// IoError naming the file when it cannot be written.
+void save_tensor_file(const std::filesystem::path& file, const TensorMap& tensors,
+                      const TensorMetadata& metadata = {});
+// IoError naming the file and what is wrong (missing, truncated, bad header, unknown dtype,
+// offsets outside the data) for anything that is not a well-formed file.
+std::pair<TensorMap, TensorMetadata> load_tensor_file(const std::filesystem::path& file);
+
+// Writes `text` to `file` through a temporary file and a rename (IoError naming the file).
+void write_file_atomic(const std::filesystem::path& file, const std::string& text);
+
+}  // namespace gairl
