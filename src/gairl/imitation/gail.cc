@@ -1,0 +1,104 @@
+// The GAIL round (Algorithm 1, Part 1 without feedback), Part 1's stopping rule and the agent loop.
+// GCC 12 reports false maybe-uninitialized errors inside its AVX-512 intrinsics when Eigen's
+// vectorised code is inlined (GCC bug 105593); the pragma must precede the Eigen includes.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include "gairl/imitation/gail.h"
+
+#include <fmt/format.h>
+
+#include "gairl/core/error.h"
+#include "gairl/core/settings.h"
+
+namespace gairl {
+
+void GailConfig::validate(const SettingsContext& c) const {
+  c.require(g_steps > 0, "g_steps", "> 0", g_steps);
+  c.require(d_steps > 0, "d_steps", "> 0", d_steps);
+  c.require(d_steps <= trpo.timesteps_per_batch, "d_steps", "<= trpo.timesteps_per_batch", d_steps);
+  c.require(stop_expert_accuracy >= 0 && stop_expert_accuracy <= 1, "stop_expert_accuracy",
+            "in [0, 1]", stop_expert_accuracy);
+  c.require(stop_generator_accuracy >= 0 && stop_generator_accuracy <= 1, "stop_generator_accuracy",
+            "in [0, 1]", stop_generator_accuracy);
+  c.require(total_steps > 0, "total_steps", "> 0", total_steps);
+}
+
+namespace {
+uint64_t child_seed(uint64_t seed, int k) {
+  Rng r(seed);
+  uint64_t s = 0;
+  for (int i = 0; i <= k; ++i) s = r.next_u64();
+  return s;
+}
+}  // namespace
+
+Gail::Gail(std::unique_ptr<Env> env, ExpertData expert, const GailConfig& config, uint64_t seed)
+    : config_((validate_settings(config, SettingsContext{"gail settings", "", nullptr}), config)),
+      expert_(std::move(expert)),
+      trpo_(std::move(env), config.trpo, child_seed(seed, 0)),
+      c_gail_(d_),
+      rng_(child_seed(seed, 1)) {
+  const Env& e = trpo_.env();
+  if (expert_.size() == 0) throw ConfigError("gail: the demonstrations hold no steps");
+  if (expert_.obs.rows() != e.observation_space().flat_dim() ||
+      expert_.actions.rows() != e.action_space().flat_dim())
+    throw ConfigError(fmt::format(
+        "gail: demonstrations have {}-value observations and {}-value actions, {} expects {} "
+        "and {}",
+        expert_.obs.rows(), expert_.actions.rows(), e.id(), e.observation_space().flat_dim(),
+        e.action_space().flat_dim()));
+  Rng d_rng(child_seed(seed, 2));
+  d_ = Discriminator(e.observation_space(), e.action_space(), config_.discriminator, d_rng);
+}
+
+GailRound Gail::round() {
+  GailRound r;
+  r.round = rounds_;
+  const RewardModel& reward = policy_reward_ ? *policy_reward_ : c_gail_;
+  double reward_sum = 0;
+  for (int g = 0; g < config_.g_steps; ++g) {
+    const TrpoBatch& b = trpo_.collect();
+    if (g == 0) {
+      // D_i → D_{i+1} on this batch against the demonstrations (Algorithm 1, Part 1, line 10).
+      const int m = b.size() / config_.d_steps;
+      Mat both(b.obs.rows(), 2 * m);
+      for (int k = 0; k < config_.d_steps; ++k) {
+        expert_.sample(m, rng_, exp_obs_, exp_act_);
+        both << b.obs.middleCols(k * m, m), exp_obs_;
+        d_.update_obs_stats(both);
+        r.discriminator = d_.update(b.obs.middleCols(k * m, m), b.actions.middleCols(k * m, m),
+                                    exp_obs_, exp_act_);
+      }
+      r.accuracy = d_.accuracy(b.obs, b.actions, expert_.obs, expert_.actions);
+      if (before_policy_) before_policy_(b);
+    }
+    // π_i → π_{i+1} with TRPO on the reward of D_{i+1} (line 11).
+    r.last_policy_update = trpo_.update(reward);
+    reward_sum += r.last_policy_update.reward_mean;
+  }
+  r.policy_reward_mean = reward_sum / config_.g_steps;
+  r.converged = r.accuracy.expert >= config_.stop_expert_accuracy &&
+                r.accuracy.generator >= config_.stop_generator_accuracy;
+  ++rounds_;
+  r.total_steps = trpo_.total_steps();
+  return r;
+}
+
+void Gail::run(const std::function<bool(const GailRound&)>& on_round, int64_t max_steps) {
+  const int64_t budget = max_steps >= 0 ? max_steps : config_.total_steps;
+  while (trpo_.total_steps() < budget) {
+    const GailRound r = round();
+    if (on_round && !on_round(r)) return;
+  }
+}
+
+bool Gail::run_part1(const std::function<bool(const GailRound&)>& on_round, int64_t max_steps) {
+  const int64_t budget = max_steps >= 0 ? max_steps : config_.total_steps;
+  while (trpo_.total_steps() < budget) {
+    const GailRound r = round();
+    if (on_round && !on_round(r)) return false;
+    if (r.converged) return true;
+  }
+  return false;
+}
+
+}  // namespace gairl
