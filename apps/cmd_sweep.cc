@@ -40,7 +40,10 @@ void dry_run(const SweepGrid& g) {
     }
     std::printf("%-60s %-10s %s\n", r.name.c_str(), state.c_str(), check.c_str());
     std::string cmd = "gairl";
-    for (const std::string& a : r.args()) cmd += " " + shell_quote(a);
+    for (const std::string& a : r.args()) {
+      cmd += ' ';  // (not `" " + s`: GCC 12's false -Wrestrict at -O3)
+      cmd += shell_quote(a);
+    }
     std::printf("    %s\n", cmd.c_str());
   }
   std::printf("%zu runs in %s; %d with a config that loads now\n", g.runs.size(),

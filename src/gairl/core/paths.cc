@@ -26,6 +26,7 @@ fs::path source_location(const std::string& rel) {
   if (kind == "web") return src / "web" / rest;
   if (kind == "demos") return src / "data/demos" / rest;
   if (kind == "configs") return src / "configs" / rest;
+  if (kind == "data") return src / rel;  // "data/demos/…", "data/demonstrators/…"
   return src / "data" / rel;
 }
 }  // namespace

@@ -47,7 +47,8 @@ std::string slurm_script(const SweepGrid& grid, const SlurmSettings& s,
     t += fmt::format("  {})\n    NAME={}\n    ARGS=(", i, shell_quote(r.name));
     bool first = true;
     for (const std::string& a : r.args()) {
-      t += (first ? "" : " ") + shell_quote(a);
+      if (!first) t += ' ';  // (not `(c ? "" : " ") + s`: GCC 12's false -Wrestrict at -O3)
+      t += shell_quote(a);
       first = false;
     }
     t += ")\n    RUNJSON=" + shell_quote(r.to_json().dump()) + "\n    ;;\n";

@@ -1,0 +1,95 @@
+// gairl bench rl: end-to-end timings of the learners. Case "dqn-cartpole" is rl-baselines3-zoo's
+// CartPole-v1 DQN workload (configs/bench/sb3-zoo-dqn-cartpole.toml; SB3 2.2.1 needs 159–179 s
+// for it on these machines); case "td3-hopper" times TD3 with the paper's 2×100 networks on
+// Hopper-v4 for a short run. One JSON line per case.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "apps/command.h"
+#include "gairl/core/error.h"
+#include "gairl/core/paths.h"
+#include "gairl/rl/trainers.h"
+
+namespace gairl::app {
+namespace {
+namespace fs = std::filesystem;
+
+struct BenchArgs {
+  std::string which = "all";
+  int64_t td3_steps = 12'000;
+  bool keep = false;
+};
+
+fs::path scratch_dir(const std::string& name) {
+  return fs::temp_directory_path() / fmt::format("gairl-bench-{}-{}", name, ::getpid());
+}
+
+void dqn_cartpole(const BenchArgs& a) {
+  TrainRequest req;
+  req.algo = "dqn";
+  req.config = find_data("configs/bench/sb3-zoo-dqn-cartpole.toml");
+  req.out_dir = scratch_dir("dqn");
+  req.progress = false;
+  const TrainResult r = run_training(req);
+  const auto& s = r.summary;
+  const double wall = s["wall_s"].get<double>();
+  const nlohmann::json line = {{"bench", "rl/dqn_cartpole_sb3_zoo"},
+                               {"wall_s", wall},
+                               {"env_steps", s["env_steps"]},
+                               {"gradient_steps", s["updates"]},
+                               {"env_steps_per_s", s["env_steps"].get<double>() / wall},
+                               {"eval_mean", s["eval"]["mean"]},
+                               {"eval_std", s["eval"]["std"]},
+                               {"eval_episodes", s["eval"]["episodes"]},
+                               {"sb3_2_2_1_wall_s", "159-179"},
+                               {"speedup_vs_sb3", 159.0 / wall}};
+  std::printf("%s\n", line.dump().c_str());
+  std::fflush(stdout);
+  if (!a.keep) fs::remove_all(req.out_dir);
+}
+
+void td3_hopper(const BenchArgs& a) {
+  TrainRequest req;
+  req.algo = "td3";
+  req.env_id = "Hopper-v4";
+  req.steps = a.td3_steps;
+  req.out_dir = scratch_dir("td3");
+  req.progress = false;
+  // Paper networks (the defaults: 2×100 tanh); 1,000 random steps, then one update per step.
+  req.overrides = {"loop.learning_starts=1000", "loop.eval_freq=0", "loop.eval_episodes=1",
+                   "run.checkpoint_freq=0"};
+  const TrainResult r = run_training(req);
+  const auto& s = r.summary;
+  const double wall = s["wall_s"].get<double>();
+  const nlohmann::json line = {{"bench", "rl/td3_hopper_2x100"},
+                               {"wall_s", wall},
+                               {"env_steps", s["env_steps"]},
+                               {"gradient_steps", s["updates"]},
+                               {"env_steps_per_s", s["env_steps"].get<double>() / wall},
+                               {"batch_size", 256},
+                               {"networks", "actor and twin critics 2x100 tanh"}};
+  std::printf("%s\n", line.dump().c_str());
+  std::fflush(stdout);
+  if (!a.keep) fs::remove_all(req.out_dir);
+}
+
+const CommandRegistrar kBenchRl(90, [](CLI::App& root) {
+  CLI::App& bench = command_group(root, "bench", "benchmarks (JSON lines)");
+  auto a = std::make_shared<BenchArgs>();
+  CLI::App* cmd = bench.add_subcommand("rl", "time the off-policy learners end to end");
+  cmd->add_option("--case", a->which, "dqn-cartpole, td3-hopper or all (default)")
+      ->check(CLI::IsMember({"dqn-cartpole", "td3-hopper", "all"}));
+  cmd->add_option("--td3-steps", a->td3_steps, "environment steps of the TD3 run (default 12000)");
+  cmd->add_flag("--keep", a->keep, "keep the run folders (printed paths under the temp dir)");
+  cmd->callback([a] {
+    if (a->which == "dqn-cartpole" || a->which == "all") dqn_cartpole(*a);
+    if (a->which == "td3-hopper" || a->which == "all") td3_hopper(*a);
+  });
+});
+
+}  // namespace
+}  // namespace gairl::app

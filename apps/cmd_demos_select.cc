@@ -1,0 +1,160 @@
+// gairl demos select: picks the demonstrators of a training run that saved its evaluation
+// policies (run.save_eval_policies = true):
+//   optimal    = the policy of the best evaluation (the run's best_policy/),
+//   suboptimal = the policy of the evaluation whose normalised return
+//                (mean − random) / (best − random) is closest to --fraction (default 0.6;
+//                the earliest on ties; a learning curve can jump past the fraction in one
+//                evaluation, so "the first that reaches it" may be an optimal policy),
+// where "random" is the mean return of uniformly random actions over the same evaluation
+// episodes, so the rule also works for tasks with negative returns. Each is re-evaluated over
+// --episodes seeded episodes and written with extra.quality and the figures to OUT/optimal and
+// OUT/suboptimal. One JSON line per policy.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include "apps/command.h"
+#include "gairl/core/error.h"
+#include "gairl/envs/env.h"
+#include "gairl/envs/registry.h"
+#include "gairl/rl/evaluate.h"
+#include "gairl/rl/policy.h"
+#include "gairl/rl/tensor_file.h"
+
+namespace gairl::app {
+namespace {
+namespace fs = std::filesystem;
+
+struct SelectArgs {
+  std::string run_dir;
+  std::string out;
+  double fraction = 0.6;
+  int episodes = 20;
+  uint64_t seed = 2'000'000;
+};
+
+nlohmann::json read_json(const fs::path& f) {
+  std::ifstream in(f);
+  if (!in) throw IoError(fmt::format("{}: not found", f.string()));
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(fmt::format("{}: not valid JSON ({})", f.string(), e.what()));
+  }
+}
+
+void copy_policy(const fs::path& from, const fs::path& to, const std::string& quality,
+                 const nlohmann::json& facts) {
+  Policy p = Policy::load(from);
+  p.extra["quality"] = quality;
+  p.extra["selection"] = facts;
+  TensorMap critic;
+  if (fs::exists(from / "critic.safetensors"))
+    critic = load_tensor_file(from / "critic.safetensors").first;
+  fs::remove_all(to);
+  if (critic.empty())
+    p.save(to);
+  else
+    p.save(to, "critic.safetensors", critic);
+}
+
+void run_select(const SelectArgs& a) {
+  const fs::path run(a.run_dir);
+  const nlohmann::json summary = read_json(run / "summary.json");
+  const auto& evals = summary.at("evaluations");
+  if (evals.empty()) throw IoError(fmt::format("{}: the run has no evaluations", a.run_dir));
+  const std::string env_id = summary.at("env").get<std::string>();
+  const auto& loop = summary.at("config").at("loop");
+  const int n = loop.at("eval_episodes").get<int>();
+  const uint64_t eval_seed = loop.at("eval_seed").get<uint64_t>();
+
+  std::unique_ptr<Env> env = make_env(env_id);
+  Rng rng(0);
+  const Space& as = env->action_space();
+  const EvalResult random = evaluate(
+      *env,
+      [&](const Vec&) {
+        if (as.is_discrete()) return Action::discrete(rng.integer(as.n()));
+        Vec v(as.dim());
+        for (int i = 0; i < v.size(); ++i) v[i] = float(rng.uniform(as.low()[i], as.high()[i]));
+        return Action::box(std::move(v));
+      },
+      n, eval_seed);
+  double best = -INFINITY;
+  int64_t best_step = 0;
+  for (const auto& e : evals)
+    if (e.at("mean").get<double>() > best) {
+      best = e.at("mean").get<double>();
+      best_step = e.at("env_steps").get<int64_t>();
+    }
+  const double span = best - random.mean;
+  int64_t sub_step = -1;
+  double sub_mean = 0, sub_gap = INFINITY;
+  for (const auto& e : evals) {
+    const double m = e.at("mean").get<double>();
+    const double gap = span > 0 ? std::abs((m - random.mean) / span - a.fraction) : INFINITY;
+    if (gap < sub_gap) {
+      sub_gap = gap;
+      sub_step = e.at("env_steps").get<int64_t>();
+      sub_mean = m;
+    }
+  }
+  if (sub_step < 0)
+    throw IoError(fmt::format("{}: no evaluation beats the random policy's {:.1f}", a.run_dir,
+                              random.mean));
+  const fs::path sub_dir = run / "evals" / fmt::format("step_{:09d}", sub_step);
+  if (!fs::exists(sub_dir))
+    throw IoError(
+        fmt::format("{}: missing; train with --set run.save_eval_policies=true", sub_dir.string()));
+
+  const fs::path out(a.out);
+  struct Pick {
+    std::string quality;
+    fs::path from;
+    int64_t step;
+    double train_eval_mean;
+  };
+  for (const Pick& p : {Pick{"optimal", run / "best_policy", best_step, best},
+                        Pick{"suboptimal", sub_dir, sub_step, sub_mean}}) {
+    const Policy pol = Policy::load(p.from);
+    const EvalResult r = evaluate(pol, a.episodes, a.seed);
+    const nlohmann::json facts = {
+        {"run", a.run_dir},
+        {"env_steps", p.step},
+        {"training_eval_mean", p.train_eval_mean},
+        {"random_mean", random.mean},
+        {"best_mean", best},
+        {"rule", p.quality == "optimal"
+                     ? std::string("the best evaluation of the run")
+                     : fmt::format("the evaluation with (mean - random) / (best - random) "
+                                   "closest to {}",
+                                   a.fraction)},
+        {"eval", {{"episodes", r.episodes}, {"mean", r.mean}, {"std", r.std}, {"seed", a.seed}}}};
+    copy_policy(p.from, out / p.quality, p.quality, facts);
+    nlohmann::json line = facts;
+    line["quality"] = p.quality;
+    line["policy"] = (out / p.quality).string();
+    std::printf("%s\n", line.dump().c_str());
+  }
+}
+
+const CommandRegistrar kSelect(41, [](CLI::App& root) {
+  CLI::App& demos = command_group(root, "demos", "demonstration datasets (Minari layout)");
+  auto a = std::make_shared<SelectArgs>();
+  CLI::App* cmd = demos.add_subcommand(
+      "select", "pick the optimal and suboptimal demonstrator policies of a training run");
+  cmd->add_option("RUN_DIR", a->run_dir, "run folder (trained with run.save_eval_policies)")
+      ->required();
+  cmd->add_option("--out", a->out, "writes OUT/optimal and OUT/suboptimal")->required();
+  cmd->add_option("--fraction", a->fraction, "normalised return of the suboptimal policy (0.6)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--episodes", a->episodes, "re-evaluation episodes (default 20)");
+  cmd->add_option("--seed", a->seed, "seed of the re-evaluation episodes");
+  cmd->callback([a] { run_select(*a); });
+});
+
+}  // namespace
+}  // namespace gairl::app

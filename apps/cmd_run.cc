@@ -1,0 +1,63 @@
+// gairl run: the whole GAIRL experiment of one config — Part 1, Part 2 and the four comparison
+// agents — with the results table, summary.json and learning curves (pipeline/gairl_trainer.h).
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apps/command.h"
+#include "gairl/core/error.h"
+#include "gairl/pipeline/gairl_trainer.h"
+#include "gairl/rl/run_output.h"
+
+namespace gairl::app {
+namespace {
+
+struct RunArgs {
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string out;
+  bool quiet = false;
+};
+
+void run_gairl_command(const RunArgs& a) {
+  // Everything is checked before any training starts.
+  const GairlRunConfig cfg = load_gairl_config(a.config, a.overrides);
+  const std::filesystem::path dir =
+      a.out.empty() ? default_run_dir(cfg.env, "gairl", static_cast<uint64_t>(cfg.seed))
+                    : std::filesystem::path(a.out);
+  if (std::filesystem::exists(dir / "feedback.jsonl"))
+    throw ConfigError("--out " + dir.string() + ": already holds a run (feedback.jsonl)");
+  GairlRunOptions opt;
+  opt.out_dir = dir;
+  opt.progress = !a.quiet;
+  const GairlRunResult r = run_gairl(cfg, opt);
+  std::printf("%s", format_gairl_table(r.summary).c_str());
+  std::printf("feedback events %lld (+%lld / -%lld); run folder %s\n",
+              static_cast<long long>(r.summary["feedback"]["events"].get<int64_t>()),
+              static_cast<long long>(r.summary["feedback"]["positive"].get<int64_t>()),
+              static_cast<long long>(r.summary["feedback"]["negative"].get<int64_t>()),
+              dir.string().c_str());
+}
+
+const CommandRegistrar kRun(20, [](CLI::App& root) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "run",
+      "GAIRL (Algorithm 1) and its comparison agents GAIL, DQND/TD3D, DQNH/TD3H, BC on one "
+      "task; prints the results table, writes summary.json, feedback.jsonl, curves/");
+  cmd->add_option("config", args->config,
+                  "TOML settings (default: built-in CartPole-v1, suboptimal demonstrations, "
+                  "simulated trainer; see configs/gairl/cartpole.toml)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--set", args->overrides,
+                  "override a setting, e.g. --set alpha=0.5 --set part2.total_steps=20000");
+  cmd->add_option("--out", args->out, "run folder (default: runs/{env}__gairl__{seed}__{time})");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress on stderr");
+  cmd->callback([args] { run_gairl_command(*args); });
+});
+
+}  // namespace
+}  // namespace gairl::app

@@ -1,0 +1,83 @@
+// FeedbackChannel: steps to the feedback source, feedback to the log, the buffer and H.
+#include "gairl/pipeline/feedback_channel.h"
+
+#include <fmt/format.h>
+
+#include <utility>
+
+#include "gairl/core/error.h"
+
+namespace gairl {
+
+namespace {
+// Steps kept for resolving feedback: 4 s of Deep TAMER's window at 15 fps is 60 steps; a wide
+// margin costs little memory.
+constexpr size_t kHistory = 4096;
+}  // namespace
+
+FeedbackChannel::FeedbackChannel(std::string run_id, FeedbackSource& source, HumanRewardNet& h,
+                                 const Space& action_space, FeedbackLog* log, double fps,
+                                 int train_every)
+    : run_(std::move(run_id)),
+      source_(source),
+      h_(h),
+      act_space_(action_space),
+      log_(log),
+      dt_(1.0 / fps),
+      train_every_(train_every) {
+  if (!(fps > 0)) throw ConfigError(fmt::format("feedback: fps must be > 0 (got {})", fps));
+  if (train_every < 1)
+    throw ConfigError(fmt::format("feedback: train_every must be >= 1 (got {})", train_every));
+}
+
+void FeedbackChannel::observe(int episode, int step, const Vec& obs, const Action& action,
+                              const Vec& next_obs, double reward, bool terminated, bool truncated) {
+  ShownStep s;
+  s.run = run_;
+  s.episode = offset_ + episode;
+  s.step = step;
+  s.obs = obs;
+  s.action = action;
+  // A display at fps: step k of the run appears at k / fps seconds.
+  s.shown_time = static_cast<double>(shown_++) * dt_;
+  s.next_obs = next_obs;
+  s.reward = reward;
+  s.terminated = terminated;
+  s.truncated = truncated;
+  if (s.episode > max_episode_) max_episode_ = s.episode;
+  history_[s.id()] = Pair{obs, act_space_.encode(action)};
+  order_.push_back(s.id());
+  if (order_.size() > kHistory) {
+    history_.erase(order_.front());
+    order_.pop_front();
+  }
+  source_.observe(s);
+  for (FeedbackEvent& e : source_.take_feedback()) pending_.push_back(std::move(e));
+  if (shown_ % train_every_ == 0) flush();
+}
+
+void FeedbackChannel::flush() {
+  if (pending_.empty()) return;
+  if (buffer_ == nullptr) throw InvalidState("FeedbackChannel: no buffer to store feedback in");
+  if (log_ != nullptr) log_->append(pending_);  // durable before it is learnt from
+  for (const FeedbackEvent& e : pending_) {
+    if (e.press < 0 || e.press != last_press_) {
+      ++counts_.events;
+      if (e.value > 0) ++counts_.positive;
+      if (e.value < 0) ++counts_.negative;
+    }
+    last_press_ = e.press;
+    auto it = history_.find(e.step_id());
+    if (it == history_.end()) {
+      ++counts_.unresolved;
+      continue;
+    }
+    buffer_->add(it->second.obs, it->second.action, e.value, e.weight);
+    ++counts_.labels;
+  }
+  pending_.clear();
+  // Algorithm 1: feedback received → sample minibatches from the buffer → RMSprop on L_hrn.
+  counts_.h_updates += h_.train(*buffer_).updates;
+}
+
+}  // namespace gairl

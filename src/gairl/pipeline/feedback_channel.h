@@ -1,0 +1,76 @@
+// FeedbackChannel: what connects an agent's environment steps to the human reward net in both
+// parts of Algorithm 1. Every step goes to the feedback source (simulated trainer, replayed log
+// or a person) as it would be shown on a display at `fps`; arriving feedback is resolved to the
+// (s, a) it names, and every `train_every` steps the batch that arrived is appended to the
+// feedback log (one durable write per batch), stored as labelled pairs in the current buffer (B1
+// in Part 1, B2 in Part 2) and followed by the net's RMSprop updates.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "gairl/core/space.h"
+#include "gairl/feedback/feedback_log.h"
+#include "gairl/feedback/feedback_source.h"
+#include "gairl/feedback/human_reward_net.h"
+
+namespace gairl {
+
+struct FeedbackCounts {
+  int64_t events = 0;      // key presses received (pieces of one credit-split press count once)
+  int64_t positive = 0;    // presses with R_h > 0
+  int64_t negative = 0;    // presses with R_h < 0
+  int64_t labels = 0;      // labelled pairs stored (more than presses when credit is split)
+  int64_t unresolved = 0;  // labels naming a step no longer (or never) in the history
+  int64_t h_updates = 0;   // RMSprop steps of H driven by feedback
+};
+
+class FeedbackChannel {
+ public:
+  // Keeps references; all must outlive the channel. `log` may be null (no log written).
+  FeedbackChannel(std::string run_id, FeedbackSource& source, HumanRewardNet& h,
+                  const Space& action_space, FeedbackLog* log, double fps, int train_every);
+
+  // The buffer the next labels go to (B1, then B2).
+  void set_buffer(LabelledPairs* buffer) { buffer_ = buffer; }
+  // Episodes are numbered across the whole run: the source sees episode offset + local episode,
+  // so Part 2's first episode follows Part 1's last.
+  void start_part(int episode_offset) { offset_ = episode_offset; }
+  int next_episode() const { return max_episode_ + 1; }
+
+  // One environment step (local episode index and 0-based step inside it).
+  void observe(int episode, int step, const Vec& obs, const Action& action, const Vec& next_obs,
+               double reward, bool terminated, bool truncated);
+  // Stores and learns from what arrived since the last flush (called every train_every steps
+  // and at the end of a part).
+  void flush();
+
+  const FeedbackCounts& counts() const { return counts_; }
+
+ private:
+  struct Pair {
+    Vec obs;
+    Vec action;
+  };
+  std::string run_;
+  FeedbackSource& source_;
+  HumanRewardNet& h_;
+  const Space& act_space_;
+  FeedbackLog* log_;
+  double dt_;
+  int train_every_;
+  LabelledPairs* buffer_ = nullptr;
+  int offset_ = 0;
+  int max_episode_ = -1;
+  int64_t shown_ = 0;
+  std::map<StepId, Pair> history_;
+  std::deque<StepId> order_;
+  std::vector<FeedbackEvent> pending_;
+  int64_t last_press_ = -2;
+  FeedbackCounts counts_;
+};
+
+}  // namespace gairl

@@ -1,0 +1,169 @@
+// GAIRL run settings: validation, the per-task α, the built-in default, and loading a config so
+// that everything a run needs is checked before it starts.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "gairl/core/error.h"
+#include "gairl/core/paths.h"
+#include "gairl/envs/registry.h"
+#include "gairl/feedback/feedback_event.h"
+#include "gairl/feedback/outcome.h"
+#include "gairl/imitation/dataset.h"
+#include "gairl/pipeline/gairl_trainer.h"
+
+namespace gairl {
+
+namespace fs = std::filesystem;
+
+void FeedbackSettings::validate(const SettingsContext& c) const {
+  if (source != "simulated" && source != "replay")
+    c.fail("source", fmt::format("must be \"simulated\" or \"replay\" (got \"{}\")", source));
+  if (source == "replay")
+    c.require(!replay_log.empty(), "replay_log", "a feedback log path when source = \"replay\"",
+              replay_log);
+  c.require(fps > 0 && std::isfinite(fps), "fps", "> 0", fps);
+  c.require(train_every >= 1, "train_every", ">= 1", train_every);
+  c.require(feedback_probability >= 0 && feedback_probability <= 1, "feedback_probability",
+            "in [0, 1]", feedback_probability);
+  c.require(mistake_probability >= 0 && mistake_probability <= 1, "mistake_probability",
+            "in [0, 1]", mistake_probability);
+  if (delay != "none" && delay != "uniform")
+    c.fail("delay", fmt::format("must be \"none\" or \"uniform\" (got \"{}\")", delay));
+  c.require(min_delay >= 0 && min_delay <= max_delay, "min_delay", "in [0, max_delay]", min_delay);
+  c.require(budget >= -1, "budget", ">= -1 (-1: unlimited)", budget);
+  c.require(margin >= 0, "margin", ">= 0", margin);
+}
+
+void PipelineEvalConfig::validate(const SettingsContext& c) const {
+  c.require(final_episodes >= 1, "final_episodes", ">= 1", final_episodes);
+  c.require(test_runs >= 1, "test_runs", ">= 1", test_runs);
+  c.require(curve_episodes >= 1, "curve_episodes", ">= 1", curve_episodes);
+  c.require(curve_freq >= 1, "curve_freq", ">= 1", curve_freq);
+  c.require(seed >= 0, "seed", ">= 0", seed);
+}
+
+void GairlRunConfig::validate(const SettingsContext& c) const {
+  c.require(seed >= 0, "seed", ">= 0", seed);
+  c.require(demo_episodes >= 0, "demo_episodes", ">= 0", demo_episodes);
+  if (demo_quality != "optimal" && demo_quality != "suboptimal")
+    c.fail("demo_quality",
+           fmt::format("must be \"optimal\" or \"suboptimal\" (got \"{}\")", demo_quality));
+  // −1 is the "task default" marker of the built-in config; load_gairl_config refuses it when a
+  // file or --set gives it.
+  c.require(alpha >= 0 || alpha == -1, "alpha", ">= 0", alpha);
+  c.require(std::isfinite(alpha), "alpha", "finite", alpha);
+  c.require(alpha1 >= 0 && std::isfinite(alpha1), "alpha1", ">= 0", alpha1);
+}
+
+double default_alpha(const std::string& env_id) {
+  if (env_id == "CartPole-v1" || env_id == "MountainCar-v0" || env_id == "LunarLander-v2" ||
+      env_id == "LunarLanderContinuous-v2")
+    return 1.0;
+  if (env_id == "InvertedDoublePendulum-v4" || env_id == "Hopper-v4" || env_id == "HalfCheetah-v4")
+    return 0.5;
+  throw ConfigError(fmt::format("alpha: no task default for {}; set alpha", env_id));
+}
+
+GairlRunConfig default_gairl_config() {
+  GairlRunConfig c;
+  // Part 1: GAIL with the CartPole budget of a quick run (the paper's 1M is for full runs).
+  c.gail.total_steps = 30'000;
+  c.gail.trpo.timesteps_per_batch = 1024;
+  // Part 2 and the DQN baselines: rl-baselines3-zoo's tuned CartPole-v1 DQN (configs/dqn).
+  c.part2.total_steps = 50'000;
+  c.part2.learning_starts = 1000;
+  c.part2.train_freq = 256;
+  c.part2.gradient_steps = 128;
+  c.part2.eval_freq = 5000;
+  c.part2.eval_episodes = 10;
+  c.dqn.learning_rate = 2.3e-3;
+  c.dqn.batch_size = 64;
+  c.dqn.buffer_size = 100'000;
+  c.dqn.target_update_interval = 10;
+  c.dqn.exploration_fraction = 0.16;
+  c.dqn.exploration_final_eps = 0.04;
+  c.dqn.net.hidden = {256, 256};
+  c.dqn.net.activation = "relu";
+  return c;
+}
+
+GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::string>& overrides) {
+  ConfigFile doc = file.empty() ? ConfigFile() : ConfigFile::load(file);
+  doc.set_all(overrides);
+  GairlRunConfig c = default_gairl_config();
+  doc.section("", c);
+  const std::string& name = doc.name();
+  if (doc.has("alpha") && c.alpha < 0)
+    throw ConfigError(fmt::format("{}: alpha must be >= 0 (got {})", name, c.alpha));
+  // The env id, N and the goal/failure rules exist for this task.
+  try {
+    (void)make_env(c.env);
+    (void)feedback_scale(c.env);
+  } catch (const ConfigError& e) {
+    throw ConfigError(fmt::format("{}: env = \"{}\": {}", name, c.env, e.what()));
+  }
+  if (c.alpha < 0) {
+    c.alpha = default_alpha(c.env);
+  }
+  // A relative folder: as given if it exists, else among the installed data files.
+  auto locate = [](const std::string& p) {
+    fs::path dir = p;
+    if (!fs::exists(dir) && dir.is_relative()) {
+      try {
+        dir = find_data(p);
+      } catch (const IoError&) {
+      }
+    }
+    return dir;
+  };
+  if (c.demos.empty()) c.demos = fmt::format("data/demos/{}/{}", c.env, c.demo_quality);
+  if (c.demos == "builtin") {
+    if (c.env != "CartPole-v1")
+      throw ConfigError(fmt::format(
+          "{}: demos = \"builtin\": built-in demonstrations exist only for CartPole-v1; give a "
+          "dataset folder for {} (e.g. data/demos/{}/{})",
+          name, c.env, c.env, c.demo_quality));
+  } else {
+    const fs::path dir = locate(c.demos);
+    if (!fs::is_directory(dir))
+      throw ConfigError(fmt::format(
+          "{}: demos = \"{}\": no such dataset folder (scripts/make-demonstrators.sh makes them)",
+          name, c.demos));
+    DatasetInfo info;
+    try {
+      info = read_dataset_info(dir);
+    } catch (const Error& e) {
+      throw ConfigError(fmt::format("{}: demos = \"{}\": {}", name, c.demos, e.what()));
+    }
+    if (info.env_id != c.env)
+      throw ConfigError(fmt::format("{}: demos = \"{}\": recorded on {}, not {} (env)", name,
+                                    c.demos, info.env_id, c.env));
+  }
+  if (c.feedback.source == "replay" && !fs::exists(c.feedback.replay_log))
+    throw ConfigError(fmt::format("{}: [feedback] replay_log = \"{}\": no such file", name,
+                                  c.feedback.replay_log));
+  if (c.feedback.source == "simulated") {
+    if (c.feedback.expert.empty())
+      c.feedback.expert = fmt::format("data/demonstrators/{}/optimal", c.env);
+    if (c.feedback.expert == "controller") {
+      if (c.env != "CartPole-v1")
+        throw ConfigError(fmt::format(
+            "{}: [feedback] expert = \"controller\": the hand-written controller is CartPole-v1's, "
+            "not {}'s",
+            name, c.env));
+    } else {
+      const fs::path dir = locate(c.feedback.expert);
+      if (!fs::exists(dir / "policy.json"))
+        throw ConfigError(fmt::format(
+            "{}: [feedback] expert = \"{}\": no policy folder there (the simulated trainer judges "
+            "with the optimal demonstrator; scripts/make-demonstrators.sh makes it)",
+            name, c.feedback.expert));
+      c.feedback.expert = dir.string();
+    }
+  }
+  return c;
+}
+
+}  // namespace gairl

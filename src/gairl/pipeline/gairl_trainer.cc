@@ -1,0 +1,458 @@
+// The two-part GAIRL trainer and the four comparison agents of one run (Algorithm 1).
+#include "gairl/pipeline/gairl_trainer.h"
+
+#include <fmt/format.h>
+
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include "gairl/core/error.h"
+#include "gairl/core/paths.h"
+#include "gairl/envs/registry.h"
+#include "gairl/feedback/feedback_replay.h"
+#include "gairl/feedback/oracle.h"
+#include "gairl/feedback/simulated_trainer.h"
+#include "gairl/imitation/controller_demos.h"
+#include "gairl/imitation/dataset.h"
+#include "gairl/imitation/expert_data.h"
+#include "gairl/pipeline/demos.h"
+#include "gairl/pipeline/feedback_channel.h"
+#include "gairl/pipeline/rewards.h"
+#include "gairl/rl/evaluate.h"
+#include "gairl/rl/policy.h"
+#include "gairl/rl/replay_buffer.h"
+
+namespace gairl {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Independent seeds for the run's streams (splitmix64 of seed and stream index).
+uint64_t child_seed(uint64_t seed, uint64_t k) {
+  uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (k + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A learning curve: env steps → mean ± std of the true return.
+class Curve {
+ public:
+  explicit Curve(fs::path path) : out_(path) {
+    if (!out_) throw IoError(fmt::format("{}: cannot be written", path.string()));
+    out_ << "env_steps,mean,std,episodes\n";
+  }
+  void add(int64_t steps, const EvalResult& r) {
+    out_ << steps << ',' << fmt::format("{:.6g},{:.6g}", r.mean, r.std) << ',' << r.episodes
+         << '\n';
+    out_.flush();
+  }
+
+ private:
+  std::ofstream out_;
+};
+
+ActFn stochastic_act(const StochasticPolicy& pi) {
+  auto p = std::make_shared<StochasticPolicy>(pi);
+  auto raw = std::make_shared<Vec>();
+  return [p, raw](const Vec& obs) {
+    const int i = p->mode(obs, *raw);
+    return p->discrete() ? Action::discrete(i) : Action::box(*raw);
+  };
+}
+
+// The final evaluation: the paper's mean over `final_episodes`, and the variance of the final
+// policy over `test_runs` further episodes (its stability analysis).
+nlohmann::json final_eval(Env& env, const ActFn& act, const PipelineEvalConfig& c) {
+  const EvalResult r = evaluate(env, act, c.final_episodes, static_cast<uint64_t>(c.seed));
+  const EvalResult t =
+      evaluate(env, act, c.test_runs, static_cast<uint64_t>(c.seed + c.final_episodes));
+  return {{"eval", r.to_json(false)},
+          {"test_runs",
+           {{"runs", t.episodes},
+            {"mean", t.mean},
+            {"variance", t.std * t.std},
+            {"returns", t.returns}}}};
+}
+
+// Part 2 and its baselines: evaluations go to the curve (shifted by `offset` steps, Part 1's),
+// steps go to the feedback channel when there is one.
+class Part2Observer : public LoopObserver {
+ public:
+  Part2Observer(Curve& curve, int64_t offset, FeedbackChannel* channel,
+                std::function<void(const std::string&)> log, std::string name)
+      : curve_(curve),
+        offset_(offset),
+        channel_(channel),
+        log_(std::move(log)),
+        name_(std::move(name)) {}
+  // The live page's hook: every step, with the episode numbered across the run.
+  void set_live(const std::function<void(const LiveStep&)>* live, int episode_offset,
+                double alpha) {
+    live_ = live;
+    episode_offset_ = episode_offset;
+    alpha_ = alpha;
+  }
+  void on_step(OffPolicyLoop& loop, const StepEvent& e) override {
+    if (channel_)
+      channel_->observe(static_cast<int>(e.episode), e.episode_step, e.obs, e.action, e.next_obs,
+                        e.env_reward, e.terminated, e.truncated);
+    if (live_ && *live_)
+      (*live_)(LiveStep{"part2", episode_offset_ + static_cast<int>(e.episode), e.episode_step,
+                        loop.env(), e.env_reward, e.terminated, e.truncated, alpha_});
+  }
+  void on_eval(OffPolicyLoop&, const EvalEvent& e) override {
+    curve_.add(offset_ + e.env_steps, e.result);
+    if (log_)
+      log_(fmt::format("  {:<6} step {:>7}  return {:7.1f} ± {:5.1f}", name_, e.env_steps,
+                       e.result.mean, e.result.std));
+  }
+
+ private:
+  Curve& curve_;
+  int64_t offset_;
+  FeedbackChannel* channel_;
+  std::function<void(const std::string&)> log_;
+  std::string name_;
+  const std::function<void(const LiveStep&)>* live_ = nullptr;
+  int episode_offset_ = 0;
+  double alpha_ = 0;
+};
+
+std::unique_ptr<OffPolicyAgent> make_agent(const GairlRunConfig& c, const Env& env, Rng& rng) {
+  if (env.action_space().is_discrete())
+    return std::make_unique<Dqn>(c.dqn, env.observation_space(), env.action_space(), c.env, rng);
+  return std::make_unique<Td3>(c.td3, env.observation_space(), env.action_space(), c.env, rng);
+}
+
+struct Part2Result {
+  nlohmann::json final;
+  int64_t env_steps = 0;
+};
+
+Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64_t seed,
+                      Curve& curve, int64_t offset, FeedbackChannel* channel,
+                      const std::function<void(const std::string&)>& log, const std::string& name,
+                      const std::function<void(const LiveStep&)>* live = nullptr,
+                      int episode_offset = 0) {
+  std::unique_ptr<Env> env = make_env(c.env), eval_env = make_env(c.env);
+  Rng rng(seed);
+  Rng agent_rng = rng.split();
+  std::unique_ptr<OffPolicyAgent> agent = make_agent(c, *env, agent_rng);
+  ReplayBuffer buffer(agent->buffer_size(), env->observation_space().flat_dim(),
+                      env->action_space().flat_dim());
+  OffPolicyConfig loop_cfg = c.part2;
+  loop_cfg.eval_freq = c.eval.curve_freq;
+  loop_cfg.eval_episodes = c.eval.curve_episodes;
+  loop_cfg.eval_seed = c.eval.seed;
+  OffPolicyLoop loop(loop_cfg, *agent, *env, *eval_env, reward, buffer, rng);
+  Part2Observer obs(curve, offset, channel, log, name);
+  if (live) obs.set_live(live, episode_offset, c.alpha);
+  loop.add_observer(&obs);
+  loop.begin(child_seed(seed, 7));
+  loop.run();
+  if (channel) channel->flush();
+  OffPolicyAgent& a = *agent;
+  Part2Result r;
+  r.final = final_eval(
+      *eval_env, [&a](const Vec& o) { return a.act(o); }, c.eval);
+  r.env_steps = loop.env_steps();
+  return r;
+}
+
+std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t seed) {
+  if (c.feedback.source == "replay")
+    return std::make_unique<FeedbackReplay>(FeedbackReplay::from_log(c.feedback.replay_log));
+  std::shared_ptr<Oracle> oracle;
+  if (c.feedback.expert == "controller") {
+    // The hand-written CartPole controller as the expert: good iff the action is its action.
+    if (c.env != "CartPole-v1")
+      throw ConfigError(fmt::format("feedback: expert = \"controller\" is CartPole-v1's, not {}'s",
+                                    c.env));
+    oracle = std::make_shared<ActionDistanceOracle>(
+        [](const Vec& obs) { return Action::discrete(cartpole_controller_action(obs)); });
+  } else {
+    // The optimal demonstrator (docs/gairl.md): its Q-values when it is a DQN, else its action.
+    std::string dir = c.feedback.expert.empty()
+                          ? fmt::format("data/demonstrators/{}/optimal", c.env)
+                          : c.feedback.expert;
+    if (!fs::exists(dir)) dir = find_data(dir).string();
+    auto expert = std::make_shared<Policy>(Policy::load(dir));
+    if (expert->env_id() != c.env)
+      throw ConfigError(fmt::format("feedback: expert {} was trained on {}, not {}", dir,
+                                    expert->env_id(), c.env));
+    if (expert->kind() == PolicyKind::kQGreedy)
+      oracle = std::make_shared<QAdvantageOracle>(
+          QAdvantageOracle::from_q_values([expert](const Vec& obs) -> Vec {
+            return expert->net().forward(expert->net_input(obs));
+          }));
+    else
+      oracle = std::make_shared<ActionDistanceOracle>(
+          [expert](const Vec& obs) { return expert->act(obs); });
+  }
+  SimulatedTrainerConfig t;
+  t.feedback_probability = c.feedback.feedback_probability;
+  t.mistake_probability = c.feedback.mistake_probability;
+  t.delay = delay_kind_from_string(c.feedback.delay);
+  t.min_delay = c.feedback.min_delay;
+  t.max_delay = c.feedback.max_delay;
+  t.budget = c.feedback.budget;
+  t.margin = c.feedback.margin;
+  t.outcome_feedback = c.feedback.outcome_feedback;
+  return std::make_unique<SimulatedTrainer>(c.env, oracle, t, seed);
+}
+
+}  // namespace
+
+GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
+  const auto t_run = std::chrono::steady_clock::now();
+  auto log = o.log;
+  if (!log && o.progress)
+    log = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+  auto say = [&](const std::string& s) {
+    if (log) log(s);
+  };
+  const uint64_t seed = static_cast<uint64_t>(c.seed);
+  const std::string run_id = o.out_dir.filename().string();
+  fs::create_directories(o.out_dir / "curves");
+
+  // ---- demonstrations ----
+  std::unique_ptr<Env> probe = make_env(c.env);
+  const bool builtin = c.demos == "builtin";
+  const std::string demos =
+      c.demos.empty() ? fmt::format("data/demos/{}/{}", c.env, c.demo_quality) : c.demos;
+  Dataset ds = builtin
+                   ? builtin_demos(c.env, c.demo_quality, c.demo_episodes, child_seed(seed, 1))
+                   : read_demos(demos, *probe, c.demo_episodes);
+  ExpertData expert = expert_data(ds, *probe, builtin ? "built-in demos" : demos);
+  std::vector<double> demo_returns;
+  for (const Episode& e : ds.episodes) demo_returns.push_back(e.total_return());
+  const auto [demo_mean, demo_std] = mean_std(demo_returns);
+  say(fmt::format("gairl run: {} — {} demonstrations ({} pairs), return {:.1f} ± {:.1f}", c.env,
+                  expert.episodes, expert.size(), demo_mean, demo_std));
+
+  // ---- H, its buffers, the feedback source and log ----
+  const int scale = feedback_scale(c.env);
+  HumanRewardNet h(probe->observation_space(), probe->action_space(), scale, c.hrn,
+                   child_seed(seed, 2));
+  LabelledPairs b1 = h.make_buffer(), b2 = h.make_buffer();
+  b1.add_demonstrations(expert.obs, expert.actions);  // Algorithm 1, lines 1–2
+  b2.add_demonstrations(expert.obs, expert.actions);
+  std::unique_ptr<FeedbackSource> own_source =
+      o.source ? nullptr : make_source(c, child_seed(seed, 3));
+  FeedbackSource& source = o.source ? *o.source : *own_source;
+  FeedbackLogHeader header;
+  header.run = run_id;
+  header.env = c.env;
+  header.scale = scale;
+  header.meta = {{"seed", c.seed}, {"source", c.feedback.source}};
+  std::unique_ptr<FeedbackLog> flog = FeedbackLog::create(o.out_dir / "feedback.jsonl", header);
+  FeedbackChannel channel(run_id, source, h, probe->action_space(), flog.get(), c.feedback.fps,
+                          c.feedback.train_every);
+  channel.set_buffer(&b1);
+
+  nlohmann::json agents = nlohmann::json::object();
+
+  // ---- Part 1: GAIL with feedback, TRPO on c_gail + α₁·H ----
+  const auto t1 = std::chrono::steady_clock::now();
+  Gail gail(make_env(c.env), expert, c.gail, child_seed(seed, 4));
+  HumanRewardModel h_live(h);
+  GairlReward part1_reward(gail.c_gail(), h_live, c.alpha1);
+  gail.set_policy_reward(&part1_reward);
+  gail.set_step_hook([&channel, &o, &c](const GeneratedStep& s) {
+    channel.observe(s.episode, s.step, s.obs, s.action, s.result.obs, s.result.reward,
+                    s.result.terminated, s.result.truncated);
+    if (o.on_step)
+      o.on_step(LiveStep{"part1", s.episode, s.step, s.env, s.result.reward, s.result.terminated,
+                         s.result.truncated, c.alpha1});
+  });
+  std::unique_ptr<Env> eval_env = make_env(c.env);
+  Curve gairl_curve(o.out_dir / "curves" / "gairl.csv");
+  Curve gail_curve(o.out_dir / "curves" / "gail.csv");
+  int64_t next_curve = c.eval.curve_freq;
+  auto curve_point = [&](Curve& a, Curve* b, const char* name) {
+    while (gail.total_steps() >= next_curve) {
+      const EvalResult r = evaluate(*eval_env, stochastic_act(gail.generator().policy()),
+                                    c.eval.curve_episodes, static_cast<uint64_t>(c.eval.seed));
+      a.add(gail.total_steps(), r);
+      if (b) b->add(gail.total_steps(), r);
+      say(fmt::format("  {:<6} step {:>7}  return {:7.1f} ± {:5.1f}", name, gail.total_steps(),
+                      r.mean, r.std));
+      next_curve += c.eval.curve_freq;
+    }
+  };
+  nlohmann::json last_acc;
+  const bool converged = gail.run_part1([&](const GailRound& r) {
+    last_acc = {{"expert", r.accuracy.expert}, {"generator", r.accuracy.generator}};
+    curve_point(gairl_curve, &gail_curve, "part1");
+    return true;
+  });
+  channel.flush();
+  const int64_t part1_steps = gail.total_steps();
+  const double part1_wall = seconds_since(t1);
+  const FeedbackCounts part1_counts = channel.counts();
+  say(fmt::format("part 1: {} env steps, {} by D's accuracies {} in {:.1f} s; {} feedback events",
+                  part1_steps, converged ? "stopped" : "budget spent (not stopped)",
+                  last_acc.dump(), part1_wall, part1_counts.events));
+
+  // What Part 1 leaves: D frozen, H as trained so far (for the H-only agent).
+  const DiscriminatorReward d_frozen = gail.frozen_reward();
+  const HumanRewardNet h_part1 = h;
+  const HumanRewardModel h_frozen(h_part1);
+
+  // ---- BC ----
+  if (!o.gairl_only) {
+    const auto t = std::chrono::steady_clock::now();
+    Bc bc(probe->observation_space(), probe->action_space(), c.bc, child_seed(seed, 5));
+    bc.fit(expert);
+    nlohmann::json a = final_eval(*eval_env, stochastic_act(bc.policy()), c.eval);
+    EvalResult point;
+    point.episodes = a["eval"]["episodes"].get<int>();
+    point.mean = a["eval"]["mean"].get<double>();
+    point.std = a["eval"]["std"].get<double>();
+    Curve(o.out_dir / "curves" / "bc.csv").add(0, point);
+    a["env_steps"] = 0;
+    a["wall_s"] = seconds_since(t);
+    agents["bc"] = a;
+    say(fmt::format("bc: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
+                    a["eval"]["std"].get<double>()));
+  }
+
+  const bool discrete = probe->action_space().is_discrete();
+  const std::string rl = discrete ? "dqn" : "td3";
+
+  // ---- Part 2: GAIRL ----
+  {
+    const auto t = std::chrono::steady_clock::now();
+    channel.set_buffer(&b2);
+    channel.start_part(channel.next_episode());
+    GairlReward reward(d_frozen, h_live, c.alpha);
+    FeedbackChannel* ch = c.feedback.part2 ? &channel : nullptr;
+    const int episode_offset = channel.next_episode();
+    Part2Result r = run_part2(c, reward, child_seed(seed, 10), gairl_curve, part1_steps, ch, log,
+                              "gairl", &o.on_step, episode_offset);
+    nlohmann::json a = r.final;
+    a["env_steps"] = part1_steps + r.env_steps;
+    a["wall_s"] = part1_wall + seconds_since(t);
+    a["part1"] = {{"env_steps", part1_steps},
+                  {"converged", converged},
+                  {"accuracy", last_acc},
+                  {"feedback_events", part1_counts.events}};
+    agents["gairl"] = a;
+    say(fmt::format("gairl: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
+                    a["eval"]["std"].get<double>()));
+  }
+  // ---- DQND/TD3D: c_gail only ----
+  if (!o.gairl_only) {
+    const auto t = std::chrono::steady_clock::now();
+    Curve curve(o.out_dir / "curves" / (rl + "d.csv"));
+    Part2Result r =
+        run_part2(c, d_frozen, child_seed(seed, 11), curve, part1_steps, nullptr, log, rl + "d");
+    nlohmann::json a = r.final;
+    a["env_steps"] = part1_steps + r.env_steps;
+    a["wall_s"] = part1_wall + seconds_since(t);
+    agents[rl + "d"] = a;
+    say(fmt::format("{}d: return {:.1f} ± {:.1f}", rl, a["eval"]["mean"].get<double>(),
+                    a["eval"]["std"].get<double>()));
+  }
+  // ---- DQNH/TD3H: H (as Part 1 left it) only ----
+  if (!o.gairl_only) {
+    const auto t = std::chrono::steady_clock::now();
+    Curve curve(o.out_dir / "curves" / (rl + "h.csv"));
+    Part2Result r =
+        run_part2(c, h_frozen, child_seed(seed, 12), curve, part1_steps, nullptr, log, rl + "h");
+    nlohmann::json a = r.final;
+    a["env_steps"] = part1_steps + r.env_steps;
+    a["wall_s"] = part1_wall + seconds_since(t);
+    agents[rl + "h"] = a;
+    say(fmt::format("{}h: return {:.1f} ± {:.1f}", rl, a["eval"]["mean"].get<double>(),
+                    a["eval"]["std"].get<double>()));
+  }
+  // ---- GAIL: TRPO continues on the live c_gail for Part 2's budget ----
+  if (!o.gairl_only) {
+    const auto t = std::chrono::steady_clock::now();
+    gail.set_policy_reward(nullptr);
+    gail.set_step_hook({});
+    gail.run(
+        [&](const GailRound&) {
+          curve_point(gail_curve, nullptr, "gail");
+          return true;
+        },
+        part1_steps + c.part2.total_steps);
+    nlohmann::json a = final_eval(*eval_env, stochastic_act(gail.generator().policy()), c.eval);
+    a["env_steps"] = gail.total_steps();
+    a["wall_s"] = part1_wall + seconds_since(t);
+    agents["gail"] = a;
+    say(fmt::format("gail: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
+                    a["eval"]["std"].get<double>()));
+  }
+
+  const FeedbackCounts& fc = channel.counts();
+  GairlRunResult out;
+  out.run_dir = o.out_dir;
+  out.h_params = h.net().params();
+  out.summary = {{"env", c.env},
+                 {"seed", c.seed},
+                 {"alpha", c.alpha},
+                 {"alpha1", c.alpha1},
+                 {"demonstrations",
+                  {{"mean", demo_mean},
+                   {"std", demo_std},
+                   {"episodes", static_cast<int>(demo_returns.size())},
+                   {"source", builtin ? "built-in " + c.demo_quality : demos}}},
+                 {"agents", agents},
+                 {"feedback",
+                  {{"events", fc.events},
+                   {"positive", fc.positive},
+                   {"negative", fc.negative},
+                   {"labels", fc.labels},
+                   {"unresolved", fc.unresolved},
+                   {"h_updates", fc.h_updates},
+                   {"part1_events", part1_counts.events},
+                   {"source", c.feedback.source},
+                   {"log", "feedback.jsonl"}}},
+                 {"wall_s", seconds_since(t_run)},
+                 {"config", settings_to_json(c)}};
+  std::ofstream f(o.out_dir / "summary.json");
+  f << out.summary.dump(2) << '\n';
+  if (!f)
+    throw IoError(fmt::format("{}: cannot be written", (o.out_dir / "summary.json").string()));
+  return out;
+}
+
+std::string format_gairl_table(const nlohmann::json& s) {
+  std::string t = fmt::format("{:<16} {:>18} {:>10} {:>8} {:>9}\n", "agent", "true return",
+                              "env steps", "wall s", "feedback");
+  const auto& d = s["demonstrations"];
+  t += fmt::format("{:<16} {:>18} {:>10} {:>8} {:>9}\n", "demonstrations",
+                   fmt::format("{:.1f} ± {:.1f}", d["mean"].get<double>(), d["std"].get<double>()),
+                   "-", "-", "-");
+  const int64_t events = s["feedback"]["events"].get<int64_t>();
+  const int64_t part1 = s["feedback"]["part1_events"].get<int64_t>();
+  for (const char* name : {"gairl", "gail", "dqnd", "td3d", "dqnh", "td3h", "bc"}) {
+    if (!s["agents"].contains(name)) continue;
+    const auto& a = s["agents"][name];
+    std::string label = name;
+    for (char& ch : label) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    // Feedback each agent's training used: GAIRL all; the others share Part 1's (BC none).
+    const std::string fb = std::string(name) == "gairl" ? std::to_string(events)
+                           : std::string(name) == "bc"  ? "0"
+                                                        : std::to_string(part1);
+    t += fmt::format("{:<16} {:>18} {:>10} {:>8.1f} {:>9}\n", label,
+                     fmt::format("{:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
+                                 a["eval"]["std"].get<double>()),
+                     a["env_steps"].get<int64_t>(), a["wall_s"].get<double>(), fb);
+  }
+  return t;
+}
+
+}  // namespace gairl

@@ -1,0 +1,193 @@
+// The two-part GAIRL trainer (paper, Algorithm 1) and the five agents one run compares:
+//   Part 1  the GAIL loop (TRPO generator, discriminator D) with feedback: the feedback source
+//           watches the generator's steps, H learns from B1, TRPO is shaped by c_gail + α₁·H
+//           (small α₁); ends by D's 0.99/0.99 accuracy rule or the Part 1 budget.
+//   Part 2  DQN (Discrete actions) or TD3 (Box) on c_gairl = c_gail + α·H with D frozen, H still
+//           learning from B2 as feedback arrives on the agent's own steps.
+// Agents, all from the same Part 1: gairl; gail (TRPO continues on the live c_gail);
+// dqnd/td3d (c_gail only); dqnh/td3h (H only, as Part 1 left it, frozen); bc.
+//
+// Configuration (TOML; every key optional, unknown keys are errors naming file and key):
+//   env = "CartPole-v1"   seed = 0
+//   demos = ""            dataset folder; "" = the shipped data/demos/<env>/<demo_quality>;
+//                         "builtin" = demonstrations of the hand-written CartPole controller
+//   demo_quality = "suboptimal"   "optimal" or "suboptimal"
+//   demo_episodes = 10    alpha = task default (1 or 0.5)   alpha1 = 0.05
+//   [feedback] FeedbackSettings   [hrn] HumanRewardNetConfig   [gail] GailConfig (Part 1)
+//   [part2] OffPolicyConfig       [dqn] DqnConfig   [td3] Td3Config   [bc] BcConfig
+//   [eval] PipelineEvalConfig
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "gairl/core/settings.h"
+#include "gairl/envs/env.h"
+#include "gairl/feedback/feedback_source.h"
+#include "gairl/feedback/human_reward_net.h"
+#include "gairl/imitation/bc.h"
+#include "gairl/imitation/gail.h"
+#include "gairl/rl/dqn.h"
+#include "gairl/rl/off_policy.h"
+#include "gairl/rl/td3.h"
+
+namespace gairl {
+
+// The feedback source and the simulated trainer's knobs (feedback/simulated_trainer.h has the
+// reasoning behind each default).
+struct FeedbackSettings {
+  std::string source = "simulated";   // "simulated" (SimulatedTrainer) or "replay" (a log)
+  std::string replay_log = "";        // source = "replay": the feedback.jsonl to play back
+  // simulated: the optimal demonstrator whose judgement the trainer imitates (a policy folder;
+  // "" = data/demonstrators/<env>/optimal). Discrete: its Q-values (good iff Q(s,a) is within
+  // `margin` of max_b Q(s,b)); continuous: distance to its action. "controller" = the
+  // hand-written CartPole-v1 controller (good iff the action is the controller's).
+  std::string expert = "";
+  double fps = 15;                    // display rate the steps are shown at (the web page's)
+  int train_every = 200;              // env steps between H updates on the feedback that arrived
+  bool part2 = true;                  // feedback also in Part 2 (Algorithm 1, Part 2)
+  double feedback_probability = 0.1;  // simulated: chance of judging a shown step; below the
+                                      // trainer's 0.3 so that the 4000-press budget lasts into
+                                      // Part 2 of a default-sized run
+  double mistake_probability = 0.05;  // simulated: chance a ±1 judgement has the wrong sign
+  std::string delay = "uniform";      // simulated: "none" or "uniform" reaction delay
+  double min_delay = 0.2;             // s, uniform delay's lower end
+  double max_delay = 1.0;             // s, uniform delay's upper end
+  int64_t budget = 4000;              // simulated: presses in the whole run; -1 = unlimited
+  double margin = 0.0;                // simulated: good iff oracle advantage >= -margin
+  bool outcome_feedback = true;       // simulated: ±N at the task's goal and failure
+  template <class V>
+  void visit(V& v) {
+    v("source", source);
+    v("replay_log", replay_log);
+    v("expert", expert);
+    v("fps", fps);
+    v("train_every", train_every);
+    v("part2", part2);
+    v("feedback_probability", feedback_probability);
+    v("mistake_probability", mistake_probability);
+    v("delay", delay);
+    v("min_delay", min_delay);
+    v("max_delay", max_delay);
+    v("budget", budget);
+    v("margin", margin);
+    v("outcome_feedback", outcome_feedback);
+  }
+  void validate(const SettingsContext& c) const;
+};
+
+struct PipelineEvalConfig {
+  int final_episodes = 100;   // episodes of the final evaluation (the paper's metric: mean return
+                              // per 100 episodes)
+  int test_runs = 10;         // test runs of the final policy for its variance (paper, stability)
+  int curve_episodes = 10;    // episodes per learning-curve point during training
+  int64_t curve_freq = 5000;  // env steps between learning-curve points
+  int64_t seed = 1'000'000;   // first evaluation episode's seed (episode i: seed + i)
+  template <class V>
+  void visit(V& v) {
+    v("final_episodes", final_episodes);
+    v("test_runs", test_runs);
+    v("curve_episodes", curve_episodes);
+    v("curve_freq", curve_freq);
+    v("seed", seed);
+  }
+  void validate(const SettingsContext& c) const;
+};
+
+struct GairlRunConfig {
+  std::string env = "CartPole-v1";  // task id
+  int64_t seed = 0;                 // the run's seed: every stream is split off it
+  std::string demos = "";  // dataset folder; "" = data/demos/<env>/<demo_quality> (shipped);
+                           // "builtin" = the hand-written CartPole controller's
+  std::string demo_quality = "suboptimal";  // optimal | suboptimal
+  int demo_episodes = 10;  // the first N demonstrated episodes (paper: 10); 0 = all
+  double alpha = -1;       // α of Part 2; left out: the task's (paper's learning curves)
+  double alpha1 = 0.05;    // α₁ of Part 1: small, so H barely shapes TRPO (paper)
+  FeedbackSettings feedback;
+  HumanRewardNetConfig hrn;
+  GailConfig gail;        // Part 1; gail.total_steps is Part 1's budget
+  OffPolicyConfig part2;  // Part 2 and the DQND/DQNH agents; total_steps each; also GAIL's
+                          // extra TRPO steps after Part 1
+  DqnConfig dqn;
+  Td3Config td3;
+  BcConfig bc;
+  PipelineEvalConfig eval;
+  template <class V>
+  void visit(V& v) {
+    v("env", env);
+    v("seed", seed);
+    v("demos", demos);
+    v("demo_quality", demo_quality);
+    v("demo_episodes", demo_episodes);
+    v("alpha", alpha);
+    v("alpha1", alpha1);
+    v("feedback", feedback);
+    v("hrn", hrn);
+    v("gail", gail);
+    v("part2", part2);
+    v("dqn", dqn);
+    v("td3", td3);
+    v("bc", bc);
+    v("eval", eval);
+  }
+  void validate(const SettingsContext& c) const;
+};
+
+// α per task (paper's learning curves): 1 for CartPole, MountainCar, LunarLander; 0.5 for
+// InvertedDoublePendulum, Hopper, HalfCheetah. ConfigError for another id.
+double default_alpha(const std::string& env_id);
+
+// The built-in default (`gairl run` without a file): CartPole-v1, suboptimal demonstrations, the
+// simulated trainer, budgets that finish in minutes on 2 cores.
+GairlRunConfig default_gairl_config();
+
+// Loads CONFIG (empty: the built-in default) with `--set` overrides onto default_gairl_config(),
+// resolves alpha, and checks everything a run needs before it starts — env id, demonstrations
+// (folder present, recorded on this env), replay log present — so a bad config fails before any
+// training, with a message naming the file and the key.
+GairlRunConfig load_gairl_config(const std::filesystem::path& file,
+                                 const std::vector<std::string>& overrides);
+
+// A step of the agent that learns from feedback (the generator in Part 1, the GAIRL agent in
+// Part 2), as the live page shows it: `env` is after the step, so env.scene() draws it.
+struct LiveStep {
+  const char* phase;  // "part1" or "part2"
+  int episode;        // episode index in the run (Part 2 continues Part 1's numbering)
+  int step;           // 0-based step inside the episode
+  const Env& env;
+  double reward;  // the true reward (shown, never learnt from)
+  bool terminated, truncated;
+  double alpha;  // the weight of H in the reward being optimised (α₁ in Part 1, α in Part 2)
+};
+
+struct GairlRunOptions {
+  std::filesystem::path out_dir;  // run folder; created; must not hold a feedback log already
+  bool progress = false;          // a progress line per stage on stderr
+  std::function<void(const std::string&)> log;  // progress sink (default: stderr)
+  // Replaces config.feedback.source when set (the web page's source); must outlive the run.
+  FeedbackSource* source = nullptr;
+  // Called after every step of the feedback-trained agent, after the feedback source saw it.
+  // The live server paces the run here (it may block: pause, frame rate).
+  std::function<void(const LiveStep&)> on_step;
+  // When true (the live server) only Part 1 and the GAIRL agent train: the baselines are skipped.
+  bool gairl_only = false;
+};
+
+struct GairlRunResult {
+  nlohmann::json summary;  // what summary.json holds
+  std::filesystem::path run_dir;
+  Vec h_params;  // H after the run (replay test compares these bitwise)
+};
+
+// Trains the five agents, writes DIR/summary.json, DIR/feedback.jsonl, DIR/curves/<agent>.csv.
+GairlRunResult run_gairl(const GairlRunConfig& config, const GairlRunOptions& options);
+
+// The table of a summary: demonstrations and the five agents, mean ± std of the true return,
+// env steps, wall time, feedback events.
+std::string format_gairl_table(const nlohmann::json& summary);
+
+}  // namespace gairl
