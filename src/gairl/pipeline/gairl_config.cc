@@ -71,14 +71,19 @@ GairlRunConfig default_gairl_config() {
   // Part 1: GAIL with the CartPole budget of a quick run (the paper's 1M is for full runs).
   c.gail.total_steps = 30'000;
   c.gail.trpo.timesteps_per_batch = 1024;
-  // Part 2 and the DQN baselines: rl-baselines3-zoo's tuned CartPole-v1 DQN (configs/dqn).
-  c.part2.total_steps = 50'000;
+  // Part 2 and the DQN baselines: rl-baselines3-zoo's tuned CartPole-v1 DQN (configs/dqn), with
+  // Double DQN, learning rate 1e-3 instead of 2.3e-3 and 80k instead of 50k steps. The zoo's
+  // setting oscillates between ~120 and 500 once learnt (its final evaluation lands on either);
+  // these three changes, measured on seed 0 against lr 6e-4, Double DQN at 1e-3 for 50k, and
+  // 5e-4 with 64 gradient steps, were the only variant whose last evaluations stayed at 500.
+  c.part2.total_steps = 80'000;
   c.part2.learning_starts = 1000;
   c.part2.train_freq = 256;
   c.part2.gradient_steps = 128;
   c.part2.eval_freq = 5000;
   c.part2.eval_episodes = 10;
-  c.dqn.learning_rate = 2.3e-3;
+  c.dqn.learning_rate = 1e-3;
+  c.dqn.double_dqn = true;
   c.dqn.batch_size = 64;
   c.dqn.buffer_size = 100'000;
   c.dqn.target_update_interval = 10;
