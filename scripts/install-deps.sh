@@ -16,7 +16,13 @@ PACKAGES=(
   libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  chromium                      # the browser test of gairl serve (scripts/test-web.sh)
 )
+# node and npm run the browser test (playwright-core); a node from elsewhere (e.g. NodeSource,
+# which bundles npm) is fine.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

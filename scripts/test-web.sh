@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The browser end-to-end test of `gairl serve` (tests/web/e2e.mjs): Debian's chromium, headless,
+# driven by playwright-core (pinned in web/package-lock.json; no browser is downloaded).
+#   scripts/test-web.sh [BUILD_DIR] [--update-docs]
+# Writes BUILD_DIR/web-test/ (logs, serve folder, screenshots/<env>.png); --update-docs copies
+# the screenshots to docs/screenshots/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=build/Release
+update_docs=0
+for a in "$@"; do
+  case $a in
+    --update-docs) update_docs=1 ;;
+    *) build=$a ;;
+  esac
+done
+gairl="$build/apps/gairl"
+chromium=${CHROMIUM:-/usr/bin/chromium}
+[ -x "$gairl" ] || { echo "test-web: $gairl is not built" >&2; exit 1; }
+command -v node >/dev/null || { echo "test-web: node is missing (scripts/install-deps.sh)" >&2; exit 1; }
+[ -x "$chromium" ] || { echo "test-web: $chromium is missing (scripts/install-deps.sh)" >&2; exit 1; }
+if [ ! -f web/node_modules/playwright-core/package.json ]; then
+  echo "test-web: npm ci (playwright-core from web/package-lock.json)"
+  (cd web && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --silent)
+fi
+CHROMIUM="$chromium" node tests/web/e2e.mjs "$gairl" "$build/web-test"
+if [ $update_docs = 1 ]; then
+  mkdir -p docs/screenshots
+  cp "$build"/web-test/screenshots/*.png docs/screenshots/
+  echo "test-web: screenshots copied to docs/screenshots/"
+fi

@@ -1,0 +1,354 @@
+// LiveSession: pacing, controls, feedback hand-in and the SSE message ring of `gairl serve`.
+#include "gairl/server/live_session.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <ctime>
+#include <optional>
+#include <set>
+#include <utility>
+
+#include "gairl/core/error.h"
+
+namespace gairl {
+
+namespace {
+constexpr size_t kLogLines = 50;  // progress lines kept for a new watcher
+
+std::string sse(const std::string& event, const nlohmann::json& data) {
+  // replace: a log line with invalid UTF-8 must not take the stream down.
+  return "event: " + event +
+         "\ndata: " + data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n\n";
+}
+
+double wall_clock() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Rejects keys other than `allowed`, naming the first unknown one.
+void only_keys(const nlohmann::json& body, const std::set<std::string>& allowed,
+               const std::string& what) {
+  if (!body.is_object()) throw ConfigError(what + ": the body must be a JSON object");
+  for (const auto& [k, v] : body.items())
+    if (!allowed.count(k)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw ConfigError(fmt::format("{}: unknown key '{}' (expected {})", what, k, list));
+    }
+}
+}  // namespace
+
+LiveSession::LiveSession(LiveSessionConfig config)
+    : config_(std::move(config)), epoch_(Clock::now()), fps_(config_.fps) {
+  if (!(config_.fps >= 1 && config_.fps <= 1000))
+    throw ConfigError(fmt::format("--fps must be in [1, 1000] (got {})", config_.fps));
+  if (config_.mode != "train" && config_.mode != "replay" && config_.mode != "watch")
+    throw ConfigError("live session mode must be train, replay or watch (got " + config_.mode +
+                      ")");
+}
+
+double LiveSession::now() const {
+  return std::chrono::duration<double>(Clock::now() - epoch_).count();
+}
+
+void LiveSession::publish(const std::string& event, const nlohmann::json& data) {
+  std::string text = sse(event, data);
+  {
+    std::lock_guard lk(hub_mu_);
+    ring_.emplace_back(++seq_, std::move(text));
+    if (ring_.size() > config_.ring) ring_.pop_front();
+  }
+  hub_cv_.notify_all();
+}
+
+std::vector<std::string> LiveSession::wait_messages(int64_t& cursor,
+                                                    std::chrono::milliseconds timeout,
+                                                    bool& closed) const {
+  std::unique_lock lk(hub_mu_);
+  hub_cv_.wait_for(lk, timeout, [&] { return closed_ || seq_ > cursor; });
+  closed = closed_;
+  std::vector<std::string> out;
+  // A watcher that fell more than the ring behind skips what it missed (frames are disposable;
+  // a reconnect's "state" snapshot restores the curve).
+  for (const auto& [seq, text] : ring_)
+    if (seq > cursor) out.push_back(text);
+  cursor = seq_;
+  return out;
+}
+
+std::vector<std::string> LiveSession::hello(int64_t& cursor) const {
+  // Under both locks (order mu_ → hub_mu_, as in show()), so the snapshot, the last frame and the
+  // cursor agree: the watcher then reads exactly the messages that came after them.
+  std::lock_guard lk(mu_);
+  std::lock_guard hk(hub_mu_);
+  cursor = seq_;
+  nlohmann::json s = status_locked();
+  s["episodes"] = episodes_;
+  s["log"] = nlohmann::json(std::vector<std::string>(log_lines_.begin(), log_lines_.end()));
+  std::vector<std::string> out = {sse("state", s)};
+  if (!last_frame_.empty()) out.push_back(last_frame_);
+  return out;
+}
+
+void LiveSession::begin_run(std::shared_ptr<WebFeedbackSource> source, std::string run_dir) {
+  nlohmann::json s;
+  {
+    std::lock_guard lk(mu_);
+    source_ = std::move(source);
+    run_dir_ = std::move(run_dir);
+    reset_ = false;
+    status_ = config_.mode == "train" ? "training" : "playing";
+    episodes_ = nlohmann::json::array();
+    episode_ = step_ = -1;
+    ep_return_ = 0;
+    ep_length_ = 0;
+    result_ = nullptr;
+    s = status_locked();
+  }
+  publish("run", s);
+}
+
+void LiveSession::end_run(const std::string& status, const nlohmann::json& detail) {
+  nlohmann::json s;
+  {
+    std::lock_guard lk(mu_);
+    status_ = status;
+    result_ = detail;
+    source_.reset();  // feedback after the run is refused (409)
+    s = status_locked();
+    s["result"] = detail;
+  }
+  publish("status", s);
+}
+
+void LiveSession::log(const std::string& line) {
+  {
+    std::lock_guard lk(mu_);
+    log_lines_.push_back(line);
+    if (log_lines_.size() > kLogLines) log_lines_.pop_front();
+  }
+  publish("log", {{"line", line}, {"t", now()}});
+}
+
+void LiveSession::show(const LiveStep& s) {
+  std::shared_ptr<WebFeedbackSource> source;
+  int64_t id = 0;
+  double t = 0;
+  {
+    std::unique_lock lk(mu_);
+    for (;;) {
+      if (stop_ || reset_) throw SessionInterrupted(stop_);
+      if (paused_) {
+        cv_.wait(lk);
+        continue;
+      }
+      // Due one frame period after the last frame; a step that took longer (a TRPO or DQN
+      // update in between) is shown at once, without catching up on the lost time.
+      const double due = last_shown_ + 1.0 / fps_;
+      const double wait = due - now();
+      if (wait <= 0) break;
+      cv_.wait_for(lk, std::chrono::duration<double>(wait));
+    }
+    t = now();
+    last_shown_ = t;
+    id = frames_++;
+    source = source_;
+    if (s.episode != episode_) {
+      ep_return_ = 0;
+      ep_length_ = 0;
+    }
+    phase_ = s.phase;
+    alpha_ = s.alpha;
+    episode_ = s.episode;
+    step_ = s.step;
+    ep_return_ += s.reward;
+    ++ep_length_;
+  }
+  if (source) source->shown(id, StepId{s.episode, s.step}, t);
+  nlohmann::json frame = {{"id", id},
+                          {"episode", s.episode},
+                          {"step", s.step},
+                          {"phase", s.phase},
+                          {"alpha", s.alpha},
+                          {"reward", s.reward},
+                          {"terminated", s.terminated},
+                          {"truncated", s.truncated},
+                          {"t", t},
+                          {"scene", s.env.scene().to_json()}};
+  std::lock_guard lk(mu_);
+  frame["return"] = ep_return_;
+  last_frame_ = sse("frame", frame);
+  {
+    std::lock_guard hk(hub_mu_);
+    ring_.emplace_back(++seq_, last_frame_);
+    if (ring_.size() > config_.ring) ring_.pop_front();
+  }
+  if (s.terminated || s.truncated) {
+    nlohmann::json episode = {{"episode", s.episode},
+                              {"phase", s.phase},
+                              {"return", ep_return_},
+                              {"length", ep_length_},
+                              {"terminated", s.terminated}};
+    episodes_.push_back(episode);
+    if (episodes_.size() > config_.max_episodes) episodes_.erase(episodes_.begin());
+    publish("episode", episode);  // under mu_ too: a new watcher's snapshot has it or will get it
+  }
+  hub_cv_.notify_all();
+}
+
+nlohmann::json LiveSession::feedback(const nlohmann::json& body) {
+  const std::string what = "POST /api/feedback";
+  only_keys(body, {"value", "step_id", "client_time", "shown_time"}, what);
+  auto number = [&](const char* key, bool required) -> std::optional<double> {
+    auto it = body.find(key);
+    if (it == body.end()) {
+      if (required) throw ConfigError(fmt::format("{}: '{}' is required", what, key));
+      return std::nullopt;
+    }
+    if (!it->is_number())
+      throw ConfigError(fmt::format("{}: '{}' must be a number (got {})", what, key, it->dump()));
+    return it->get<double>();
+  };
+  PressRequest r;
+  r.value = *number("value", true);
+  auto sid = body.find("step_id");
+  if (sid == body.end() || !sid->is_number_integer())
+    throw ConfigError(what + ": 'step_id' must be the integer id of a shown frame");
+  r.frame = sid->get<int64_t>();
+  r.client_time = *number("client_time", true);
+  r.client_shown_time = number("shown_time", false);
+
+  std::shared_ptr<WebFeedbackSource> source;
+  {
+    std::lock_guard lk(mu_);
+    source = source_;
+  }
+  if (!source)
+    throw InvalidState(config_.mode == "train" ? what + ": no training run is taking feedback now"
+                                               : what + ": this session only shows a policy (" +
+                                                     config_.mode + "); there is nothing to train");
+  const PressResult p = source->press(r, now(), wall_clock());
+  nlohmann::json steps = nlohmann::json::array();
+  for (const StepWeight& w : p.weights)
+    steps.push_back({{"episode", w.id.episode}, {"step", w.id.step}, {"weight", w.weight}});
+  const WebFeedbackStats st = source->stats();
+  nlohmann::json counts = {{"presses", st.presses}, {"goal", st.goal}, {"good", st.good},
+                           {"bad", st.bad},         {"fail", st.fail}, {"events", st.events}};
+  publish("feedback", {{"press", p.press}, {"value", r.value}, {"counts", counts}});
+  return {{"ok", true},
+          {"press", p.press},
+          {"value", r.value},
+          {"credited", steps},
+          {"received_at", {{"episode", p.received_at.episode}, {"step", p.received_at.step}}},
+          {"counts", counts},
+          {"log", source->log_path().filename().string()}};
+}
+
+nlohmann::json LiveSession::control(const nlohmann::json& body) {
+  const std::string what = "POST /api/control";
+  only_keys(body, {"action", "fps"}, what);
+  auto a = body.find("action");
+  if (a == body.end() || !a->is_string())
+    throw ConfigError(what + ": 'action' must be one of pause, resume, reset, speed");
+  const std::string action = a->get<std::string>();
+  double fps = 0;
+  if (action == "speed") {
+    auto f = body.find("fps");
+    if (f == body.end() || !f->is_number())
+      throw ConfigError(what + ": speed needs 'fps', a number of frames per second");
+    fps = f->get<double>();
+    if (!(fps >= 1 && fps <= config_.max_fps))
+      throw ConfigError(
+          fmt::format("{}: fps must be in [1, {}] (got {})", what, config_.max_fps, f->dump()));
+  } else if (body.contains("fps")) {
+    throw ConfigError(what + ": 'fps' belongs to the speed action only");
+  } else if (action != "pause" && action != "resume" && action != "reset") {
+    throw ConfigError(fmt::format(
+        "{}: unknown action '{}' (expected pause, resume, reset or speed)", what, action));
+  }
+  nlohmann::json s;
+  {
+    std::lock_guard lk(mu_);
+    if (action == "pause") paused_ = true;
+    if (action == "resume") paused_ = false;
+    if (action == "reset") reset_ = true;
+    if (action == "speed") fps_ = fps;
+    s = status_locked();
+  }
+  cv_.notify_all();
+  publish("status", s);
+  return {{"ok", true}, {"action", action}, {"state", s}};
+}
+
+nlohmann::json LiveSession::status_locked() const {
+  nlohmann::json j = {{"mode", config_.mode},
+                      {"env", config_.env},
+                      {"status", status_},
+                      {"run_dir", run_dir_},
+                      {"paused", paused_},
+                      {"fps", fps_},
+                      {"max_fps", config_.max_fps},
+                      {"frames", frames_},
+                      {"phase", phase_},
+                      {"alpha", alpha_},
+                      {"episode", episode_},
+                      {"step", step_},
+                      {"watchers", watchers.load()},
+                      {"episodes_done", episodes_.size()}};
+  if (config_.mode == "train") {
+    const int n = feedback_scale(config_.env);
+    j["keys"] = {{"goal", n}, {"good", 1}, {"bad", -1}, {"fail", -n}};
+  } else {
+    j["keys"] = nullptr;
+  }
+  if (source_) {
+    const WebFeedbackStats st = source_->stats();
+    j["feedback"] = {{"presses", st.presses},     {"goal", st.goal},
+                     {"good", st.good},           {"bad", st.bad},
+                     {"fail", st.fail},           {"events", st.events},
+                     {"delivered", st.delivered}, {"simulated", st.simulated}};
+  } else {
+    j["feedback"] = nullptr;
+  }
+  // Not exposed by the trainer's LiveStep hook yet (see docs/web.md): sent as null so the page
+  // shows "—" rather than a made-up number.
+  j["metrics"] = {{"hrn_loss", nullptr}, {"accuracy", nullptr}, {"gairl_reward", nullptr}};
+  if (!result_.is_null()) j["result"] = result_;
+  return j;
+}
+
+nlohmann::json LiveSession::state() const {
+  std::lock_guard lk(mu_);
+  nlohmann::json j = status_locked();
+  j["episodes"] = episodes_;
+  j["log"] = nlohmann::json(std::vector<std::string>(log_lines_.begin(), log_lines_.end()));
+  return j;
+}
+
+void LiveSession::stop() {
+  {
+    std::lock_guard lk(mu_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  {
+    std::lock_guard lk(hub_mu_);
+    closed_ = true;
+  }
+  hub_cv_.notify_all();
+}
+
+bool LiveSession::stopped() const {
+  std::lock_guard lk(mu_);
+  return stop_;
+}
+
+void LiveSession::wait_stopped() const {
+  std::unique_lock lk(mu_);
+  cv_.wait(lk, [&] { return stop_; });
+}
+
+}  // namespace gairl

@@ -1,0 +1,122 @@
+// LiveSession: what the run thread and the HTTP threads of `gairl serve` share. The run thread
+// shows each step through show() (paced to the frame rate, blocked while paused); the page's
+// requests change the controls and hand in feedback; every change is published as a
+// Server-Sent-Events message that any number of watchers read from one ring.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "gairl/pipeline/gairl_trainer.h"
+#include "gairl/server/web_feedback.h"
+
+namespace gairl {
+
+// Thrown out of show() (through the trainer) when the page asks for a reset or the server stops;
+// not a gairl::Error, so no layer mistakes it for a failure to report.
+class SessionInterrupted : public std::exception {
+ public:
+  explicit SessionInterrupted(bool stop) : stop_(stop) {}
+  bool stop() const { return stop_; }  // false: reset (start over)
+  const char* what() const noexcept override {
+    return stop_ ? "live session stopped" : "live session reset";
+  }
+
+ private:
+  bool stop_;
+};
+
+struct LiveSessionConfig {
+  std::string mode = "train";   // "train" (feedback trains the run), "replay" or "watch" (no
+                                // training: a saved policy or random actions)
+  std::string env;              // task id shown
+  double fps = 15;              // frames per second (HIPPO Gym's default; the page's slider 1–60)
+  double max_fps = 60;          // upper bound of `speed` requests from the page
+  size_t ring = 512;            // SSE messages kept for watchers that fall behind
+  size_t max_episodes = 10000;  // episode records kept for the learning curve
+};
+
+class LiveSession {
+ public:
+  explicit LiveSession(LiveSessionConfig config);
+
+  // ---- run thread ----
+  // A new run (train mode: its feedback source; null in replay/watch). Clears the curve.
+  void begin_run(std::shared_ptr<WebFeedbackSource> source, std::string run_dir);
+  // The run ended: status "finished" (with the run's summary), "stopped" or "error" (message).
+  void end_run(const std::string& status, const nlohmann::json& detail = {});
+  // Paces and publishes one step: waits while paused and until the frame is due, then sends its
+  // frame. Throws SessionInterrupted when a reset or stop was requested.
+  void show(const LiveStep& step);
+  // A progress line of the run (shown in the page's log).
+  void log(const std::string& line);
+
+  // ---- HTTP threads ----
+  // POST /api/feedback body. ConfigError: bad body (400); InvalidState: no training run (409).
+  nlohmann::json feedback(const nlohmann::json& body);
+  // POST /api/control body: {"action": "pause" | "resume" | "reset" | "speed", "fps": …}.
+  nlohmann::json control(const nlohmann::json& body);
+  nlohmann::json state() const;  // GET /api/state
+
+  // SSE: messages after `cursor` (advanced), waiting up to `timeout` for one. Returns the
+  // "event: …\ndata: …\n\n" texts; empty on timeout. `closed` is set once the session stopped.
+  std::vector<std::string> wait_messages(int64_t& cursor, std::chrono::milliseconds timeout,
+                                         bool& closed) const;
+  // The first messages of a new watcher: a "state" snapshot (curve included) and the last frame.
+  std::vector<std::string> hello(int64_t& cursor) const;
+
+  std::atomic<int> watchers{0};  // SSE streams open now (the HTTP layer counts them)
+
+  // Ends every wait: show() throws, watchers' streams close.
+  void stop();
+  bool stopped() const;
+  // Blocks until stop() (the serve command's main loop after a run ends).
+  void wait_stopped() const;
+  double now() const;  // s since the session started (steady clock; frame and press times)
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  nlohmann::json status_locked() const;  // mu_ held
+  void publish(const std::string& event, const nlohmann::json& data);
+
+  LiveSessionConfig config_;
+  const Clock::time_point epoch_;
+
+  // controls and run state
+  mutable std::mutex mu_;
+  mutable std::condition_variable cv_;
+  bool paused_ = false, stop_ = false, reset_ = false;
+  double fps_;
+  std::string status_ = "starting";
+  std::string run_dir_;
+  std::shared_ptr<WebFeedbackSource> source_;
+  int64_t frames_ = 0;
+  double last_shown_ = -1e9;
+  std::string phase_;
+  double alpha_ = 0;
+  int episode_ = -1, step_ = -1;
+  double ep_return_ = 0;
+  int ep_length_ = 0;
+  nlohmann::json episodes_ = nlohmann::json::array();  // {"episode","phase","return","length"}
+  std::deque<std::string> log_lines_;
+  std::string last_frame_;  // the last frame message, for new watchers
+  nlohmann::json result_;   // end_run's detail
+
+  // the SSE ring
+  mutable std::mutex hub_mu_;
+  mutable std::condition_variable hub_cv_;
+  std::deque<std::pair<int64_t, std::string>> ring_;
+  int64_t seq_ = 0;
+  bool closed_ = false;
+};
+
+}  // namespace gairl

@@ -1,0 +1,40 @@
+// `gairl serve`: a GAIRL training run whose feedback comes from the live page (optionally mixed
+// with the simulated trainer), or a saved policy / random actions shown without training; the
+// HTTP server, the session token and the run folders around it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace gairl {
+
+struct ServeOptions {
+  std::string config;                  // GAIRL config (TOML); "" = the built-in default
+  std::vector<std::string> overrides;  // --set key=value
+  std::string bind = "127.0.0.1";      // listen address; another than loopback only when asked
+  int port = 8765;                     // 0 = any free port (tests)
+  double fps = 15;                     // frame rate the shown steps run at (HIPPO Gym: 15)
+  std::string out;                     // serve folder; runs go to OUT/run-0, OUT/run-1 (after a
+                                       // reset), …; default runs/{env}__serve__{seed}__{time}
+  std::string replay;                  // policy folder (or a run folder holding one): show it
+                                       // acting, no training
+  std::string watch;                   // task id: random actions, no training (the drawing)
+  bool simulated = false;              // mix in the simulated trainer's feedback (CartPole-v1)
+  std::string credit = "deep_tamer";   // credit assignment of presses: shown | deep_tamer
+  int max_watchers = 32;               // SSE streams at once
+  int episodes = 0;                    // replay/watch: stop after this many episodes (0: never)
+  bool exit_when_done = false;         // stop serving when the run ends (default: keep the
+                                       // page up with the result until Ctrl-C)
+  uint64_t seed = 0;                   // replay/watch: first episode's seed (episode i: seed+i)
+  bool handle_signals = true;          // SIGINT/SIGTERM stop the session cleanly
+  // Called with the page's address (token included) once the server listens; default: printed.
+  std::function<void(const std::string& url, int port)> on_ready;
+};
+
+// Runs until the training run ends (exit_when_done), the episodes are shown, or SIGINT/SIGTERM.
+// Throws gairl::Error for a bad config, policy folder, address or a failed run.
+void serve(const ServeOptions& options);
+
+}  // namespace gairl

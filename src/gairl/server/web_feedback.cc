@@ -1,0 +1,167 @@
+// WebFeedbackSource: page presses → credit assignment → durable web log → the run.
+#include "gairl/server/web_feedback.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "gairl/core/error.h"
+
+namespace gairl {
+
+namespace {
+// Frames remembered for attribution: Deep TAMER looks 4 s back, which is 240 frames at 60 fps;
+// the pipeline's FeedbackChannel resolves steps over its last 4096, so older ones would be lost
+// there anyway.
+constexpr size_t kFrames = 2048;
+}  // namespace
+
+WebFeedbackSource::WebFeedbackSource(std::string run_id, std::string env_id, CreditConfig credit,
+                                     std::unique_ptr<FeedbackLog> log,
+                                     std::unique_ptr<FeedbackSource> simulated)
+    : run_(std::move(run_id)),
+      env_(std::move(env_id)),
+      scale_(feedback_scale(env_)),
+      credit_(credit),
+      log_(std::move(log)),
+      simulated_(std::move(simulated)) {
+  validate(credit_);
+  if (!log_) throw InvalidState("WebFeedbackSource: a feedback log is required");
+}
+
+void WebFeedbackSource::observe(const ShownStep& step) {
+  {
+    std::lock_guard lk(mu_);
+    last_observed_ = step.id();
+  }
+  if (simulated_) simulated_->observe(step);
+}
+
+std::vector<FeedbackEvent> WebFeedbackSource::take_feedback() {
+  std::vector<FeedbackEvent> sim;
+  if (simulated_) sim = simulated_->take_feedback();
+  std::lock_guard lk(mu_);
+  std::vector<FeedbackEvent> out = std::move(queue_);
+  queue_.clear();
+  // Delivered now, right after the step just observed: that is where a replay must hand them out.
+  for (FeedbackEvent& e : out) e.received_at = last_observed_;
+  for (FeedbackEvent& e : sim) {
+    // One press split by credit keeps one index; a new simulated press takes the next free one.
+    if (e.press < 0 || e.press != last_sim_press_) {
+      last_sim_press_ = e.press;
+      e.press = next_press_++;
+    } else {
+      e.press = next_press_ - 1;
+    }
+    ++stats_.simulated;
+    out.push_back(std::move(e));
+  }
+  stats_.delivered += static_cast<int64_t>(out.size());
+  return out;
+}
+
+void WebFeedbackSource::shown(int64_t frame, StepId id, double time) {
+  std::lock_guard lk(mu_);
+  if (!frames_.empty() && frame != frames_.back().frame + 1)
+    throw InvalidState(fmt::format("WebFeedbackSource: frame {} shown after frame {}", frame,
+                                   frames_.back().frame));
+  frames_.push_back(Frame{frame, id, time});
+  if (frames_.size() > kFrames) frames_.pop_front();
+}
+
+int64_t WebFeedbackSource::frames_shown() const {
+  std::lock_guard lk(mu_);
+  return frames_.empty() ? 0 : frames_.back().frame + 1;
+}
+
+PressResult WebFeedbackSource::press(const PressRequest& r, double now, double wall_now) {
+  check_feedback_value(r.value, scale_, "POST /api/feedback value");
+  if (!std::isfinite(r.client_time))
+    throw ConfigError("POST /api/feedback client_time must be a finite number of seconds");
+  if (r.client_shown_time && !std::isfinite(*r.client_shown_time))
+    throw ConfigError("POST /api/feedback shown_time must be a finite number of seconds");
+
+  // Presses are credited, logged and queued one at a time, so log order = press order = queue
+  // order; the run thread only waits on mu_, never on the disk.
+  std::lock_guard serial(press_mu_);
+  std::vector<FeedbackEvent> events;
+  PressResult result;
+  {
+    std::lock_guard lk(mu_);
+    if (frames_.empty()) throw ConfigError("POST /api/feedback: no step has been shown yet");
+    const int64_t first = frames_.front().frame, last = frames_.back().frame;
+    if (r.frame < first || r.frame > last)
+      throw ConfigError(fmt::format(
+          "POST /api/feedback step_id {} is not a recently shown frame (expected {} … {})", r.frame,
+          first, last));
+    const Frame& f = frames_[static_cast<size_t>(r.frame - first)];
+    // The press on the server's clock: when its frame appeared here plus the delay the page
+    // measured between showing that frame and the key (bounded by what is possible).
+    double t = now;
+    if (r.client_shown_time)
+      t = f.time +
+          std::clamp(r.client_time - *r.client_shown_time, 0.0, std::max(0.0, now - f.time));
+    if (credit_.mode == CreditMode::kShown) {
+      result.weights = {StepWeight{f.id, 1.0}};
+    } else {
+      std::vector<ShownTime> shown;
+      const double horizon = t - credit_.max_delay - 1.0;
+      for (auto it = frames_.rbegin(); it != frames_.rend() && it->time >= horizon; ++it)
+        shown.push_back(ShownTime{it->id, it->time});
+      std::reverse(shown.begin(), shown.end());
+      for (const StepWeight& w : assign_credit(shown, t, credit_).weights)
+        if (w.weight > 0) result.weights.push_back(w);
+    }
+    if (result.weights.empty()) {
+      ++stats_.uncredited;
+      throw ConfigError(
+          fmt::format("POST /api/feedback step_id {}: no shown step can take the credit", r.frame));
+    }
+    result.press = next_press_++;
+    result.received_at = frames_.back().id;
+    for (const StepWeight& w : result.weights) {
+      FeedbackEvent e;
+      e.run = run_;
+      e.episode = w.id.episode;
+      e.step = w.id.step;
+      e.value = r.value;
+      e.source = FeedbackOrigin::kPerson;
+      e.time_given = r.client_time;
+      e.time_received = wall_now;
+      e.weight = std::min(1.0, w.weight);
+      e.press = result.press;
+      e.received_at = result.received_at;
+      events.push_back(std::move(e));
+    }
+  }
+  // Durable before acknowledged (and before the run can learn from it).
+  log_->append(events);
+  std::lock_guard lk(mu_);
+  for (FeedbackEvent& e : events) queue_.push_back(e);
+  ++stats_.presses;
+  stats_.events += static_cast<int64_t>(events.size());
+  switch (feedback_kind(r.value, scale_)) {
+    case FeedbackKind::kGoal:
+      ++stats_.goal;
+      break;
+    case FeedbackKind::kGood:
+      ++stats_.good;
+      break;
+    case FeedbackKind::kBad:
+      ++stats_.bad;
+      break;
+    case FeedbackKind::kFail:
+      ++stats_.fail;
+      break;
+  }
+  return result;
+}
+
+WebFeedbackStats WebFeedbackSource::stats() const {
+  std::lock_guard lk(mu_);
+  return stats_;
+}
+
+}  // namespace gairl

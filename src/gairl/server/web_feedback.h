@@ -1,0 +1,103 @@
+// WebFeedbackSource: the FeedbackSource behind the live page. A key press POSTed by the page is
+// validated, credited to the shown steps (feedback/credit.h), appended durably to the run's own
+// web log (RUN_DIR/feedback-web.jsonl) and only then acknowledged; the run takes the events at its
+// next step. Optionally a simulated trainer presses keys too (demos without a person).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gairl/feedback/credit.h"
+#include "gairl/feedback/feedback_log.h"
+#include "gairl/feedback/feedback_source.h"
+
+namespace gairl {
+
+// One key press as the page reports it (POST /api/feedback).
+struct PressRequest {
+  double value = 0;        // R_h: +N, +1, -1 or -N
+  int64_t frame = -1;      // "step_id": the run-wide index of the frame on screen at the press
+  double client_time = 0;  // s, page clock (performance.now()/1000) at the press
+  // s, page clock when `frame` appeared; with it the press is placed on the server's clock
+  // exactly (server display time of `frame` + the delay the page measured).
+  std::optional<double> client_shown_time;
+};
+
+struct PressResult {
+  int64_t press = 0;                // index of the press in the run
+  std::vector<StepWeight> weights;  // the steps it was credited to
+  StepId received_at;               // the latest step shown when it arrived
+};
+
+// Counts the page and /api/state show (presses, not the credit-split events).
+struct WebFeedbackStats {
+  int64_t presses = 0;     // person presses acknowledged
+  int64_t goal = 0;        // +N presses
+  int64_t good = 0;        // +1
+  int64_t bad = 0;         // -1
+  int64_t fail = 0;        // -N
+  int64_t events = 0;      // logged events (a deep_tamer press is split over several steps)
+  int64_t delivered = 0;   // events handed to the run (person and simulated)
+  int64_t simulated = 0;   // events from the mixed-in simulated trainer
+  int64_t uncredited = 0;  // presses refused because no shown step could take the credit
+};
+
+class WebFeedbackSource : public FeedbackSource {
+ public:
+  // `log` receives every person press before it is acknowledged (must not be null). `simulated`
+  // (optional) also judges every observed step; its events are passed on with press indices
+  // renumbered into this source's sequence.
+  WebFeedbackSource(std::string run_id, std::string env_id, CreditConfig credit,
+                    std::unique_ptr<FeedbackLog> log,
+                    std::unique_ptr<FeedbackSource> simulated = nullptr);
+
+  // Run thread: a step as the pipeline shows it (before the page sees its frame).
+  void observe(const ShownStep& step) override;
+  // Run thread: the events acknowledged since the last call, received_at set to the step just
+  // observed (so the run's feedback.jsonl replays exactly with FeedbackReplay).
+  std::vector<FeedbackEvent> take_feedback() override;
+
+  // Run thread: frame `frame` (consecutive from 0) showing step `id` appeared at `time` (s,
+  // server steady clock).
+  void shown(int64_t frame, StepId id, double time);
+
+  // HTTP thread. Throws ConfigError (answered 400, nothing logged) for a value that is not one of
+  // ±N, ±1, a non-finite time, or a frame never shown or no longer remembered. IoError if the log
+  // cannot be written. `now` is the server steady clock, `wall_now` Unix time (time_received).
+  PressResult press(const PressRequest& request, double now, double wall_now);
+
+  WebFeedbackStats stats() const;
+  int scale() const { return scale_; }
+  const std::string& run_id() const { return run_; }
+  const std::filesystem::path& log_path() const { return log_->path(); }
+  int64_t frames_shown() const;
+
+ private:
+  struct Frame {
+    int64_t frame;
+    StepId id;
+    double time;
+  };
+  std::string run_;
+  std::string env_;
+  int scale_;
+  CreditConfig credit_;
+  std::unique_ptr<FeedbackLog> log_;
+  std::unique_ptr<FeedbackSource> simulated_;
+
+  std::mutex press_mu_;       // one press at a time: credit, log, queue
+  mutable std::mutex mu_;     // the state below; never held across a disk write
+  std::deque<Frame> frames_;  // the recent frames, oldest first, consecutive frame indices
+  std::vector<FeedbackEvent> queue_;
+  StepId last_observed_{-1, -1};
+  int64_t next_press_ = 0;
+  int64_t last_sim_press_ = -2;
+  WebFeedbackStats stats_;
+};
+
+}  // namespace gairl

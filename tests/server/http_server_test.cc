@@ -1,0 +1,418 @@
+// HTTP API tests of server/http_server.h against a live server on a free loopback port: token,
+// Origin, body size, bad JSON and values, controls, many watchers at once, and that an
+// acknowledged press is in the durable log.
+#include "gairl/server/http_server.h"
+
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "gairl/core/error.h"
+#include "gairl/core/paths.h"
+#include "gairl/envs/registry.h"
+#include "gairl/server/serve.h"
+
+namespace gairl {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kToken = "0123456789abcdef0123456789abcdef";
+
+class HttpServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           ("gairl-http-" + std::to_string(::getpid()) + "-" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    stop_driver();
+    if (server_) server_->stop();
+    fs::remove_all(dir_);
+  }
+
+  // A training session on CartPole-v1 whose "run" is this test: frames come from show().
+  void start(const std::string& mode = "train", int max_watchers = 32, double fps = 1000) {
+    LiveSessionConfig sc;
+    sc.mode = mode;
+    sc.env = "CartPole-v1";
+    sc.fps = fps;
+    session_ = std::make_unique<LiveSession>(sc);
+    if (mode == "train") {
+      FeedbackLogHeader h;
+      h.run = "run-0";
+      h.env = "CartPole-v1";
+      h.scale = 2;
+      CreditConfig c;
+      c.mode = CreditMode::kShown;
+      source_ = std::make_shared<WebFeedbackSource>("run-0", "CartPole-v1", c,
+                                                    FeedbackLog::create(log_path(), h));
+    }
+    session_->begin_run(source_, dir_.string());
+    HttpServerConfig hc;
+    hc.port = 0;
+    hc.token = kToken;
+    hc.web_dir = find_data("web/index.html").parent_path();
+    hc.max_body = 1024;
+    hc.max_watchers = max_watchers;
+    hc.ping_s = 0.2;
+    server_ = std::make_unique<HttpServer>(*session_, hc);
+    port_ = server_->start();
+    env_ = make_env("CartPole-v1");
+    env_->reset(1);
+  }
+  fs::path log_path() const { return dir_ / "feedback-web.jsonl"; }
+
+  // Shows one step of CartPole with alternating actions (and the episode's next on its end).
+  void show_step() {
+    if (env_->episode_over()) {
+      env_->reset();
+      ++episode_;
+      step_ = 0;
+    }
+    const StepResult r = env_->step(Action::discrete(step_ % 2));
+    session_->show(
+        LiveStep{"part1", episode_, step_, *env_, r.reward, r.terminated, r.truncated, 0.05});
+    shown_.push_back(StepId{episode_, step_});  // only the driving thread touches it
+    ++step_;
+  }
+  void show_steps(int n) {
+    for (int i = 0; i < n; ++i) show_step();
+  }
+  // Frames keep coming on another thread until stop_driver().
+  void start_driver() {
+    driving_ = true;
+    driver_ = std::thread([this] {
+      try {
+        while (driving_) show_step();
+      } catch (const SessionInterrupted&) {
+        interrupted_ = true;
+      }
+    });
+  }
+  void stop_driver() {
+    driving_ = false;
+    if (driver_.joinable()) {
+      session_->stop();
+      driver_.join();
+    }
+  }
+
+  httplib::Client client() const {
+    httplib::Client c("127.0.0.1", port_);
+    c.set_read_timeout(5, 0);
+    return c;
+  }
+  httplib::Headers auth() const { return {{"Authorization", "Bearer " + kToken}}; }
+  httplib::Result post(const std::string& path, const std::string& body,
+                       httplib::Headers h = {}) const {
+    if (h.empty()) h = auth();
+    return client().Post(path.c_str(), h, body, "application/json");
+  }
+
+  fs::path dir_;
+  std::unique_ptr<LiveSession> session_;
+  std::shared_ptr<WebFeedbackSource> source_;
+  std::unique_ptr<HttpServer> server_;
+  std::unique_ptr<Env> env_;
+  int port_ = 0, episode_ = 0, step_ = 0;
+  std::vector<StepId> shown_;  // the step of each frame, by frame id
+  std::atomic<bool> driving_{false}, interrupted_{false};
+  std::thread driver_;
+};
+
+TEST_F(HttpServerTest, TokenIsRequiredOnEveryApiRoute) {
+  start();
+  auto c = client();
+  for (const char* path : {"/api/state", "/api/events"}) {
+    auto r = c.Get(path);
+    ASSERT_TRUE(r) << path;
+    EXPECT_EQ(r->status, 401) << path;
+    r = c.Get(path, {{"Authorization", "Bearer wrong-token-wrong-token-wrong-tok"}});
+    EXPECT_EQ(r->status, 401) << path;
+    r = c.Get((std::string(path) + "?token=" + kToken.substr(0, 31) + "0").c_str());
+    EXPECT_EQ(r->status, 401) << path;
+  }
+  for (const char* path : {"/api/feedback", "/api/control"}) {
+    auto r = c.Post(path, R"({"action":"pause"})", "application/json");
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 401) << path;
+  }
+  EXPECT_FALSE(session_->state()["paused"].get<bool>());
+  auto r = c.Get("/api/state", auth());
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(nlohmann::json::parse(r->body)["env"].get<std::string>(), "CartPole-v1");
+  r = c.Get(("/api/state?token=" + kToken).c_str());
+  EXPECT_EQ(r->status, 200);
+  // The page itself is static and public; its files only, nothing else of web/.
+  r = c.Get("/");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_NE(r->body.find("<canvas"), std::string::npos);
+  EXPECT_EQ(r->get_header_value("Referrer-Policy"), "no-referrer");
+  EXPECT_EQ(c.Get("/app.js")->status, 200);
+  EXPECT_EQ(c.Get("/scene.js")->status, 200);
+  EXPECT_EQ(c.Get("/package.json")->status, 404);
+  EXPECT_NE(c.Get("/../CMakeLists.txt")->status, 200);
+}
+
+TEST_F(HttpServerTest, ForeignOriginIsRefused) {
+  start();
+  httplib::Headers h = auth();
+  h.emplace("Origin", "http://evil.example");
+  auto r = post("/api/control", R"({"action":"pause"})", h);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 403);
+  EXPECT_FALSE(session_->state()["paused"].get<bool>());
+  show_steps(3);
+  r = post("/api/feedback", R"({"value":1,"step_id":1,"client_time":1.0})", h);
+  EXPECT_EQ(r->status, 403);
+  h = auth();
+  h.emplace("Origin", "null");
+  EXPECT_EQ(post("/api/control", R"({"action":"pause"})", h)->status, 403);
+  // The page's own origin is accepted.
+  h = auth();
+  h.emplace("Origin", "http://127.0.0.1:" + std::to_string(port_));
+  r = post("/api/control", R"({"action":"pause"})", h);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_TRUE(session_->state()["paused"].get<bool>());
+  EXPECT_EQ(load_feedback_log(log_path()).events.size(), 0u);
+}
+
+TEST_F(HttpServerTest, OversizedBodyIsRefused) {
+  start();
+  show_steps(3);
+  std::string big =
+      R"({"value":1,"step_id":1,"client_time":1.0,"pad":")" + std::string(4000, 'x') + "\"}";
+  auto r = post("/api/feedback", big);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 413);
+  EXPECT_EQ(load_feedback_log(log_path()).events.size(), 0u);
+}
+
+TEST_F(HttpServerTest, MalformedOrUnknownInputIs400AndChangesNothing) {
+  start();
+  show_steps(5);
+  const std::vector<std::string> bad_feedback = {
+      "{not json",
+      "[1, 2]",
+      R"({"value":3,"step_id":2,"client_time":1.0})",  // CartPole's N is 2
+      R"({"value":-3,"step_id":2,"client_time":1.0})",
+      R"({"value":0,"step_id":2,"client_time":1.0})",
+      R"({"value":"1","step_id":2,"client_time":1.0})",
+      R"({"value":1,"step_id":2.5,"client_time":1.0})",
+      R"({"value":1,"step_id":99,"client_time":1.0})",  // never shown
+      R"({"value":1,"client_time":1.0})",
+      R"({"value":1,"step_id":2})",
+      R"({"value":1,"step_id":2,"client_time":1.0,"extra":true})",
+  };
+  for (const std::string& b : bad_feedback) {
+    auto r = post("/api/feedback", b);
+    ASSERT_TRUE(r) << b;
+    EXPECT_EQ(r->status, 400) << b << " → " << r->body;
+    EXPECT_TRUE(nlohmann::json::parse(r->body).contains("error")) << b;
+  }
+  // The wrong content type is refused too.
+  auto r = client().Post("/api/feedback", auth(), R"({"value":1,"step_id":2,"client_time":1})",
+                         "text/plain");
+  EXPECT_EQ(r->status, 400);
+  EXPECT_EQ(load_feedback_log(log_path()).events.size(), 0u);
+  EXPECT_EQ(source_->stats().presses, 0);
+
+  const std::vector<std::string> bad_control = {"{",
+                                                R"({"action":"jump"})",
+                                                R"({"action":"speed"})",
+                                                R"({"action":"speed","fps":0})",
+                                                R"({"action":"speed","fps":61})",
+                                                R"({"action":"speed","fps":"fast"})",
+                                                R"({"action":"pause","fps":10})",
+                                                R"({"action":1})",
+                                                R"({"verb":"pause"})"};
+  for (const std::string& b : bad_control) {
+    r = post("/api/control", b);
+    ASSERT_TRUE(r) << b;
+    EXPECT_EQ(r->status, 400) << b;
+  }
+  const nlohmann::json s = session_->state();
+  EXPECT_FALSE(s["paused"].get<bool>());
+  EXPECT_EQ(s["fps"].get<double>(), 1000.0);
+  EXPECT_EQ(client().Get("/api/nothing", auth())->status, 404);
+}
+
+TEST_F(HttpServerTest, AcknowledgedPressIsInTheLog) {
+  start();
+  show_steps(30);
+  auto r = post("/api/feedback", R"({"value":-1,"step_id":25,"client_time":12.5})");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const nlohmann::json j = nlohmann::json::parse(r->body);
+  EXPECT_EQ(j["press"].get<int>(), 0);
+  ASSERT_EQ(j["credited"].size(), 1u);
+  EXPECT_EQ(j["credited"][0]["episode"].get<int>(), shown_[25].episode);
+  EXPECT_EQ(j["credited"][0]["step"].get<int>(), shown_[25].step);
+  // Read back right after the answer, from the file, not from memory.
+  const LoadedFeedbackLog log = load_feedback_log(log_path());
+  ASSERT_EQ(log.events.size(), 1u);
+  EXPECT_EQ(log.events[0].value, -1.0);
+  EXPECT_EQ(log.events[0].step_id(), shown_[25]);
+  EXPECT_EQ(log.events[0].time_given, 12.5);
+  EXPECT_EQ(log.events[0].received_at, shown_[29]);
+  EXPECT_FALSE(log.torn_tail);
+  // +N goes through as well, and the counts follow.
+  r = post("/api/feedback", R"({"value":2,"step_id":29,"client_time":13.0})");
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(load_feedback_log(log_path()).events.size(), 2u);
+  const nlohmann::json s = nlohmann::json::parse(client().Get("/api/state", auth())->body);
+  EXPECT_EQ(s["feedback"]["presses"].get<int>(), 2);
+  EXPECT_EQ(s["feedback"]["goal"].get<int>(), 1);
+  EXPECT_EQ(s["feedback"]["bad"].get<int>(), 1);
+}
+
+TEST_F(HttpServerTest, PauseSpeedAndReset) {
+  start("train", 32, 200);
+  start_driver();
+  std::this_thread::sleep_for(100ms);
+  ASSERT_EQ(post("/api/control", R"({"action":"pause"})")->status, 200);
+  std::this_thread::sleep_for(50ms);
+  const int64_t frozen = session_->state()["frames"].get<int64_t>();
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(session_->state()["frames"].get<int64_t>(), frozen);  // blocked while paused
+  ASSERT_EQ(post("/api/control", R"({"action":"resume"})")->status, 200);
+  ASSERT_EQ(post("/api/control", R"({"action":"speed","fps":20})")->status, 200);
+  std::this_thread::sleep_for(30ms);
+  const int64_t a = session_->state()["frames"].get<int64_t>();
+  std::this_thread::sleep_for(500ms);
+  const int64_t b = session_->state()["frames"].get<int64_t>();
+  EXPECT_GT(b, frozen);
+  EXPECT_GE(b - a, 7);  // 20 fps for 0.5 s: 10 frames
+  EXPECT_LE(b - a, 12);
+  ASSERT_EQ(post("/api/control", R"({"action":"reset"})")->status, 200);
+  for (int i = 0; i < 200 && !interrupted_; ++i) std::this_thread::sleep_for(5ms);
+  EXPECT_TRUE(interrupted_);  // show() threw: the serve loop starts a new run
+}
+
+TEST_F(HttpServerTest, TwentyWatchersSeeTheSameFrames) {
+  constexpr int kWatchers = 20;
+  start("train", kWatchers, 200);
+  start_driver();
+  std::vector<std::thread> watchers;
+  std::vector<std::vector<int64_t>> ids(kWatchers);
+  std::atomic<int> done{0};
+  std::atomic<bool> checked{false};  // streams stay open until the 21st has been refused
+  for (int w = 0; w < kWatchers; ++w)
+    watchers.emplace_back([&, w] {
+      httplib::Client c("127.0.0.1", port_);
+      c.set_read_timeout(5, 0);
+      std::string buf;
+      c.Get(("/api/events?token=" + kToken).c_str(), [&](const char* d, size_t n) {
+        buf.append(d, n);
+        size_t pos;
+        while ((pos = buf.find("\n\n")) != std::string::npos) {
+          const std::string msg = buf.substr(0, pos);
+          buf.erase(0, pos + 2);
+          if (msg.rfind("event: frame\n", 0) == 0) {
+            const auto j = nlohmann::json::parse(msg.substr(msg.find("data: ") + 6));
+            ids[w].push_back(j["id"].get<int64_t>());
+            EXPECT_TRUE(j["scene"]["shapes"].is_array());
+          }
+        }
+        return ids[w].size() < 40 || !checked;
+      });
+      ++done;
+    });
+  // While they all watch, one more is refused.
+  for (int i = 0; i < 400 && session_->watchers.load() < kWatchers; ++i)
+    std::this_thread::sleep_for(5ms);
+  EXPECT_EQ(session_->watchers.load(), kWatchers);
+  auto extra = client().Get(("/api/events?token=" + kToken).c_str());
+  ASSERT_TRUE(extra);
+  EXPECT_EQ(extra->status, 503);
+  // Feedback still gets through with every stream open.
+  const int64_t f = session_->state()["frames"].get<int64_t>() - 1;
+  auto r = post("/api/feedback",
+                R"({"value":1,"step_id":)" + std::to_string(f) + R"(,"client_time":1.0})");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200) << r->body;
+  checked = true;
+  for (auto& t : watchers) t.join();
+  EXPECT_EQ(done.load(), kWatchers);
+  for (int w = 0; w < kWatchers; ++w) {
+    ASSERT_GE(ids[w].size(), 40u) << w;
+    // In order and without gaps: nobody fell behind at 200 fps.
+    for (size_t i = 1; i < ids[w].size(); ++i) EXPECT_EQ(ids[w][i], ids[w][i - 1] + 1) << w;
+  }
+  // Closed streams are counted out again.
+  for (int i = 0; i < 400 && session_->watchers.load() > 0; ++i) std::this_thread::sleep_for(5ms);
+  EXPECT_EQ(session_->watchers.load(), 0);
+}
+
+TEST_F(HttpServerTest, ReplaySessionRefusesFeedback) {
+  start("replay");
+  show_steps(3);
+  auto r = post("/api/feedback", R"({"value":1,"step_id":1,"client_time":1.0})");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 409);
+  EXPECT_EQ(post("/api/control", R"({"action":"pause"})")->status, 200);
+}
+
+TEST(ServeTest, WatchModeServesAndEnds) {
+  ServeOptions o;
+  o.watch = "MountainCar-v0";
+  o.port = 0;
+  o.fps = 1000;
+  o.episodes = 1;
+  o.exit_when_done = true;
+  o.handle_signals = false;
+  std::string url;
+  o.on_ready = [&](const std::string& u, int) { url = u; };
+  const auto t0 = std::chrono::steady_clock::now();
+  serve(o);  // MountainCar's random episode ends by its 200-step limit
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+  ASSERT_EQ(url.rfind("http://127.0.0.1:", 0), 0u) << url;
+  const std::string token = url.substr(url.find("token=") + 6);
+  EXPECT_EQ(token.size(), 32u);
+  EXPECT_EQ(token.find_first_not_of("0123456789abcdef"), std::string::npos);
+}
+
+TEST(ServeTest, BadOptionsFailBeforeServing) {
+  ServeOptions o;
+  o.handle_signals = false;
+  o.watch = "NoSuchEnv-v0";
+  EXPECT_THROW(serve(o), ConfigError);
+  o.watch = "CartPole-v1";
+  o.replay = "x";
+  EXPECT_THROW(serve(o), ConfigError);
+  o.replay.clear();
+  o.credit = "sometimes";
+  EXPECT_THROW(serve(o), ConfigError);
+  o.credit = "shown";
+  o.fps = 0;
+  EXPECT_THROW(serve(o), ConfigError);
+  ServeOptions p;
+  p.handle_signals = false;
+  p.replay = "/nonexistent-policy-folder";
+  EXPECT_THROW(serve(p), IoError);
+}
+
+TEST(ServeTest, Loopback) {
+  EXPECT_TRUE(is_loopback_address("127.0.0.1"));
+  EXPECT_TRUE(is_loopback_address("127.4.5.6"));
+  EXPECT_TRUE(is_loopback_address("::1"));
+  EXPECT_TRUE(is_loopback_address("localhost"));
+  EXPECT_FALSE(is_loopback_address("0.0.0.0"));
+  EXPECT_FALSE(is_loopback_address("192.168.1.2"));
+  EXPECT_NE(make_session_token(), make_session_token());
+}
+
+}  // namespace
+}  // namespace gairl

@@ -1,0 +1,194 @@
+// End-to-end test of `gairl serve` in a real browser: Debian's chromium driven by playwright-core.
+// Starts a training session on a tiny CartPole config, opens the page, checks that frames arrive
+// and the canvas changes, presses every feedback key and checks the server's durable web log
+// holds the right values credited to steps the page was shown, pauses and resumes, checks the
+// reconnect message when the server goes away, and saves one screenshot per task.
+//   node tests/web/e2e.mjs GAIRL_BINARY OUT_DIR
+import { spawn } from 'node:child_process';
+import { createRequire } from 'node:module';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '../..');
+const require = createRequire(path.join(root, 'web', 'package.json'));
+const { chromium } = require('playwright-core');
+
+const [gairl, outArg] = process.argv.slice(2);
+if (!gairl || !outArg) {
+  console.error('usage: node tests/web/e2e.mjs GAIRL_BINARY OUT_DIR');
+  process.exit(2);
+}
+const out = path.resolve(outArg);
+fs.rmSync(out, { recursive: true, force: true });
+fs.mkdirSync(path.join(out, 'screenshots'), { recursive: true });
+const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
+
+let failures = 0;
+function check(ok, what) {
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
+  if (!ok) failures++;
+}
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+// Starts `gairl serve ARGS --port 0` and resolves with the printed address.
+function serve(args, name) {
+  const child = spawn(gairl, ['serve', '--port', '0', ...args], { cwd: root, stdio: ['ignore', 'pipe', 'pipe'] });
+  const logFile = fs.createWriteStream(path.join(out, `${name}.log`));
+  child.stdout.pipe(logFile);
+  child.stderr.pipe(logFile);
+  return new Promise((resolve, reject) => {
+    let text = '';
+    const timer = setTimeout(() => reject(new Error(`${name}: no address printed in 60 s`)), 60000);
+    child.stdout.on('data', (d) => {
+      text += d;
+      const m = text.match(/open (http:\/\/\S+)/);
+      if (m) { clearTimeout(timer); resolve({ child, url: m[1] }); }
+    });
+    child.on('exit', (code) => { clearTimeout(timer); reject(new Error(`${name}: gairl serve exited (${code}) before listening; see ${name}.log`)); });
+  });
+}
+function stop(child) {
+  return new Promise((resolve) => {
+    if (child.exitCode !== null) return resolve(child.exitCode);
+    const t = setTimeout(() => child.kill('SIGKILL'), 15000);
+    child.once('exit', (code, sig) => { clearTimeout(t); resolve(code ?? sig); });
+    child.kill('SIGINT');
+  });
+}
+async function waitFor(page, fn, arg, ms, what) {
+  try {
+    await page.waitForFunction(fn, arg, { timeout: ms, polling: 50 });
+    return true;
+  } catch {
+    check(false, `${what} (within ${ms} ms)`);
+    return false;
+  }
+}
+const canvasHash = (page) => page.evaluate(() => {
+  const d = document.getElementById('scene').toDataURL();
+  let h = 0;
+  for (let i = 0; i < d.length; i += 7) h = (h * 31 + d.charCodeAt(i)) | 0;
+  return h;
+});
+
+const browser = await chromium.launch({ executablePath: chromiumPath, headless: true, args: ['--no-sandbox'] });
+const context = await browser.newContext({ viewport: { width: 1400, height: 860 } });
+const t0 = Date.now();
+try {
+  // ---------- training: frames, keys, the durable log ----------
+  const serveDir = path.join(out, 'serve');
+  const { child, url } = await serve(['--fps', '60', '--out', serveDir,
+    '--set', 'gail.total_steps=2000', '--set', 'part2.total_steps=2000', '--set', 'eval.final_episodes=5',
+    '--set', 'eval.curve_freq=1000000'], 'train');
+  const page = await context.newPage();
+  const consoleErrors = [];
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  await page.goto(url);
+  await waitFor(page, () => window.gairlPage.framesDrawn >= 20, null, 30000, 'frames arrive and are drawn');
+  check(await page.evaluate(() => window.gairlPage.connected), 'the event stream is connected');
+  const h1 = await canvasHash(page);
+  await sleep(700);
+  const h2 = await canvasHash(page);
+  check(h1 !== h2, 'the canvas changes from frame to frame');
+  check((await page.textContent('#env')) === 'CartPole-v1', 'the page names the task');
+  check((await page.textContent('#phase')).includes('Part 1'), 'the phase indicator shows Part 1');
+
+  const presses = [['ArrowUp', 1], ['w', 1], ['ArrowDown', -1], ['s', -1], ['g', 2], ['f', -2]];
+  for (let i = 0; i < presses.length; i++) {
+    const [key, value] = presses[i];
+    await page.keyboard.press(key);
+    const flashed = await page.evaluate(() => document.getElementById('flash').textContent);
+    await waitFor(page, (n) => window.gairlPage.presses.length >= n, i + 1, 5000, `key ${key} is acknowledged`);
+    check(flashed === (value > 0 ? '+' : '−') + Math.abs(value), `key ${key} flashes ${flashed}`);
+    await sleep(150);
+  }
+  await page.click('#btn-good');
+  await waitFor(page, () => window.gairlPage.presses.length >= 7, null, 5000, 'the Good button is acknowledged');
+  const pageState = await page.evaluate(() => ({ presses: window.gairlPage.presses, received: window.gairlPage.received, errors: window.gairlPage.errors }));
+  check(pageState.errors.length === 0, `no refused press (${JSON.stringify(pageState.errors)})`);
+  check((await page.textContent('#c-presses')) === '7', 'the page counts 7 presses');
+  check((await page.textContent('#c-goal')) === '1' && (await page.textContent('#c-fail')) === '1', 'goal and fail counted once each');
+
+  // The web log is durable at acknowledgement: read it now, while the run goes on.
+  const lines = fs.readFileSync(path.join(serveDir, 'run-0', 'feedback-web.jsonl'), 'utf8').trim().split('\n');
+  const header = JSON.parse(lines[0]);
+  check(header.format === 'gairl-feedback-log' && header.env === 'CartPole-v1' && header.scale === 2, 'the web log has its header');
+  const events = lines.slice(1).map((l) => JSON.parse(l));
+  const byPress = new Map();
+  for (const e of events) { if (!byPress.has(e.press)) byPress.set(e.press, []); byPress.get(e.press).push(e); }
+  const expected = [...presses.map((p) => p[1]), 1];
+  check(byPress.size === expected.length, `the log holds ${expected.length} presses (got ${byPress.size})`);
+  const received = new Set(pageState.received);
+  [...byPress.keys()].sort((a, b) => a - b).forEach((k, i) => {
+    const evs = byPress.get(k);
+    const ack = pageState.presses[i];
+    check(evs.every((e) => e.value === expected[i] && e.source === 'person'), `press ${k}: value ${expected[i]} in every piece`);
+    const total = evs.reduce((s, e) => s + e.weight, 0);
+    check(Math.abs(total - 1) < 1e-9, `press ${k}: weights sum to 1 over ${evs.length} steps`);
+    check(evs.every((e) => received.has(`${e.episode}:${e.step}`)), `press ${k}: credited only to steps the page was shown`);
+    check(ack && ack.press === k && ack.credited.length === evs.length, `press ${k}: the answer names the same steps`);
+  });
+
+  // Pause with space: the frames stop; space again resumes.
+  await page.keyboard.press(' ');
+  await waitFor(page, () => window.gairlPage.state && window.gairlPage.state.paused, null, 5000, 'space pauses');
+  await sleep(300);
+  const f1 = await page.evaluate(() => window.gairlPage.framesDrawn);
+  await sleep(800);
+  const f2 = await page.evaluate(() => window.gairlPage.framesDrawn);
+  check(f1 === f2, `no frame while paused (${f1} → ${f2})`);
+  check(await page.isVisible('#paused-overlay'), 'the page says it is paused');
+  await page.keyboard.press(' ');
+  await waitFor(page, (n) => window.gairlPage.framesDrawn > n + 5, f2, 5000, 'space resumes');
+
+  // Speed slider: 30 fps is taken by the server.
+  await page.evaluate(() => { const s = document.getElementById('fps'); s.value = 30; s.dispatchEvent(new Event('change')); });
+  await waitFor(page, () => window.gairlPage.state && window.gairlPage.state.fps === 30, null, 5000, 'the speed slider sets 30 fps');
+
+  // A second watcher sees the same run, the counts included.
+  const other = await context.newPage();
+  await other.goto(url);
+  await waitFor(other, () => window.gairlPage.framesDrawn >= 5, null, 10000, 'a second watcher gets frames');
+  check((await other.textContent('#c-presses')) === '7', 'the second watcher sees the counts');
+  await other.close();
+
+  await page.screenshot({ path: path.join(out, 'screenshots', 'CartPole-v1.png') });
+  check(consoleErrors.length === 0, `no error in the page's console (${consoleErrors.join(' | ')})`);
+
+  // The server goes away: the page says so.
+  const code = await stop(child);
+  check(code === 0, `gairl serve stops cleanly on SIGINT (exit ${code})`);
+  await waitFor(page, () => !document.getElementById('banner').classList.contains('hidden'), null, 5000, 'the connection-lost banner shows');
+  check((await page.textContent('#banner')).includes('reconnecting'), 'the banner says it reconnects');
+  await page.close();
+
+  // Without the token the page says what to do.
+  const bare = await context.newPage();
+  await bare.goto(url.replace(/\?token=.*/, ''));
+  check((await bare.textContent('#banner')).includes('token'), 'a page without token explains it');
+  await bare.close();
+
+  // ---------- one screenshot per task (random actions, no training) ----------
+  for (const env of ['MountainCar-v0', 'LunarLander-v2', 'InvertedDoublePendulum-v4', 'Hopper-v4', 'HalfCheetah-v4']) {
+    const s = await serve(['--watch', env, '--fps', '60', '--seed', '3'], env);
+    const p = await context.newPage();
+    await p.goto(s.url);
+    const ok = await waitFor(p, () => window.gairlPage.framesDrawn >= 25, null, 20000, `${env}: frames are drawn`);
+    if (ok) {
+      const shapes = await p.evaluate(() => window.gairlPage.frame.scene.shapes.length);
+      check(shapes >= 3, `${env}: the scene has ${shapes} shapes`);
+      await p.screenshot({ path: path.join(out, 'screenshots', `${env}.png`) });
+    }
+    await p.close();
+    check((await stop(s.child)) === 0, `${env}: gairl serve --watch stops cleanly`);
+  }
+} catch (e) {
+  check(false, String(e && e.stack || e));
+} finally {
+  await browser.close();
+}
+console.log(`${failures === 0 ? 'PASS' : 'FAILED'}: browser test, ${failures} failure(s), ${((Date.now() - t0) / 1000).toFixed(1)} s; screenshots in ${path.join(out, 'screenshots')}`);
+process.exit(failures === 0 ? 0 : 1);

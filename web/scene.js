@@ -1,0 +1,84 @@
+// Draws a frame's scene (the environment's 2-D primitives, src/gairl/envs/scene.h) on a canvas:
+// the view box is fitted into the canvas with its aspect ratio kept, y pointing up.
+'use strict';
+
+(function (global) {
+  function css(c) {
+    if (!c) return 'rgba(0,0,0,0)';
+    const f = (v) => Math.round(Math.max(0, Math.min(1, v)) * 255);
+    return `rgba(${f(c[0])},${f(c[1])},${f(c[2])},${c.length > 3 ? c[3] : 1})`;
+  }
+  const visible = (c) => c && (c.length < 4 || c[3] > 0);
+
+  // Returns the world → pixel transform used, so callers (tests) can check it.
+  function drawScene(ctx, scene, width, height) {
+    const [xmin, xmax, ymin, ymax] = scene.view;
+    const s = Math.min(width / (xmax - xmin), height / (ymax - ymin));
+    const ox = (width - (xmax - xmin) * s) / 2, oy = (height - (ymax - ymin) * s) / 2;
+    const X = (x) => ox + (x - xmin) * s;
+    const Y = (y) => oy + (ymax - y) * s;
+    ctx.save();
+    ctx.fillStyle = '#e9ecf0';
+    ctx.fillRect(0, 0, width, height);
+    ctx.fillStyle = css(scene.background);
+    ctx.fillRect(ox, oy, (xmax - xmin) * s, (ymax - ymin) * s);
+    ctx.beginPath();
+    ctx.rect(ox, oy, (xmax - xmin) * s, (ymax - ymin) * s);
+    ctx.clip();
+    ctx.lineJoin = 'round';
+    for (const sh of scene.shapes) {
+      const pts = sh.points || [];
+      const lw = Math.max(1, (sh.width || 0) * s);
+      switch (sh.kind) {
+        case 'polygon': {
+          if (pts.length < 2) break;
+          ctx.beginPath();
+          ctx.moveTo(X(pts[0][0]), Y(pts[0][1]));
+          for (let i = 1; i < pts.length; i++) ctx.lineTo(X(pts[i][0]), Y(pts[i][1]));
+          ctx.closePath();
+          if (visible(sh.fill)) { ctx.fillStyle = css(sh.fill); ctx.fill(); }
+          if (visible(sh.stroke)) { ctx.strokeStyle = css(sh.stroke); ctx.lineWidth = lw; ctx.stroke(); }
+          break;
+        }
+        case 'capsule': {
+          if (pts.length < 2) break;
+          ctx.lineCap = 'round';
+          const r = Math.max(1, sh.radius * s);
+          ctx.beginPath();
+          ctx.moveTo(X(pts[0][0]), Y(pts[0][1]));
+          ctx.lineTo(X(pts[1][0]), Y(pts[1][1]));
+          if (visible(sh.stroke)) { ctx.strokeStyle = css(sh.stroke); ctx.lineWidth = 2 * r + 2 * lw; ctx.stroke(); }
+          ctx.strokeStyle = css(sh.fill);
+          ctx.lineWidth = 2 * r;
+          ctx.stroke();
+          break;
+        }
+        case 'circle': {
+          if (pts.length < 1) break;
+          ctx.beginPath();
+          ctx.arc(X(pts[0][0]), Y(pts[0][1]), Math.max(1, sh.radius * s), 0, 2 * Math.PI);
+          if (visible(sh.fill)) { ctx.fillStyle = css(sh.fill); ctx.fill(); }
+          if (visible(sh.stroke)) { ctx.strokeStyle = css(sh.stroke); ctx.lineWidth = lw; ctx.stroke(); }
+          break;
+        }
+        case 'line': {
+          if (pts.length < 2) break;
+          ctx.lineCap = 'round';
+          ctx.beginPath();
+          ctx.moveTo(X(pts[0][0]), Y(pts[0][1]));
+          for (let i = 1; i < pts.length; i++) ctx.lineTo(X(pts[i][0]), Y(pts[i][1]));
+          ctx.strokeStyle = css(visible(sh.stroke) ? sh.stroke : sh.fill);
+          ctx.lineWidth = lw;
+          ctx.stroke();
+          break;
+        }
+        default:
+          break;  // a primitive this page does not know is skipped, not fatal
+      }
+    }
+    ctx.restore();
+    return { scale: s, ox, oy };
+  }
+
+  global.GairlScene = { drawScene, css };
+})(window);
