@@ -40,9 +40,12 @@ test: build
 
 # The unit tests under AddressSanitizer + UBSan. Tests named *Learns* (long learning-threshold
 # runs, already run above) are skipped here: under ASan they would take most of CI's budget.
+# Flags -O1 -g1 (build type "Sanitize" adds none of its own; asserts stay on): full -g doubled
+# the compile time of the Eigen-heavy files (rl/off_policy.cc: 38 s with -O1 -g, 21 s with
+# -O1 -g1), and -g1 keeps the line tables ASan's reports need.
 test-asan: deps
-	@cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Debug -DGAIRL_SANITIZE=ON -DGAIRL_APPS=OFF \
-	  -DGAIRL_BENCH=OFF -DCMAKE_CXX_FLAGS="-O1" >/dev/null
+	@cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DGAIRL_SANITIZE=ON -DGAIRL_APPS=OFF \
+	  -DGAIRL_BENCH=OFF -DCMAKE_CXX_FLAGS="-O1 -g1" >/dev/null
 	@cmake --build $(ASAN_DIR) -j $(JOBS)
 	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) -E 'Learns'
