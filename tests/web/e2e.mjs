@@ -122,13 +122,20 @@ try {
   const expected = [...presses.map((p) => p[1]), 1];
   check(byPress.size === expected.length, `the log holds ${expected.length} presses (got ${byPress.size})`);
   const received = new Set(pageState.received);
+  const first = pageState.received[0].split(':').map(Number);
   [...byPress.keys()].sort((a, b) => a - b).forEach((k, i) => {
     const evs = byPress.get(k);
     const ack = pageState.presses[i];
     check(evs.every((e) => e.value === expected[i] && e.source === 'person'), `press ${k}: value ${expected[i]} in every piece`);
     const total = evs.reduce((s, e) => s + e.weight, 0);
     check(Math.abs(total - 1) < 1e-9, `press ${k}: weights sum to 1 over ${evs.length} steps`);
-    check(evs.every((e) => received.has(`${e.episode}:${e.step}`)), `press ${k}: credited only to steps the page was shown`);
+    // Deep TAMER spreads a press over the steps shown 0.2–4 s before it: the ones this page
+    // received, or (for the first presses) ones the server showed before the page connected —
+    // never a step after the one on screen when the press arrived.
+    const before = (e, f) => e.episode < f[0] || (e.episode === f[0] && e.step < f[1]);
+    const ra = ack ? [ack.received_at.episode, ack.received_at.step + 1] : [0, 0];
+    check(evs.every((e) => (received.has(`${e.episode}:${e.step}`) || before(e, first)) && before(e, ra)),
+      `press ${k}: credited only to shown steps, none after the step on screen`);
     check(ack && ack.press === k && ack.credited.length === evs.length, `press ${k}: the answer names the same steps`);
   });
 
@@ -158,6 +165,12 @@ try {
   await page.screenshot({ path: path.join(out, 'screenshots', 'CartPole-v1.png') });
   check(consoleErrors.length === 0, `no error in the page's console (${consoleErrors.join(' | ')})`);
 
+  // Without the token the page says what to do.
+  const bare = await context.newPage();
+  await bare.goto(url.replace(/\?token=.*/, ''));
+  check((await bare.textContent('#banner')).includes('token'), 'a page without token explains it');
+  await bare.close();
+
   // The server goes away: the page says so.
   const code = await stop(child);
   check(code === 0, `gairl serve stops cleanly on SIGINT (exit ${code})`);
@@ -165,11 +178,6 @@ try {
   check((await page.textContent('#banner')).includes('reconnecting'), 'the banner says it reconnects');
   await page.close();
 
-  // Without the token the page says what to do.
-  const bare = await context.newPage();
-  await bare.goto(url.replace(/\?token=.*/, ''));
-  check((await bare.textContent('#banner')).includes('token'), 'a page without token explains it');
-  await bare.close();
 
   // ---------- one screenshot per task (random actions, no training) ----------
   for (const env of ['MountainCar-v0', 'LunarLander-v2', 'InvertedDoublePendulum-v4', 'Hopper-v4', 'HalfCheetah-v4']) {
