@@ -79,7 +79,8 @@ const t0 = Date.now();
 try {
   // ---------- training: frames, keys, the durable log ----------
   const serveDir = path.join(out, 'serve');
-  const { child, url } = await serve(['--fps', '60', '--out', serveDir,
+  // Relative (gairl serve runs in the repository root), so no machine's path shows in the page.
+  const { child, url } = await serve(['--fps', '60', '--out', path.relative(root, serveDir),
     '--set', 'gail.total_steps=2000', '--set', 'part2.total_steps=2000', '--set', 'eval.final_episodes=5',
     '--set', 'eval.curve_freq=1000000'], 'train');
   const page = await context.newPage();
