@@ -1,10 +1,11 @@
 // gairl demos select: picks the demonstrators of a training run that saved its evaluation
 // policies (run.save_eval_policies = true):
 //   optimal    = the policy of the best evaluation (the run's best_policy/),
-//   suboptimal = the policy of the evaluation whose normalised return
-//                (mean − random) / (best − random) is closest to --fraction (default 0.6;
-//                the earliest on ties; a learning curve can jump past the fraction in one
-//                evaluation, so "the first that reaches it" may be an optimal policy),
+//   suboptimal = the policy of the evaluation with the highest normalised return
+//                (mean − random) / (best − random) that does not exceed --fraction (default
+//                0.6; the earliest on ties). Learning curves jump (InvertedDoublePendulum goes
+//                from 0.13 to 0.90 between two evaluations), so "the first that reaches 0.6"
+//                or "the closest to 0.6" can pick a policy that is as good as the optimal one,
 // where "random" is the mean return of uniformly random actions over the same evaluation
 // episodes, so the rule also works for tasks with negative returns. Each is re-evaluated over
 // --episodes seeded episodes and written with extra.quality and the figures to OUT/optimal and
@@ -92,19 +93,20 @@ void run_select(const SelectArgs& a) {
     }
   const double span = best - random.mean;
   int64_t sub_step = -1;
-  double sub_mean = 0, sub_gap = INFINITY;
+  double sub_mean = 0, sub_norm = -INFINITY;
   for (const auto& e : evals) {
     const double m = e.at("mean").get<double>();
-    const double gap = span > 0 ? std::abs((m - random.mean) / span - a.fraction) : INFINITY;
-    if (gap < sub_gap) {
-      sub_gap = gap;
+    const double norm = span > 0 ? (m - random.mean) / span : INFINITY;
+    if (norm <= a.fraction && norm > sub_norm) {
+      sub_norm = norm;
       sub_step = e.at("env_steps").get<int64_t>();
       sub_mean = m;
     }
   }
   if (sub_step < 0)
-    throw IoError(fmt::format("{}: no evaluation beats the random policy's {:.1f}", a.run_dir,
-                              random.mean));
+    throw IoError(fmt::format("{}: no evaluation at or below the fraction {} (random {:.1f}, "
+                              "best {:.1f})",
+                              a.run_dir, a.fraction, random.mean, best));
   const fs::path sub_dir = run / "evals" / fmt::format("step_{:09d}", sub_step);
   if (!fs::exists(sub_dir))
     throw IoError(
@@ -129,8 +131,8 @@ void run_select(const SelectArgs& a) {
         {"best_mean", best},
         {"rule", p.quality == "optimal"
                      ? std::string("the best evaluation of the run")
-                     : fmt::format("the evaluation with (mean - random) / (best - random) "
-                                   "closest to {}",
+                     : fmt::format("the best evaluation with (mean - random) / (best - random) "
+                                   "<= {}",
                                    a.fraction)},
         {"eval", {{"episodes", r.episodes}, {"mean", r.mean}, {"std", r.std}, {"seed", a.seed}}}};
     copy_policy(p.from, out / p.quality, p.quality, facts);

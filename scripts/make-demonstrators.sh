@@ -30,7 +30,8 @@ for env in "${envs[@]}"; do
              --set loop.eval_freq=2500)
       record=(--max-steps 200) ;;
     Hopper-v4|HalfCheetah-v4)
-      train=(--algo td3 --env "$env" --steps 200000 --set loop.learning_starts=10000
+      # 100k steps (the zoo trains 1M): what fits a development session on 2 cores.
+      train=(--algo td3 --env "$env" --steps 100000 --set loop.learning_starts=10000
              --set loop.eval_freq=5000)
       record=(--max-steps 200) ;;
     *) echo "unknown task $env" >&2; exit 2 ;;
