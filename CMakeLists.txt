@@ -74,4 +74,8 @@ if(GAIRL_BENCH AND NOT GAIRL_SANITIZE)
 endif()
 
 install(DIRECTORY src/gairl/envs/mujoco/assets/ DESTINATION share/gairl/mujoco OPTIONAL)
-install(DIRECTORY web/ DESTINATION share/gairl/web OPTIONAL)
+install(DIRECTORY web/ DESTINATION share/gairl/web OPTIONAL
+        PATTERN node_modules EXCLUDE PATTERN "package*.json" EXCLUDE)
+# Shipped demonstrators and datasets (find_data("data/demos/…")) and the presets.
+install(DIRECTORY data/ DESTINATION share/gairl/data OPTIONAL)
+install(DIRECTORY configs/ DESTINATION share/gairl/configs OPTIONAL)

@@ -65,7 +65,7 @@ void run(const BenchOptions& o) {
   ExpertData demos;
   if (source.empty()) {
     try {
-      source = find_data("demos/CartPole-v1/optimal").string();
+      source = find_data("data/demos/CartPole-v1/optimal").string();
     } catch (const IoError&) {
       source.clear();
     }

@@ -124,9 +124,9 @@ TEST(Bc, SavedPolicyActsAsTheTrainedOne) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(BcLearns, CartPoleFromTheControllersDemonstrations) {
+TEST(BcLearns, CartPoleFromTheShippedOptimalDemonstrations) {
   auto env = make_env("CartPole-v1");
-  const ExpertData x = expert_data(cartpole_demos(10, 0), *env, "demos");
+  const ExpertData x = expert_data(shipped_demos("CartPole-v1", "optimal"), *env, "demos");
   Bc bc(env->observation_space(), env->action_space(), BcConfig{}, 0);
   const BcResult r = bc.fit(x);
   EXPECT_GT(r.validation_accuracy, 0.95);

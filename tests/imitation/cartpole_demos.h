@@ -1,10 +1,12 @@
-// Test helpers: the CartPole controller's demonstrations (imitation/controller_demos.h) and a
-// deterministic evaluation of a StochasticPolicy.
+// Test helpers: the CartPole controller's demonstrations (imitation/controller_demos.h), the
+// shipped datasets, and a deterministic evaluation of a StochasticPolicy.
 #pragma once
 
 #include <string>
 
+#include "gairl/core/paths.h"
 #include "gairl/envs/registry.h"
+#include "gairl/imitation/dataset.h"
 #include "gairl/imitation/controller_demos.h"
 #include "gairl/rl/stochastic_policy.h"
 
@@ -12,6 +14,12 @@ namespace gairl::testing {
 
 inline Dataset cartpole_demos(int episodes, uint64_t seed) {
   return cartpole_controller_demos(episodes, seed);
+}
+
+// The shipped demonstrations data/demos/<env>/<quality> (scripts/make-demonstrators.sh).
+inline Dataset shipped_demos(const std::string& env_id, const std::string& quality) {
+  auto env = make_env(env_id);
+  return read_dataset(find_data("data/demos/" + env_id + "/" + quality), *env);
 }
 
 // Mean true return of the policy's evaluation action over n episodes with seeds 1000, 1001, ….

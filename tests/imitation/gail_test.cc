@@ -323,9 +323,9 @@ TEST(Gail, BadSettingsAndDataAreRefused) {
   EXPECT_NE(m2.find("CartPole-v1 expects 4"), std::string::npos) << m2;
 }
 
-TEST(GailLearns, CartPoleFromOptimalDemonstrations) {
+TEST(GailLearns, CartPoleFromTheShippedOptimalDemonstrations) {
   auto env = make_env("CartPole-v1");
-  ExpertData x = expert_data(cartpole_demos(10, 0), *env, "demos");
+  ExpertData x = expert_data(shipped_demos("CartPole-v1", "optimal"), *env, "demos");
   const double target = 0.9 * x.return_mean;
   GailConfig c;
   c.total_steps = 200'000;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 #include "gairl/core/error.h"
 #include "gairl/core/paths.h"
@@ -137,6 +138,7 @@ std::unique_ptr<OffPolicyAgent> make_agent(const GairlRunConfig& c, const Env& e
 struct Part2Result {
   nlohmann::json final;
   int64_t env_steps = 0;
+  std::optional<Policy> policy;  // the final policy (kept for the GAIRL agent)
 };
 
 Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64_t seed,
@@ -166,6 +168,7 @@ Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64
   r.final = final_eval(
       *eval_env, [&a](const Vec& o) { return a.act(o); }, c.eval);
   r.env_steps = loop.env_steps();
+  r.policy = agent->policy();
   return r;
 }
 
@@ -347,6 +350,10 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
                   {"converged", converged},
                   {"accuracy", last_acc},
                   {"feedback_events", part1_counts.events}};
+    // The GAIRL agent's final policy (gairl eval / gairl serve --replay load it).
+    r.policy->extra["agent"] = "gairl";
+    r.policy->save(o.out_dir / "policies" / "gairl");
+    a["policy"] = "policies/gairl";
     agents["gairl"] = a;
     say(fmt::format("gairl: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
                     a["eval"]["std"].get<double>()));
