@@ -126,7 +126,7 @@ TEST(Bc, SavedPolicyActsAsTheTrainedOne) {
 
 TEST(BcLearns, CartPoleFromTheShippedOptimalDemonstrations) {
   auto env = make_env("CartPole-v1");
-  const ExpertData x = expert_data(shipped_demos("CartPole-v1", "optimal"), *env, "demos");
+  const ExpertData x = expert_data(testing::shipped_demos("CartPole-v1", "optimal"), *env, "demos");
   Bc bc(env->observation_space(), env->action_space(), BcConfig{}, 0);
   const BcResult r = bc.fit(x);
   EXPECT_GT(r.validation_accuracy, 0.95);

@@ -325,7 +325,7 @@ TEST(Gail, BadSettingsAndDataAreRefused) {
 
 TEST(GailLearns, CartPoleFromTheShippedOptimalDemonstrations) {
   auto env = make_env("CartPole-v1");
-  ExpertData x = expert_data(shipped_demos("CartPole-v1", "optimal"), *env, "demos");
+  ExpertData x = expert_data(testing::shipped_demos("CartPole-v1", "optimal"), *env, "demos");
   const double target = 0.9 * x.return_mean;
   GailConfig c;
   c.total_steps = 200'000;
