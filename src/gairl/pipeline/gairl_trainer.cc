@@ -172,6 +172,11 @@ Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64
   return r;
 }
 
+// The default judgement margin for continuous actions: an action within 0.25 (RMS, action
+// units; MuJoCo actions span [-1, 1]) of the expert's is good. With margin 0 the distance oracle
+// would call every continuous action bad (a Hopper smoke run got 31 good of 823 presses).
+constexpr double kContinuousMargin = 0.25;
+
 std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t seed) {
   if (c.feedback.source == "replay")
     return std::make_unique<FeedbackReplay>(FeedbackReplay::from_log(c.feedback.replay_log));
@@ -209,7 +214,9 @@ std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t se
   t.min_delay = c.feedback.min_delay;
   t.max_delay = c.feedback.max_delay;
   t.budget = c.feedback.budget;
-  t.margin = c.feedback.margin;
+  t.margin = c.feedback.margin >= 0
+                 ? c.feedback.margin
+                 : (make_env(c.env)->action_space().is_discrete() ? 0.0 : kContinuousMargin);
   t.outcome_feedback = c.feedback.outcome_feedback;
   return std::make_unique<SimulatedTrainer>(c.env, oracle, t, seed);
 }

@@ -58,7 +58,10 @@ struct FeedbackSettings {
   double min_delay = 0.2;             // s, uniform delay's lower end
   double max_delay = 1.0;             // s, uniform delay's upper end
   int64_t budget = 4000;              // simulated: presses in the whole run; -1 = unlimited
-  double margin = 0.0;                // simulated: good iff oracle advantage >= -margin
+  // simulated: good iff oracle advantage >= -margin; -1 = the task's default: 0 for discrete
+  // actions (only the expert's greedy action is good), 0.25 for continuous ones (the RMS
+  // distance to the expert's action, in action units; with 0 no continuous action is ever good)
+  double margin = -1;
   bool outcome_feedback = true;       // simulated: ±N at the task's goal and failure
   template <class V>
   void visit(V& v) {
