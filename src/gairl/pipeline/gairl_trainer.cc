@@ -177,9 +177,7 @@ Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64
 // would call every continuous action bad (a Hopper smoke run got 31 good of 823 presses).
 constexpr double kContinuousMargin = 0.25;
 
-std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t seed) {
-  if (c.feedback.source == "replay")
-    return std::make_unique<FeedbackReplay>(FeedbackReplay::from_log(c.feedback.replay_log));
+std::unique_ptr<FeedbackSource> simulated_trainer(const GairlRunConfig& c, uint64_t seed) {
   std::shared_ptr<Oracle> oracle;
   if (c.feedback.expert == "controller") {
     // The hand-written CartPole controller as the expert: good iff the action is its action.
@@ -219,6 +217,12 @@ std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t se
                  : (make_env(c.env)->action_space().is_discrete() ? 0.0 : kContinuousMargin);
   t.outcome_feedback = c.feedback.outcome_feedback;
   return std::make_unique<SimulatedTrainer>(c.env, oracle, t, seed);
+}
+
+std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t seed) {
+  if (c.feedback.source == "replay")
+    return std::make_unique<FeedbackReplay>(FeedbackReplay::from_log(c.feedback.replay_log));
+  return simulated_trainer(c, seed);
 }
 
 }  // namespace
@@ -441,6 +445,11 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   if (!f)
     throw IoError(fmt::format("{}: cannot be written", (o.out_dir / "summary.json").string()));
   return out;
+}
+
+std::unique_ptr<FeedbackSource> make_simulated_trainer(const GairlRunConfig& config,
+                                                       uint64_t seed) {
+  return simulated_trainer(config, seed);
 }
 
 std::string format_gairl_table(const nlohmann::json& s) {

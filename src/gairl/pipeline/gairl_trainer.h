@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -188,6 +189,12 @@ struct GairlRunResult {
 
 // Trains the five agents, writes DIR/summary.json, DIR/feedback.jsonl, DIR/curves/<agent>.csv.
 GairlRunResult run_gairl(const GairlRunConfig& config, const GairlRunOptions& options);
+
+// The simulated trainer of `config.feedback` for `config.env`, judging with the expert of
+// [feedback] expert (the optimal demonstrator by default); ConfigError/IoError naming the
+// folder when it is missing. Used by run_gairl and by `gairl serve --simulated`.
+std::unique_ptr<FeedbackSource> make_simulated_trainer(const GairlRunConfig& config,
+                                                       uint64_t seed);
 
 // The table of a summary: demonstrations and the five agents, mean ± std of the true return,
 // env steps, wall time, feedback events.

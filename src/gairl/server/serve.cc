@@ -76,23 +76,8 @@ fs::path find_policy_dir(const fs::path& dir) {
 }
 
 std::unique_ptr<FeedbackSource> simulated_source(const GairlRunConfig& c, uint64_t seed) {
-  // The same stand-in oracle as `gairl run`: the hand-written CartPole controller.
-  if (c.env != "CartPole-v1")
-    throw ConfigError(fmt::format(
-        "--simulated: the simulated trainer has an expert oracle only for CartPole-v1 (got {})",
-        c.env));
-  auto oracle = std::make_shared<ActionDistanceOracle>(
-      [](const Vec& obs) { return Action::discrete(cartpole_controller_action(obs)); });
-  SimulatedTrainerConfig t;
-  t.feedback_probability = c.feedback.feedback_probability;
-  t.mistake_probability = c.feedback.mistake_probability;
-  t.delay = delay_kind_from_string(c.feedback.delay);
-  t.min_delay = c.feedback.min_delay;
-  t.max_delay = c.feedback.max_delay;
-  t.budget = c.feedback.budget;
-  t.margin = c.feedback.margin;
-  t.outcome_feedback = c.feedback.outcome_feedback;
-  return std::make_unique<SimulatedTrainer>(c.env, oracle, t, seed);
+  // The same simulated trainer as `gairl run` (the optimal demonstrator's judgement).
+  return make_simulated_trainer(c, seed);
 }
 
 Action random_action(const Space& s, Rng& rng) {
