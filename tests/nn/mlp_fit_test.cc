@@ -60,7 +60,8 @@ FitResult fit(uint64_t seed) {
   return r;
 }
 
-TEST(MlpFitTest, TanhNetFitsSinCosAndIsDeterministic) {
+// A learning-threshold test, named *Learns* so the ASan pass skips it (250 s there, 0.5 s here).
+TEST(MlpFitLearns, TanhNetFitsSinCosAndIsDeterministic) {
   const FitResult a = fit(2024);
   EXPECT_LT(a.test_mse, kMaxTestMse) << "train mse " << a.train_mse;
   const FitResult b = fit(2024);
