@@ -17,7 +17,7 @@ if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
 fi
 
 REPO="$(pwd)"
-T="$(mktemp -d /tmp/gairl-slurm.XXXXXX)"
+T="$(mktemp -d -t gairl-slurm.XXXXXX)"
 HOST="$(hostname -s)"
 PIDS=()
 cleanup() {

@@ -12,6 +12,30 @@ int cartpole_controller_action(const Vec& o) {
   return u > 0 ? 1 : 0;
 }
 
+void record_discrete_episodes(Env& env, int episodes, uint64_t seed,
+                              const std::function<int(const Vec&)>& choose, Dataset& d) {
+  for (int e = 0; e < episodes; ++e) {
+    Episode ep;
+    std::vector<Vec> obs{env.reset(seed + e)};
+    std::vector<int> acts;
+    for (;;) {
+      const int a = choose(obs.back());
+      const StepResult r = env.step(Action::discrete(a));
+      acts.push_back(a);
+      obs.push_back(r.obs);
+      ep.rewards.push_back(r.reward);
+      ep.terminations.push_back(r.terminated);
+      ep.truncations.push_back(r.truncated);
+      if (r.terminated || r.truncated) break;
+    }
+    ep.observations.resize(env.observation_space().flat_dim(), obs.size());
+    for (size_t t = 0; t < obs.size(); ++t) ep.observations.col(t) = obs[t];
+    ep.actions.resize(1, acts.size());
+    for (size_t t = 0; t < acts.size(); ++t) ep.actions(0, t) = static_cast<float>(acts[t]);
+    d.episodes.push_back(std::move(ep));
+  }
+}
+
 Dataset cartpole_controller_demos(int episodes, uint64_t seed) {
   auto env = make_env("CartPole-v1");
   Dataset d;
@@ -25,26 +49,7 @@ Dataset cartpole_controller_demos(int episodes, uint64_t seed) {
   d.info.description =
       "Hand-written CartPole-v1 controller: push right when x + 1.5 x_dot + 18 theta + 3 "
       "theta_dot > 0.";
-  for (int e = 0; e < episodes; ++e) {
-    Episode ep;
-    std::vector<Vec> obs{env->reset(seed + e)};
-    std::vector<int> acts;
-    for (;;) {
-      const int a = cartpole_controller_action(obs.back());
-      const StepResult r = env->step(Action::discrete(a));
-      acts.push_back(a);
-      obs.push_back(r.obs);
-      ep.rewards.push_back(r.reward);
-      ep.terminations.push_back(r.terminated);
-      ep.truncations.push_back(r.truncated);
-      if (r.terminated || r.truncated) break;
-    }
-    ep.observations.resize(env->observation_space().flat_dim(), obs.size());
-    for (size_t t = 0; t < obs.size(); ++t) ep.observations.col(t) = obs[t];
-    ep.actions.resize(1, acts.size());
-    for (size_t t = 0; t < acts.size(); ++t) ep.actions(0, t) = static_cast<float>(acts[t]);
-    d.episodes.push_back(std::move(ep));
-  }
+  record_discrete_episodes(*env, episodes, seed, cartpole_controller_action, d);
   return d;
 }
 

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "gairl/core/types.h"
+#include "gairl/envs/env.h"
 #include "gairl/imitation/dataset.h"
 
 namespace gairl {
@@ -18,5 +20,11 @@ int cartpole_controller_action(const Vec& obs);
 // DatasetInfo filled for the env (id, time limit, spaces) and dataset_id
 // "gairl/CartPole-v1/controller-v0".
 Dataset cartpole_controller_demos(int episodes, uint64_t seed);
+
+// Appends `episodes` episodes of `env` (Discrete actions) played by `choose(obs)` to d.episodes,
+// episode e reset with seed + e. What both the controller's and the built-in suboptimal
+// demonstrations record.
+void record_discrete_episodes(Env& env, int episodes, uint64_t seed,
+                              const std::function<int(const Vec&)>& choose, Dataset& d);
 
 }  // namespace gairl

@@ -35,27 +35,13 @@ Dataset builtin_demos(const std::string& env_id, const std::string& quality, int
   d.info.dataset_id = "gairl/CartPole-v1/controller-suboptimal-v0";
   d.info.algorithm_name = "linear state feedback with 40% random actions (hand-written)";
   Rng rng(seed ^ 0x5bd1e995ULL);
-  for (int e = 0; e < episodes; ++e) {
-    Episode ep;
-    std::vector<Vec> obs{env->reset(seed + e)};
-    std::vector<int> acts;
-    for (;;) {
-      int a = cartpole_controller_action(obs.back());
-      if (rng.bernoulli(kSuboptimalRandomShare)) a = rng.integer(2);
-      const StepResult r = env->step(Action::discrete(a));
-      acts.push_back(a);
-      obs.push_back(r.obs);
-      ep.rewards.push_back(r.reward);
-      ep.terminations.push_back(r.terminated);
-      ep.truncations.push_back(r.truncated);
-      if (r.terminated || r.truncated) break;
-    }
-    ep.observations.resize(env->observation_space().flat_dim(), obs.size());
-    for (size_t t = 0; t < obs.size(); ++t) ep.observations.col(t) = obs[t];
-    ep.actions.resize(1, acts.size());
-    for (size_t t = 0; t < acts.size(); ++t) ep.actions(0, t) = static_cast<float>(acts[t]);
-    d.episodes.push_back(std::move(ep));
-  }
+  record_discrete_episodes(*env, episodes, seed,
+                           [&rng](const Vec& obs) {
+                             int a = cartpole_controller_action(obs);
+                             if (rng.bernoulli(kSuboptimalRandomShare)) a = rng.integer(2);
+                             return a;
+                           },
+                           d);
   return d;
 }
 

@@ -369,31 +369,22 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     say(fmt::format("gairl: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
                     a["eval"]["std"].get<double>()));
   }
-  // ---- DQND/TD3D: c_gail only ----
-  if (!o.gairl_only) {
+  // ---- DQND/TD3D (c_gail only) and DQNH/TD3H (H as Part 1 left it, only) ----
+  auto part2_baseline = [&](const RewardModel& reward, uint64_t stream, const std::string& name) {
     const auto t = std::chrono::steady_clock::now();
-    Curve curve(o.out_dir / "curves" / (rl + "d.csv"));
+    Curve curve(o.out_dir / "curves" / (name + ".csv"));
     Part2Result r =
-        run_part2(c, d_frozen, child_seed(seed, 11), curve, part1_steps, nullptr, log, rl + "d");
+        run_part2(c, reward, child_seed(seed, stream), curve, part1_steps, nullptr, log, name);
     nlohmann::json a = r.final;
     a["env_steps"] = part1_steps + r.env_steps;
     a["wall_s"] = part1_wall + seconds_since(t);
-    agents[rl + "d"] = a;
-    say(fmt::format("{}d: return {:.1f} ± {:.1f}", rl, a["eval"]["mean"].get<double>(),
+    agents[name] = a;
+    say(fmt::format("{}: return {:.1f} ± {:.1f}", name, a["eval"]["mean"].get<double>(),
                     a["eval"]["std"].get<double>()));
-  }
-  // ---- DQNH/TD3H: H (as Part 1 left it) only ----
+  };
   if (!o.gairl_only) {
-    const auto t = std::chrono::steady_clock::now();
-    Curve curve(o.out_dir / "curves" / (rl + "h.csv"));
-    Part2Result r =
-        run_part2(c, h_frozen, child_seed(seed, 12), curve, part1_steps, nullptr, log, rl + "h");
-    nlohmann::json a = r.final;
-    a["env_steps"] = part1_steps + r.env_steps;
-    a["wall_s"] = part1_wall + seconds_since(t);
-    agents[rl + "h"] = a;
-    say(fmt::format("{}h: return {:.1f} ± {:.1f}", rl, a["eval"]["mean"].get<double>(),
-                    a["eval"]["std"].get<double>()));
+    part2_baseline(d_frozen, 11, rl + "d");
+    part2_baseline(h_frozen, 12, rl + "h");
   }
   // ---- GAIL: TRPO continues on the live c_gail for Part 2's budget ----
   if (!o.gairl_only) {
