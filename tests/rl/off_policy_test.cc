@@ -6,25 +6,18 @@
 
 #include <gtest/gtest.h>
 
-#include <initializer_list>
 
 #include "fake_agent.h"
 #include "gairl/core/error.h"
 #include "gairl/rl/dqn.h"
 #include "gairl/rl/td3.h"
 #include "test_envs.h"
+#include "test_vec.h"
 
 namespace gairl {
 namespace {
 
-// A dynamic vector from values (fixed-size Eigen temporaries trip GCC 12's false
-// -Warray-bounds/-Wuninitialized inside AVX-512 intrinsics under -march=native).
-Vec vals(std::initializer_list<float> v) {
-  Vec out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (float x : v) out(i++) = x;
-  return out;
-}
+using testing::vals;
 using testing::FakeAgent;
 using testing::WalkEnv;
 

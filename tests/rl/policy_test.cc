@@ -1,29 +1,22 @@
 // Policy folders: acting for each kind, save/load round trips, and an error for every malformed
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 // piece of a folder.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/nn/safetensors.h"
 #include "gairl/rl/policy.h"
 
 #include <gtest/gtest.h>
 
-#include <initializer_list>
 
 #include <fstream>
 
 #include "gairl/core/error.h"
 #include "gairl/rl/tensor_file.h"
+#include "test_vec.h"
 
 namespace gairl {
 namespace {
 
-// A dynamic vector from values (fixed-size Eigen temporaries trip GCC 12's false
-// -Warray-bounds/-Wuninitialized inside AVX-512 intrinsics under -march=native).
-Vec vals(std::initializer_list<float> v) {
-  Vec out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (float x : v) out(i++) = x;
-  return out;
-}
+using testing::vals;
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
