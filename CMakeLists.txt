@@ -15,11 +15,28 @@ option(GAIRL_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer"
 option(GAIRL_TESTS "Build the unit tests" ON)
 option(GAIRL_BENCH "Build the benchmarks" ON)
 option(GAIRL_APPS "Build the gairl command line" ON)
+# Unity ("jumbo") builds: each target's sources are compiled in batches of 8 as one file, so the
+# heavy headers (Eigen, nlohmann/json, toml++, GoogleTest) and their common instantiations are
+# compiled once per batch instead of once per file. Measured on the 2-core machine: the ASan test
+# build's compile CPU fell by about a third (1,175 s file by file). `make test`'s two builds are
+# most of CI's time. -DGAIRL_UNITY=OFF compiles file by file (faster rebuilds after a one-file
+# edit). Names at file scope (anonymous namespaces included) must be unique within a target.
+option(GAIRL_UNITY "Unity builds: sources compiled in batches of 8" ON)
+if(GAIRL_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 
 add_compile_options(-Wall -Wextra)
 # GCC 12 reports false maybe-uninitialized warnings inside Eigen's vectorised reductions when
 # inlined into our code (-march=native with AVX-512); they are not actionable here.
 add_compile_options(-Wno-maybe-uninitialized)
+# GCC 12's -Wrestrict misfires on std::string assignment and concatenation once enough is inlined
+# (GCC bug 105329, fixed in 13): the unity build's -O3 triggers it inside libstdc++'s
+# char_traits for plain `s = "r"` and `a + "." + b`. Not actionable in our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 if(GAIRL_WERROR)
   add_compile_options(-Werror)
 endif()

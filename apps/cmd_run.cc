@@ -3,7 +3,9 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,7 @@ struct RunArgs {
   std::vector<std::string> overrides;
   std::string out;
   bool quiet = false;
+  bool resume = false;
 };
 
 void run_gairl_command(const RunArgs& a) {
@@ -28,11 +31,25 @@ void run_gairl_command(const RunArgs& a) {
   const std::filesystem::path dir =
       a.out.empty() ? default_run_dir(cfg.env, "gairl", static_cast<uint64_t>(cfg.seed))
                     : std::filesystem::path(a.out);
-  if (std::filesystem::exists(dir / "feedback.jsonl"))
-    throw ConfigError("--out " + dir.string() + ": already holds a run (feedback.jsonl)");
+  if (a.resume && a.out.empty())
+    throw ConfigError("--resume needs --out DIR, the folder of the run to continue");
+  if (!a.resume && std::filesystem::exists(dir / "feedback.jsonl"))
+    throw ConfigError("--out " + dir.string() +
+                      ": already holds a run (feedback.jsonl); --resume continues it");
+  if (a.resume && std::filesystem::exists(dir / "summary.json")) {
+    // A finished run: nothing to do but show its table.
+    std::ifstream in(dir / "summary.json");
+    const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+    if (!s.is_discarded() && s.contains("agents") && s.contains("feedback")) {
+      std::printf("%s", format_gairl_table(s).c_str());
+      std::printf("run folder %s: finished already, nothing to resume\n", dir.string().c_str());
+      return;
+    }
+  }
   GairlRunOptions opt;
   opt.out_dir = dir;
   opt.progress = !a.quiet;
+  opt.resume = a.resume;
   const GairlRunResult r = run_gairl(cfg, opt);
   std::printf("%s", format_gairl_table(r.summary).c_str());
   std::printf("feedback events %lld (+%lld / -%lld); run folder %s\n",
@@ -56,6 +73,9 @@ const CommandRegistrar kRun(20, [](CLI::App& root) {
                   "override a setting, e.g. --set alpha=0.5 --set part2.total_steps=20000");
   cmd->add_option("--out", args->out, "run folder (default: runs/{env}__gairl__{seed}__{time})");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress on stderr");
+  cmd->add_flag("--resume", args->resume,
+                "continue the run in --out DIR if it was killed (finished agents are kept; Part 1 "
+                "is computed again); starts it if DIR holds none");
   cmd->callback([args] { run_gairl_command(*args); });
 });
 

@@ -15,6 +15,7 @@
     state: null,          // the last status
     episodes: [],         // {episode, phase, return, length}
     received: [],         // "episode:step" of the latest frames received (the test checks credit)
+    metrics: {},          // the last metrics: hrn_loss, h_updates, accuracy, gairl_reward
     connected: false,
   };
   window.gairlPage = page;
@@ -57,6 +58,7 @@
       $('step').textContent = f.step;
       $('ret').textContent = (f.return ?? 0).toFixed(1);
       $('alpha').textContent = f.alpha;
+      if (f.gairl_reward != null) $('m-gairl').textContent = f.gairl_reward.toFixed(3);
       if (f.phase) setPhase(f.phase);
     }
     requestAnimationFrame(paint);
@@ -68,7 +70,8 @@
     $('phase').textContent = names[p] || p;
   }
 
-  // ---- learning curve: true return per episode, and its running mean ----
+  // ---- learning curve: true return per episode, its running mean, and the episode's summed
+  // GAIRL reward (what the agent optimises) on its own axis at the right ----
   function drawCurve() {
     fit(curve, 200 / 360);
     const w = curve.width, h = curve.height, eps = page.episodes;
@@ -107,6 +110,27 @@
       if (i === 0) cctx.moveTo(X(i), Y(m)); else cctx.lineTo(X(i), Y(m));
     });
     cctx.stroke();
+    const g = eps.filter((e) => e.gairl_return != null);
+    if (g.length) {
+      const gv = g.map((e) => e.gairl_return);
+      let glo = Math.min(...gv), ghi = Math.max(...gv);
+      if (ghi - glo < 1e-9) { glo -= 1; ghi += 1; }
+      const GY = (v) => h - 14 - ((v - glo) / (ghi - glo)) * (h - 24);
+      cctx.strokeStyle = '#2a9d5b';
+      cctx.lineWidth = 1.5;
+      cctx.beginPath();
+      let first = true;
+      eps.forEach((e, i) => {
+        if (e.gairl_return == null) return;
+        if (first) { cctx.moveTo(X(i), GY(e.gairl_return)); first = false; } else cctx.lineTo(X(i), GY(e.gairl_return));
+      });
+      cctx.stroke();
+      cctx.fillStyle = '#2a9d5b';
+      cctx.textAlign = 'right';
+      cctx.fillText(ghi.toFixed(0), w - 2, GY(ghi) + 8);
+      cctx.fillText(glo.toFixed(0), w - 2, GY(glo));
+      cctx.textAlign = 'left';
+    }
     cctx.lineWidth = 1;
   }
 
@@ -130,13 +154,20 @@
     const training = s.mode === 'train' && s.feedback !== null;
     for (const id of ['btn-goal', 'btn-good', 'btn-bad', 'btn-fail']) $(id).disabled = !training;
     if (s.feedback) applyCounts(s.feedback);
-    const m = s.metrics || {};
-    $('m-hrn').textContent = m.hrn_loss == null ? '—' : m.hrn_loss.toFixed(4);
-    $('m-acc').textContent = m.accuracy == null ? '—' : JSON.stringify(m.accuracy);
-    $('m-gairl').textContent = m.gairl_reward == null ? '—' : m.gairl_reward.toFixed(2);
+    applyMetrics(s.metrics || {});
     if (s.status === 'finished' && s.result && s.result.return !== undefined)
       message(`run finished: GAIRL return ${s.result.return.toFixed(1)} ± ${s.result.return_std.toFixed(1)}`);
     else if (s.status === 'error' && s.result) message('run failed: ' + s.result.message);
+  }
+  // H's loss (with its update count), D's accuracies, the last shown step's GAIRL reward.
+  function applyMetrics(m) {
+    page.metrics = m;
+    $('m-hrn').textContent = m.hrn_loss == null ? '—'
+      : m.hrn_loss.toFixed(4) + (m.h_updates ? ` (${m.h_updates} updates)` : '');
+    $('m-acc').textContent = m.accuracy == null ? '—'
+      : `expert ${m.accuracy.expert.toFixed(2)} · generator ${m.accuracy.generator.toFixed(2)}`;
+    if (m.gairl_reward !== undefined)
+      $('m-gairl').textContent = m.gairl_reward == null ? '—' : m.gairl_reward.toFixed(3);
   }
   function applyCounts(c) {
     for (const k of ['presses', 'goal', 'good', 'bad', 'fail', 'events']) $('c-' + k).textContent = c[k];
@@ -183,6 +214,7 @@
     });
     es.addEventListener('episode', (e) => { page.episodes.push(JSON.parse(e.data)); drawCurve(); });
     es.addEventListener('feedback', (e) => applyCounts(JSON.parse(e.data).counts));
+    es.addEventListener('metrics', (e) => applyMetrics(JSON.parse(e.data)));
     es.addEventListener('log', (e) => addLog(JSON.parse(e.data).line));
   }
 

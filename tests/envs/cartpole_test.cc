@@ -17,11 +17,11 @@
 namespace gairl {
 namespace {
 
-nlohmann::json start(double x, double x_dot, double theta, double theta_dot) {
+nlohmann::json cp_start(double x, double x_dot, double theta, double theta_dot) {
   return {{"initial_state", {x, x_dot, theta, theta_dot}}};
 }
 
-std::string message_of(const std::function<void()>& f) {
+std::string cp_message_of(const std::function<void()>& f) {
   try {
     f();
   } catch (const Error& e) {
@@ -101,7 +101,7 @@ TEST(CartPoleTest, SameSeedGivesIdenticalTrajectories) {
 TEST(CartPoleTest, TerminationThresholdsAreStrict) {
   CartPole env;
   // x = 2.4 exactly is still alive; with the velocity the push gives, the next step leaves.
-  env.reset_replay(start(2.4, 0, 0, 0));
+  env.reset_replay(cp_start(2.4, 0, 0, 0));
   StepResult r = env.step(Action::discrete(1));
   EXPECT_EQ(env.state()[0], 2.4);
   EXPECT_FALSE(r.terminated);
@@ -111,7 +111,7 @@ TEST(CartPoleTest, TerminationThresholdsAreStrict) {
   EXPECT_EQ(r.reward, 1.0);  // the terminating step is rewarded too
   EXPECT_FALSE(r.truncated);
 
-  env.reset_replay(start(0, 0, -CartPole::kThetaThreshold, 0));
+  env.reset_replay(cp_start(0, 0, -CartPole::kThetaThreshold, 0));
   r = env.step(Action::discrete(1));  // θ uses the old θ̇ = 0: still exactly at −12°
   EXPECT_EQ(env.state()[2], -CartPole::kThetaThreshold);
   EXPECT_FALSE(r.terminated);
@@ -122,7 +122,7 @@ TEST(CartPoleTest, TerminationThresholdsAreStrict) {
 
 TEST(CartPoleTest, OneStepFollowsTheEulerEquations) {
   CartPole env;
-  env.reset_replay(start(0.1, -0.2, 0.05, 0.3));
+  env.reset_replay(cp_start(0.1, -0.2, 0.05, 0.3));
   env.step(Action::discrete(0));
   // Hand-evaluated from §1.4 with F = −10.
   const double s = std::sin(0.05), c = std::cos(0.05);
@@ -139,7 +139,7 @@ TEST(CartPoleTest, OneStepFollowsTheEulerEquations) {
 
 TEST(CartPoleTest, TruncatesAtFiveHundredSteps) {
   CartPole env;
-  env.reset_replay(start(0, 0, 0, 0));
+  env.reset_replay(cp_start(0, 0, 0, 0));
   StepResult r;
   for (int t = 0; t < 500; ++t) {
     ASSERT_FALSE(env.episode_over()) << t;
@@ -156,7 +156,7 @@ TEST(CartPoleTest, RejectsBadActions) {
   CartPole env;
   EXPECT_THROW(env.step(Action::discrete(0)), InvalidState);  // before reset
   env.reset(0);
-  const std::string msg = message_of([&] { env.step(Action::discrete(2)); });
+  const std::string msg = cp_message_of([&] { env.step(Action::discrete(2)); });
   EXPECT_NE(msg.find("CartPole-v1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("Discrete(2)"), std::string::npos) << msg;
   EXPECT_THROW(env.step(Action::discrete(-1)), InvalidAction);
@@ -166,7 +166,7 @@ TEST(CartPoleTest, RejectsBadActions) {
 }
 
 TEST(CartPoleTest, RejectsEveryOption) {
-  const std::string msg = message_of([] {
+  const std::string msg = cp_message_of([] {
     make_env("CartPole-v1", {{"sutton_barto_reward", true}});
   });
   EXPECT_NE(msg.find("sutton_barto_reward"), std::string::npos) << msg;
@@ -199,7 +199,7 @@ TEST(CartPoleTest, ReplayStartNamesTheBadField) {
 
 TEST(CartPoleTest, SceneDrawsCartPoleTrackAndAxleInMetres) {
   CartPole env;
-  env.reset_replay(start(1.0, 0, 0.2, 0));
+  env.reset_replay(cp_start(1.0, 0, 0.2, 0));
   Scene s = env.scene();
   EXPECT_FLOAT_EQ(s.xmin, -2.4f);
   EXPECT_FLOAT_EQ(s.xmax, 2.4f);

@@ -41,7 +41,7 @@ class ProbeEnv final : public Env {
   }
 };
 
-Action box(float a, float b) {
+Action base_box(float a, float b) {
   Vec v(2);
   v << a, b;
   return Action::box(v);
@@ -50,7 +50,7 @@ Action box(float a, float b) {
 TEST(EnvBaseTest, StepBeforeResetIsAnInvalidState) {
   ProbeEnv env(10);
   try {
-    env.step(box(0, 0));
+    env.step(base_box(0, 0));
     FAIL();
   } catch (const InvalidState& e) {
     EXPECT_NE(std::string(e.what()).find("Probe-v0: step() called before reset()"),
@@ -62,12 +62,12 @@ TEST(EnvBaseTest, StepBeforeResetIsAnInvalidState) {
 TEST(EnvBaseTest, StepAfterTerminationNeedsReset) {
   ProbeEnv env(10);
   env.reset(1);
-  StepResult r = env.step(box(0.95f, 0));
+  StepResult r = env.step(base_box(0.95f, 0));
   EXPECT_TRUE(r.terminated);
   EXPECT_FALSE(r.truncated);
   EXPECT_TRUE(env.episode_over());
   try {
-    env.step(box(0, 0));
+    env.step(base_box(0, 0));
     FAIL();
   } catch (const InvalidState& e) {
     EXPECT_NE(std::string(e.what()).find("without reset()"), std::string::npos);
@@ -76,23 +76,23 @@ TEST(EnvBaseTest, StepAfterTerminationNeedsReset) {
   env.reset();
   EXPECT_FALSE(env.episode_over());
   EXPECT_EQ(env.elapsed_steps(), 0);
-  EXPECT_NO_THROW(env.step(box(0, 0)));
+  EXPECT_NO_THROW(env.step(base_box(0, 0)));
 }
 
 TEST(EnvBaseTest, TimeLimitTruncatesOnTheLastStep) {
   ProbeEnv env(3);
   env.reset(1);
-  EXPECT_FALSE(env.step(box(0, 0)).truncated);
-  EXPECT_FALSE(env.step(box(0, 0)).truncated);
-  StepResult r = env.step(box(0.95f, 0));
+  EXPECT_FALSE(env.step(base_box(0, 0)).truncated);
+  EXPECT_FALSE(env.step(base_box(0, 0)).truncated);
+  StepResult r = env.step(base_box(0.95f, 0));
   EXPECT_TRUE(r.truncated);  // both flags can be set on the same step, as in Gymnasium
   EXPECT_TRUE(r.terminated);
   EXPECT_EQ(env.elapsed_steps(), 3);
-  EXPECT_THROW(env.step(box(0, 0)), InvalidState);
+  EXPECT_THROW(env.step(base_box(0, 0)), InvalidState);
 
   ProbeEnv unlimited(0);
   unlimited.reset(1);
-  for (int t = 0; t < 1000; ++t) ASSERT_FALSE(unlimited.step(box(0, 0)).truncated);
+  for (int t = 0; t < 1000; ++t) ASSERT_FALSE(unlimited.step(base_box(0, 0)).truncated);
 }
 
 TEST(EnvBaseTest, RejectsMalformedActionsBeforeTheTaskSeesThem) {
@@ -101,15 +101,15 @@ TEST(EnvBaseTest, RejectsMalformedActionsBeforeTheTaskSeesThem) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inf = std::numeric_limits<float>::infinity();
   try {
-    env.step(box(0, nan));
+    env.step(base_box(0, nan));
     FAIL();
   } catch (const InvalidAction& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("Probe-v0 action"), std::string::npos) << msg;
     EXPECT_NE(msg.find("NaN"), std::string::npos) << msg;
   }
-  EXPECT_THROW(env.step(box(inf, 0)), InvalidAction);
-  EXPECT_THROW(env.step(box(0, -inf)), InvalidAction);
+  EXPECT_THROW(env.step(base_box(inf, 0)), InvalidAction);
+  EXPECT_THROW(env.step(base_box(0, -inf)), InvalidAction);
   EXPECT_THROW(env.step(Action::box(Vec::Zero(3))), InvalidAction);  // wrong length
   EXPECT_THROW(env.step(Action::box(Vec())), InvalidAction);         // no values
   EXPECT_THROW(env.step(Action::discrete(0)), InvalidAction);        // wrong kind
@@ -121,7 +121,7 @@ TEST(EnvBaseTest, RejectsMalformedActionsBeforeTheTaskSeesThem) {
 TEST(EnvBaseTest, FiniteOutOfBoundsBoxActionsReachTheTask) {
   ProbeEnv env(10);
   env.reset(1);
-  env.step(box(-5, 3));  // Gymnasium passes these on; each task clips as it does upstream
+  env.step(base_box(-5, 3));  // Gymnasium passes these on; each task clips as it does upstream
   ASSERT_EQ(env.last_action.size(), 2);
   EXPECT_EQ(env.last_action(0), -5.f);
   EXPECT_EQ(env.last_action(1), 3.f);
@@ -131,7 +131,7 @@ TEST(EnvBaseTest, SeedingRestartsTheStreamAndResetContinuesIt) {
   ProbeEnv a(10), b(10);
   const float a0 = a.reset(42)(0);
   EXPECT_EQ(b.reset(42)(0), a0);
-  EXPECT_EQ(a.step(box(0, 0)).obs(0), b.step(box(0, 0)).obs(0));
+  EXPECT_EQ(a.step(base_box(0, 0)).obs(0), b.step(base_box(0, 0)).obs(0));
   const float a1 = a.reset()(0);
   EXPECT_NE(a1, a0);  // the unseeded reset continues the stream
   EXPECT_EQ(b.reset()(0), a1);
@@ -141,7 +141,7 @@ TEST(EnvBaseTest, SeedingRestartsTheStreamAndResetContinuesIt) {
 TEST(EnvBaseTest, ReplayIsRefusedByTasksWithoutIt) {
   ProbeEnv env(10);
   EXPECT_THROW(env.reset_replay({{"initial_state", {0.0}}}), InvalidState);
-  EXPECT_THROW(env.step(box(0, 0)), InvalidState);
+  EXPECT_THROW(env.step(base_box(0, 0)), InvalidState);
 }
 
 }  // namespace

@@ -20,7 +20,7 @@
 namespace gairl {
 namespace {
 
-const char* const kIds[] = {"LunarLander-v2", "LunarLanderContinuous-v2"};
+const char* const kLanderIds[] = {"LunarLander-v2", "LunarLanderContinuous-v2"};
 
 // Free-flight tolerance on every observation value. Gymnasium runs Box2D 2.3 (pybox2d), we run
 // 2.4.1, whose joint solver differs (sequential instead of block-solved limits, predictive
@@ -44,7 +44,7 @@ bool has_leg_contact(const nlohmann::json& obs) {
   return obs[6].get<double>() > 0 || obs[7].get<double>() > 0;
 }
 
-std::string message_of(const std::function<void()>& f) {
+std::string ll_message_of(const std::function<void()>& f) {
   try {
     f();
   } catch (const Error& e) {
@@ -53,7 +53,7 @@ std::string message_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
-Action box(float a0, float a1) { return Action::box(Eigen::Vector2f(a0, a1)); }
+Action ll_box(float a0, float a1) { return Action::box(Eigen::Vector2f(a0, a1)); }
 
 class LunarLanderReference : public ::testing::TestWithParam<const char*> {};
 
@@ -163,14 +163,14 @@ TEST_P(LunarLanderReference, HeuristicScoresAndLandsLikeGymnasium) {
   RecordProperty("reference_mean_return", std::to_string(theirs));
 }
 
-INSTANTIATE_TEST_SUITE_P(BothVariants, LunarLanderReference, ::testing::ValuesIn(kIds),
+INSTANTIATE_TEST_SUITE_P(BothVariants, LunarLanderReference, ::testing::ValuesIn(kLanderIds),
                          [](const auto& info) {
                            return std::string(info.param) == "LunarLander-v2" ? "Discrete"
                                                                               : "Continuous";
                          });
 
 TEST(LunarLanderTest, SpecAndSpacesAreGymnasiumsV2) {
-  for (const char* id : kIds) {
+  for (const char* id : kLanderIds) {
     auto env = make_env(id);
     EXPECT_EQ(env->id(), id);
     EXPECT_EQ(env->spec().max_episode_steps, 1000);
@@ -184,7 +184,8 @@ TEST(LunarLanderTest, SpecAndSpacesAreGymnasiumsV2) {
     EXPECT_FLOAT_EQ(obs.low()(7), 0.f);
   }
   EXPECT_EQ(make_env("LunarLander-v2")->action_space().describe(), "Discrete(4)");
-  const Space a = make_env("LunarLanderContinuous-v2")->action_space();  // copy: the env is a temporary
+  const Space a =
+      make_env("LunarLanderContinuous-v2")->action_space();  // copy: the env is a temporary
   ASSERT_FALSE(a.is_discrete());
   EXPECT_EQ(a.dim(), 2);
   EXPECT_EQ(a.low()(0), -1.f);
@@ -206,7 +207,7 @@ TEST(LunarLanderTest, TerrainIsFlattenedAndSmoothedWithPointThreeThree) {
 }
 
 TEST(LunarLanderTest, SameSeedSameTrajectoryAndFreshWorldPerEpisode) {
-  for (const char* id : kIds) {
+  for (const char* id : kLanderIds) {
     auto run = [&](uint64_t seed) {
       auto env = make_env(id);
       Rng policy(99);
@@ -218,8 +219,8 @@ TEST(LunarLanderTest, SameSeedSameTrajectoryAndFreshWorldPerEpisode) {
         for (bool done = false; !done;) {
           const Action a = env->action_space().is_discrete()
                                ? Action::discrete(policy.integer(4))
-                               : box(static_cast<float>(policy.uniform(-1, 1)),
-                                     static_cast<float>(policy.uniform(-1, 1)));
+                               : ll_box(static_cast<float>(policy.uniform(-1, 1)),
+                                        static_cast<float>(policy.uniform(-1, 1)));
           const StepResult r = env->step(a);
           trace.insert(trace.end(), r.obs.data(), r.obs.data() + r.obs.size());
           trace.push_back(static_cast<float>(r.reward));
@@ -281,13 +282,13 @@ TEST(LunarLanderTest, ContinuousActionsAreClippedAndThresholded) {
     return trace;
   };
   // Out-of-range values act as the bound.
-  EXPECT_EQ(trajectory(box(7.f, -3.f)), trajectory(box(1.f, -1.f)));
+  EXPECT_EQ(trajectory(ll_box(7.f, -3.f)), trajectory(ll_box(1.f, -1.f)));
   // Main engine only for a0 > 0, side engines only for |a1| > 0.5: these are all "no engine".
-  const auto idle = trajectory(box(0.f, 0.f));
-  EXPECT_EQ(trajectory(box(-1.f, 0.5f)), idle);
-  EXPECT_EQ(trajectory(box(0.f, -0.5f)), idle);
-  EXPECT_NE(trajectory(box(0.01f, 0.f)), idle);
-  EXPECT_NE(trajectory(box(0.f, 0.51f)), idle);
+  const auto idle = trajectory(ll_box(0.f, 0.f));
+  EXPECT_EQ(trajectory(ll_box(-1.f, 0.5f)), idle);
+  EXPECT_EQ(trajectory(ll_box(0.f, -0.5f)), idle);
+  EXPECT_NE(trajectory(ll_box(0.01f, 0.f)), idle);
+  EXPECT_NE(trajectory(ll_box(0.f, 0.51f)), idle);
 }
 
 TEST(LunarLanderTest, OptionsChangeGravityAndWind) {
@@ -328,10 +329,10 @@ TEST(LunarLanderTest, BadOptionsNameTheOption) {
                                                         {"enable_wind", false},
                                                         {"wind_power", 15.0},
                                                         {"turbulence_power", 1.5}}));
-  const std::string m = message_of([] { make_env("LunarLander-v2", {{"continuous", true}}); });
+  const std::string m = ll_message_of([] { make_env("LunarLander-v2", {{"continuous", true}}); });
   EXPECT_NE(m.find("'continuous'"), std::string::npos) << m;
   EXPECT_NE(m.find("gravity"), std::string::npos) << m;  // lists what is accepted
-  const std::string g = message_of([] { make_env("LunarLander-v2", {{"gravity", 3}}); });
+  const std::string g = ll_message_of([] { make_env("LunarLander-v2", {{"gravity", 3}}); });
   EXPECT_NE(g.find("'gravity'"), std::string::npos) << g;
 }
 
@@ -340,14 +341,15 @@ TEST(LunarLanderTest, BadActionsAreTypedErrors) {
   discrete->reset(0);
   EXPECT_THROW(discrete->step(Action::discrete(4)), InvalidAction);
   EXPECT_THROW(discrete->step(Action::discrete(-1)), InvalidAction);
-  EXPECT_THROW(discrete->step(box(0.f, 0.f)), InvalidAction);
+  EXPECT_THROW(discrete->step(ll_box(0.f, 0.f)), InvalidAction);
   auto continuous = make_env("LunarLanderContinuous-v2");
   continuous->reset(0);
   EXPECT_THROW(continuous->step(Action::box(Vec::Zero(3))), InvalidAction);
   EXPECT_THROW(continuous->step(Action::box(Vec::Zero(1))), InvalidAction);
   EXPECT_THROW(continuous->step(Action::discrete(1)), InvalidAction);
-  EXPECT_THROW(continuous->step(box(std::nanf(""), 0.f)), InvalidAction);
-  EXPECT_THROW(continuous->step(box(0.f, std::numeric_limits<float>::infinity())), InvalidAction);
+  EXPECT_THROW(continuous->step(ll_box(std::nanf(""), 0.f)), InvalidAction);
+  EXPECT_THROW(continuous->step(ll_box(0.f, std::numeric_limits<float>::infinity())),
+               InvalidAction);
   // The rejected actions did not advance the episode.
   EXPECT_EQ(continuous->elapsed_steps(), 0);
   // step after the end: spin with the left engine until the episode ends.

@@ -15,7 +15,7 @@
 namespace gairl {
 namespace {
 
-nlohmann::json start(double position, double velocity) {
+nlohmann::json mc_start(double position, double velocity) {
   return {{"initial_state", {position, velocity}}};
 }
 
@@ -109,12 +109,12 @@ TEST(MountainCarTest, ResetPositionIsUniformInMinusPointSixToMinusPointFour) {
 
 TEST(MountainCarTest, LeftWallIsInelasticAndSpeedIsClipped) {
   MountainCar env;
-  env.reset_replay(start(-1.19, -0.07));
+  env.reset_replay(mc_start(-1.19, -0.07));
   env.step(Action::discrete(0));
   EXPECT_EQ(env.state()[0], -1.2);
   EXPECT_EQ(env.state()[1], 0.0);
 
-  env.reset_replay(start(-0.5, 0.0699));
+  env.reset_replay(mc_start(-0.5, 0.0699));
   env.step(Action::discrete(2));
   EXPECT_EQ(env.state()[1], 0.07);  // clipped before the position update
   EXPECT_DOUBLE_EQ(env.state()[0], -0.5 + 0.07);
@@ -122,13 +122,13 @@ TEST(MountainCarTest, LeftWallIsInelasticAndSpeedIsClipped) {
 
 TEST(MountainCarTest, TerminatesAtTheFlagOnlyWhenNotRollingBack) {
   MountainCar env;
-  env.reset_replay(start(0.49, 0.02));
+  env.reset_replay(mc_start(0.49, 0.02));
   StepResult r = env.step(Action::discrete(2));
   EXPECT_GE(env.state()[0], 0.5);
   EXPECT_TRUE(r.terminated);
   EXPECT_EQ(r.reward, -1.0);
 
-  env.reset_replay(start(0.55, -0.001));
+  env.reset_replay(mc_start(0.55, -0.001));
   r = env.step(Action::discrete(0));
   EXPECT_GE(env.state()[0], 0.5);
   EXPECT_LT(env.state()[1], 0.0);
@@ -174,7 +174,7 @@ TEST(MountainCarTest, RejectsBadActionsAndReplayFields) {
 
 TEST(MountainCarTest, SceneDrawsTrackCarWheelsAndFlag) {
   MountainCar env;
-  env.reset_replay(start(-0.5, 0));
+  env.reset_replay(mc_start(-0.5, 0));
   Scene s = env.scene();
   EXPECT_FLOAT_EQ(s.xmin, -1.2f);
   EXPECT_FLOAT_EQ(s.xmax, 0.6f);

@@ -18,9 +18,9 @@ namespace {
 
 using nlohmann::json;
 
-const char* const kIds[] = {"InvertedDoublePendulum-v4", "Hopper-v4", "HalfCheetah-v4"};
+const char* const kMujocoIds[] = {"InvertedDoublePendulum-v4", "Hopper-v4", "HalfCheetah-v4"};
 
-std::unique_ptr<MujocoEnv> make_mujoco(const std::string& id,
+std::unique_ptr<MujocoEnv> make_mj_env(const std::string& id,
                                        const json& options = json::object()) {
   std::unique_ptr<Env> env = make_env(id, options);
   auto* m = dynamic_cast<MujocoEnv*>(env.get());
@@ -35,7 +35,7 @@ Action random_action(Rng& rng, int n) {
   return Action::box(v);
 }
 
-Action box(std::initializer_list<float> values) {
+Action mj_box(std::initializer_list<float> values) {
   Vec v(static_cast<int>(values.size()));
   int i = 0;
   for (float x : values) v(i++) = x;
@@ -66,7 +66,7 @@ void expect_error_mentioning(const std::function<void()>& f,
 }
 
 TEST(MujocoEnv, SameSeedGivesIdenticalTrajectories) {
-  for (const char* id : kIds) {
+  for (const char* id : kMujocoIds) {
     SCOPED_TRACE(id);
     auto a = make_env(id), b = make_env(id);
     Rng ra(11), rb(11);
@@ -99,7 +99,7 @@ TEST(MujocoEnv, ResetNoiseHasGymnasiumsDistribution) {
                        Row{"Hopper-v4", 5e-3, 5e-3 / std::sqrt(3.0), true},
                        Row{"HalfCheetah-v4", 0.1, 0.1, false}}) {
     SCOPED_TRACE(r.id);
-    auto env = make_mujoco(r.id);
+    auto env = make_mj_env(r.id);
     const mjModel* m = env->model();
     double sum2 = 0, max_abs_v = 0;
     int count = 0;
@@ -121,17 +121,17 @@ TEST(MujocoEnv, ResetNoiseHasGymnasiumsDistribution) {
       EXPECT_GT(max_abs_v, 2 * r.qvel_std);  // a normal has tails
     }
   }
-  auto quiet = make_mujoco("Hopper-v4", {{"reset_noise_scale", 0.0}});
+  auto quiet = make_mj_env("Hopper-v4", {{"reset_noise_scale", 0.0}});
   quiet->reset(3);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(quiet->data()->qpos[i], quiet->model()->qpos0[i]);
 }
 
 TEST(MujocoEnv, OutOfBoundsActionsAreClampedByMujocoButCostedRaw) {
-  auto a = make_mujoco("Hopper-v4"), b = make_mujoco("Hopper-v4");
+  auto a = make_mj_env("Hopper-v4"), b = make_mj_env("Hopper-v4");
   a->reset_replay(start_state(*a));
   b->reset_replay(start_state(*b));
-  StepResult ra = a->step(box({3.0f, -2.0f, 0.5f}));
-  StepResult rb = b->step(box({1.0f, -1.0f, 0.5f}));
+  StepResult ra = a->step(mj_box({3.0f, -2.0f, 0.5f}));
+  StepResult rb = b->step(mj_box({1.0f, -1.0f, 0.5f}));
   EXPECT_EQ(a->observation_f64(), b->observation_f64());  // same physics: ctrlrange clamps
   EXPECT_EQ(a->data()->ctrl[0], 3.0);                     // ctrl keeps the raw action
   EXPECT_NEAR(rb.reward - ra.reward, 1e-3 * (9 + 4 - 1 - 1), 1e-12);
@@ -139,26 +139,26 @@ TEST(MujocoEnv, OutOfBoundsActionsAreClampedByMujocoButCostedRaw) {
 
 TEST(MujocoEnv, HopperOptionsFollowV4) {
   const json strict = {{"healthy_z_range", {1.3, "inf"}}};  // unhealthy at the start (z = 1.25)
-  auto a = make_mujoco("Hopper-v4", strict);
-  auto b = make_mujoco("Hopper-v4",
+  auto a = make_mj_env("Hopper-v4", strict);
+  auto b = make_mj_env("Hopper-v4",
                        {{"healthy_z_range", {1.3, "inf"}}, {"terminate_when_unhealthy", false}});
   a->reset_replay(start_state(*a));
   b->reset_replay(start_state(*b));
-  StepResult ra = a->step(box({0, 0, 0})), rb = b->step(box({0, 0, 0}));
+  StepResult ra = a->step(mj_box({0, 0, 0})), rb = b->step(mj_box({0, 0, 0}));
   EXPECT_TRUE(ra.terminated);
   EXPECT_FALSE(rb.terminated);
   // v4 pays the healthy reward on the terminating step, and never without termination when
   // unhealthy.
   EXPECT_NEAR(ra.reward - rb.reward, 1.0, 1e-12);
 
-  auto plain = make_mujoco(
+  auto plain = make_mj_env(
       "Hopper-v4",
       {{"forward_reward_weight", 0.0}, {"ctrl_cost_weight", 0.0}, {"healthy_reward", 2.5}});
   plain->reset(1);
-  EXPECT_EQ(plain->step(box({0.3f, -0.2f, 0.9f})).reward, 2.5);
+  EXPECT_EQ(plain->step(mj_box({0.3f, -0.2f, 0.9f})).reward, 2.5);
 
-  auto full = make_mujoco("Hopper-v4", {{"exclude_current_positions_from_observation", false}});
-  auto dflt = make_mujoco("Hopper-v4");
+  auto full = make_mj_env("Hopper-v4", {{"exclude_current_positions_from_observation", false}});
+  auto dflt = make_mj_env("Hopper-v4");
   json s = start_state(*full);
   s["initial_qpos"][0] = 0.75;
   Vec of = full->reset_replay(s), od = dflt->reset_replay(s);
@@ -169,11 +169,11 @@ TEST(MujocoEnv, HopperOptionsFollowV4) {
 
 TEST(MujocoEnv, HalfCheetahOptions) {
   auto env =
-      make_mujoco("HalfCheetah-v4", {{"forward_reward_weight", 0.0}, {"ctrl_cost_weight", 1.0}});
+      make_mj_env("HalfCheetah-v4", {{"forward_reward_weight", 0.0}, {"ctrl_cost_weight", 1.0}});
   env->reset(2);
-  EXPECT_NEAR(env->step(box({1, 0.5f, 0, 0, 0, -2})).reward, -(1 + 0.25 + 4), 1e-12);
+  EXPECT_NEAR(env->step(mj_box({1, 0.5f, 0, 0, 0, -2})).reward, -(1 + 0.25 + 4), 1e-12);
   auto full =
-      make_mujoco("HalfCheetah-v4", {{"exclude_current_positions_from_observation", false}});
+      make_mj_env("HalfCheetah-v4", {{"exclude_current_positions_from_observation", false}});
   json s = start_state(*full);
   s["initial_qpos"][0] = -1.5;
   EXPECT_FLOAT_EQ(full->reset_replay(s)(0), -1.5f);
@@ -182,22 +182,22 @@ TEST(MujocoEnv, HalfCheetahOptions) {
 TEST(MujocoEnv, VelocityClippingAndHealthUseTheRightVelocities) {
   // IDP and Hopper clip observed velocities to ±10; HalfCheetah does not clip; Hopper's health
   // check uses the unclipped velocity.
-  auto idp = make_mujoco("InvertedDoublePendulum-v4");
+  auto idp = make_mj_env("InvertedDoublePendulum-v4");
   json s = start_state(*idp);
   s["initial_qvel"] = {50.0, -30.0, 0.0};
   Vec o = idp->reset_replay(s);
   EXPECT_EQ(o(5), 10.0f);
   EXPECT_EQ(o(6), -10.0f);
 
-  auto hopper = make_mujoco("Hopper-v4");
+  auto hopper = make_mj_env("Hopper-v4");
   s = start_state(*hopper);
   s["initial_qvel"][0] = 500.0;  // rootx: no damping, stays far above 100
   hopper->reset_replay(s);
-  StepResult r = hopper->step(box({0, 0, 0}));
+  StepResult r = hopper->step(mj_box({0, 0, 0}));
   EXPECT_EQ(r.obs(5), 10.0f);
   EXPECT_TRUE(r.terminated);
 
-  auto cheetah = make_mujoco("HalfCheetah-v4");
+  auto cheetah = make_mj_env("HalfCheetah-v4");
   s = start_state(*cheetah);
   s["initial_qvel"][0] = 50.0;
   EXPECT_EQ(cheetah->reset_replay(s)(8), 50.0f);
@@ -218,7 +218,7 @@ TEST(MujocoEnv, TimeLimitTruncatesAtOneThousandSteps) {
 }
 
 TEST(MujocoEnv, BadActionsAreTypedErrors) {
-  for (const char* id : kIds) {
+  for (const char* id : kMujocoIds) {
     SCOPED_TRACE(id);
     auto env = make_env(id);
     const int n = env->action_space().dim();
@@ -238,12 +238,12 @@ TEST(MujocoEnv, BadActionsAreTypedErrors) {
 }
 
 TEST(MujocoEnv, StepAfterTerminationNeedsReset) {
-  auto env = make_mujoco("Hopper-v4", {{"healthy_z_range", {1.3, "inf"}}});
+  auto env = make_mj_env("Hopper-v4", {{"healthy_z_range", {1.3, "inf"}}});
   env->reset(0);
-  ASSERT_TRUE(env->step(box({0, 0, 0})).terminated);
-  expect_error_mentioning<InvalidState>([&] { env->step(box({0, 0, 0})); }, {"reset"});
+  ASSERT_TRUE(env->step(mj_box({0, 0, 0})).terminated);
+  expect_error_mentioning<InvalidState>([&] { env->step(mj_box({0, 0, 0})); }, {"reset"});
   env->reset();
-  EXPECT_NO_THROW(env->step(box({0, 0, 0})));
+  EXPECT_NO_THROW(env->step(mj_box({0, 0, 0})));
 }
 
 TEST(MujocoEnv, BadOptionsNameTheKey) {
@@ -281,7 +281,7 @@ TEST(MujocoEnv, BadOptionsNameTheKey) {
 }
 
 TEST(MujocoEnv, BadReplayStartStatesNameTheField) {
-  auto env = make_mujoco("Hopper-v4");
+  auto env = make_mj_env("Hopper-v4");
   json s = start_state(*env);
   json missing = s;
   missing.erase("initial_qpos");
@@ -292,7 +292,7 @@ TEST(MujocoEnv, BadReplayStartStatesNameTheField) {
   json text = s;
   text["initial_qvel"][2] = "fast";
   expect_error_mentioning<IoError>([&] { env->reset_replay(text); }, {"initial_qvel[2]"});
-  EXPECT_THROW(env->step(box({0, 0, 0})), InvalidState);  // no episode was started
+  EXPECT_THROW(env->step(mj_box({0, 0, 0})), InvalidState);  // no episode was started
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -321,7 +321,7 @@ void expect_capsule(const Scene& s, const std::string& label, std::array<float, 
 }
 
 TEST(MujocoScene, InvertedDoublePendulumUprightPose) {
-  auto env = make_mujoco("InvertedDoublePendulum-v4");
+  auto env = make_mj_env("InvertedDoublePendulum-v4");
   env->reset_replay(start_state(*env));
   const Scene s = env->scene();
   expect_capsule(s, "rail", {-1, 0}, {1, 0}, 0.02f, 1e-4f);
@@ -344,7 +344,7 @@ TEST(MujocoScene, InvertedDoublePendulumUprightPose) {
 }
 
 TEST(MujocoScene, HalfCheetahInitialCapsules) {
-  auto env = make_mujoco("HalfCheetah-v4");
+  auto env = make_mj_env("HalfCheetah-v4");
   env->reset_replay(start_state(*env));
   const Scene s = env->scene();
   // environments.md 7.7 (four decimals).
@@ -362,7 +362,7 @@ TEST(MujocoScene, HalfCheetahInitialCapsules) {
 }
 
 TEST(MujocoScene, HopperPoseAndViewFollowTheTorso) {
-  auto env = make_mujoco("Hopper-v4");
+  auto env = make_mj_env("Hopper-v4");
   json s = start_state(*env);
   s["initial_qpos"][0] = 5.0;
   env->reset_replay(s);

@@ -14,7 +14,7 @@ namespace gairl {
 namespace {
 
 template <class E>
-std::string error_of(const nlohmann::json& doc) {
+std::string replay_error_of(const nlohmann::json& doc) {
   try {
     replay_document(doc, "IN.json");
   } catch (const E& e) {
@@ -78,37 +78,38 @@ TEST(ReplayTest, MalformedActionsNameEpisodeIndexAndSpace) {
   nlohmann::json doc = small_cartpole_doc();
   doc["episodes"].push_back(doc["episodes"][0]);
   doc["episodes"][1]["actions"][2] = 2.5;
-  EXPECT_EQ(error_of<IoError>(doc),
+  EXPECT_EQ(replay_error_of<IoError>(doc),
             "IN.json: episodes[1].actions[2]: expected an integer in Discrete(2), got 2.5");
   doc["episodes"][1]["actions"][2] = 2;
-  EXPECT_EQ(error_of<IoError>(doc),
+  EXPECT_EQ(replay_error_of<IoError>(doc),
             "IN.json: episodes[1].actions[2]: expected an integer in Discrete(2), got 2");
   doc["episodes"][1]["actions"][2] = {0.5};
-  EXPECT_NE(error_of<IoError>(doc).find("episodes[1].actions[2]"), std::string::npos);
+  EXPECT_NE(replay_error_of<IoError>(doc).find("episodes[1].actions[2]"), std::string::npos);
   doc["episodes"][1]["actions"] = "0101";
-  EXPECT_NE(error_of<IoError>(doc).find("episodes[1].actions: expected an array"),
+  EXPECT_NE(replay_error_of<IoError>(doc).find("episodes[1].actions: expected an array"),
             std::string::npos);
 }
 
 TEST(ReplayTest, MalformedDocumentsNameTheField) {
   nlohmann::json doc = small_cartpole_doc();
   doc.erase("env_id");
-  EXPECT_NE(error_of<IoError>(doc).find("IN.json: env_id:"), std::string::npos);
+  EXPECT_NE(replay_error_of<IoError>(doc).find("IN.json: env_id:"), std::string::npos);
   doc = small_cartpole_doc();
   doc["env_id"] = "CartPole-v7";
-  const std::string unknown = error_of<ConfigError>(doc);
+  const std::string unknown = replay_error_of<ConfigError>(doc);
   EXPECT_NE(unknown.find("IN.json: env_id: unknown environment id 'CartPole-v7'"),
             std::string::npos)
       << unknown;
   doc = small_cartpole_doc();
   doc["episodes"] = nlohmann::json::array({5});
-  EXPECT_NE(error_of<IoError>(doc).find("IN.json: episodes[0]: expected an episode object"),
+  EXPECT_NE(replay_error_of<IoError>(doc).find("IN.json: episodes[0]: expected an episode object"),
             std::string::npos);
   doc["episodes"] = {{"not", "a list"}};
-  EXPECT_NE(error_of<IoError>(doc).find("IN.json: episodes: expected an array"), std::string::npos);
+  EXPECT_NE(replay_error_of<IoError>(doc).find("IN.json: episodes: expected an array"),
+            std::string::npos);
   doc = small_cartpole_doc();
   doc["episodes"][0].erase("initial_state");
-  EXPECT_NE(error_of<IoError>(doc).find("IN.json: episodes[0]: initial_state: missing"),
+  EXPECT_NE(replay_error_of<IoError>(doc).find("IN.json: episodes[0]: initial_state: missing"),
             std::string::npos);
   EXPECT_THROW(replay_document(nlohmann::json::array(), "IN.json"), IoError);
 }

@@ -88,19 +88,20 @@ TEST_F(SlurmTest, EachTaskRunsItsRunOnceIntoTheSweepLayout) {
   EXPECT_FALSE(fs::exists(dir_ / grid_.runs[0].dir));
   EXPECT_EQ(read_file(run / "args"),
             "run configs/it's here.toml --set seed=1 --set demo_quality=\"suboptimal\" --out "
-            "out/C__CartPole-v1__suboptimal__alpha1__seed1\n");
+            "out/C__CartPole-v1__suboptimal__alpha1__seed1 --resume\n");
   EXPECT_EQ(nlohmann::json::parse(read_file(run / "run.json"))["seed"], 1);
   // Again: finished already, not run.
   fs::remove(run / "args");
   ASSERT_EQ(run_task("job.sh", 1), 0);
   EXPECT_FALSE(fs::exists(run / "args"));
   EXPECT_NE(read_file(dir_ / "task.out").find("finished already"), std::string::npos);
-  // An unfinished folder is cleared and run again.
+  // An unfinished folder is kept and the run resumed in it (--resume).
   fs::create_directories(dir_ / grid_.runs[2].dir);
   write_file(dir_ / grid_.runs[2].dir / "feedback.jsonl", "{}\n");
   ASSERT_EQ(run_task("job.sh", 2), 0);
   EXPECT_TRUE(run_finished(dir_ / grid_.runs[2].dir));
-  EXPECT_FALSE(fs::exists(dir_ / grid_.runs[2].dir / "feedback.jsonl"));
+  EXPECT_TRUE(fs::exists(dir_ / grid_.runs[2].dir / "feedback.jsonl"));
+  EXPECT_NE(read_file(dir_ / grid_.runs[2].dir / "args").find("--resume"), std::string::npos);
   EXPECT_EQ(run_task("job.sh", 7), 2);  // no such task
 }
 

@@ -88,8 +88,9 @@ TEST_F(SweepConfigTest, OverridesAreSweepThenTaskThenGrid) {
   const std::vector<std::string> args = g.runs[1].args();
   EXPECT_EQ(args.front(), "run");
   EXPECT_EQ(fs::path(args[1]), (dir_ / "base.toml").lexically_normal());
-  EXPECT_EQ(args[args.size() - 2], "--out");
-  EXPECT_EQ(args.back(), g.runs[1].dir.string());
+  EXPECT_EQ(args[args.size() - 3], "--out");
+  EXPECT_EQ(args[args.size() - 2], g.runs[1].dir.string());
+  EXPECT_EQ(args.back(), "--resume");  // a killed run continues where it was
 }
 
 TEST_F(SweepConfigTest, NamesAreStableAcrossExpansions) {

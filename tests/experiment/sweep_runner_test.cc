@@ -1,6 +1,7 @@
 // The local sweep runner with a fake `gairl run` (a shell script): every run in its folder,
 // finished runs skipped, a failing run reported without stopping the others, a killed worker's
-// run started again, a killed sweep leaving no workers behind and resuming (sweep_runner.h).
+// run resumed in its folder (--resume), a killed sweep leaving no workers behind and resuming
+// (sweep_runner.h).
 #include "gairl/experiment/sweep_runner.h"
 
 #include <gtest/gtest.h>
@@ -32,6 +33,8 @@ out=""; prev=""
 for a in "$@"; do [ "$prev" = "--out" ] && out="$a"; prev="$a"; done
 name=$(basename "$out"); root=$(dirname "$out")
 echo "$name" >> "$root/invocations"
+for a in "$@"; do [ "$a" = "--resume" ] && echo "$name" >> "$root/resumes"; done
+echo attempt >> "$out/attempts"
 echo $$ > "$out/pid"
 echo "training $name"
 if [ -f "$root/fail-$name" ]; then echo "boom in $name" >&2; exit 3; fi
@@ -111,7 +114,7 @@ TEST_F(SweepRunnerTest, AFailingRunIsReportedAndTheOthersGoOn) {
   EXPECT_TRUE(run_finished(grid_.runs[4].dir));
 }
 
-TEST_F(SweepRunnerTest, AKilledWorkersRunStartsAgain) {
+TEST_F(SweepRunnerTest, AKilledWorkersRunIsResumed) {
   write_file(grid_.out / ("kill-" + grid_.runs[2].name), "");
   SweepRunResult r = run_sweep(grid_, opt_);
   EXPECT_EQ(r.failed, 1);
@@ -121,10 +124,13 @@ TEST_F(SweepRunnerTest, AKilledWorkersRunStartsAgain) {
   r = run_sweep(grid_, opt_);
   EXPECT_EQ(r.skipped, 4);
   EXPECT_EQ(r.done, 1);
-  EXPECT_TRUE(r.runs[2].restarted);
+  EXPECT_TRUE(r.runs[2].resumed);
   EXPECT_TRUE(run_finished(grid_.runs[2].dir));
   EXPECT_EQ(invocations()[grid_.runs[2].name], 2);
   EXPECT_EQ(invocations()[grid_.runs[0].name], 1);
+  // Continued in its folder (what the first attempt left is still there), with --resume.
+  EXPECT_EQ(read_file(grid_.runs[2].dir / "attempts"), "attempt\nattempt\n");
+  EXPECT_NE(read_file(grid_.out / "resumes").find(grid_.runs[2].name), std::string::npos);
 }
 
 bool process_gone(pid_t pid) {
@@ -172,9 +178,9 @@ TEST_F(SweepRunnerTest, AKilledSweepLeavesNoWorkersAndResumes) {
   fs::remove(grid_.out / "sleep");
   const SweepRunResult r = run_sweep(grid_, opt_);
   EXPECT_EQ(r.done, 5);
-  EXPECT_TRUE(r.runs[0].restarted);
-  EXPECT_TRUE(r.runs[1].restarted);
-  EXPECT_FALSE(r.runs[4].restarted);
+  EXPECT_TRUE(r.runs[0].resumed);
+  EXPECT_TRUE(r.runs[1].resumed);
+  EXPECT_FALSE(r.runs[4].resumed);
   for (const RunSpec& s : grid_.runs) EXPECT_TRUE(run_finished(s.dir));
 }
 

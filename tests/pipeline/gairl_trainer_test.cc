@@ -4,8 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
 
+#include "gairl/core/error.h"
 #include "gairl/feedback/feedback_log.h"
 
 namespace gairl {
@@ -70,10 +75,126 @@ TEST(GairlTrainer, ReplayFromTheFeedbackLogGivesTheSameHAndNumbers) {
   fs::remove_all(b);
 }
 
+// The live page's hooks: every shown step carries a finite GAIRL reward, H's loss and D's
+// accuracies are reported, and watching changes none of the run's numbers.
+TEST(GairlTrainer, LiveHooksReportRewardsAndMetricsWithoutChangingTheRun) {
+  const fs::path a = fresh_dir("live_a"), b = fresh_dir("live_b");
+  const GairlRunConfig c = load_gairl_config({}, tiny());
+  GairlRunOptions plain;
+  plain.out_dir = a;
+  plain.gairl_only = true;
+  const GairlRunResult ra = run_gairl(c, plain);
+
+  GairlRunOptions live = plain;
+  live.out_dir = b;
+  int part1 = 0, part2 = 0, not_one = 0, losses = 0, rounds = 0;
+  bool finite = true, in_range = true;
+  int64_t last_updates = 0;
+  live.on_step = [&](const LiveStep& s) {
+    (std::string(s.phase) == "part1" ? part1 : part2)++;
+    finite = finite && std::isfinite(s.gairl_reward);
+    if (s.gairl_reward != s.reward) ++not_one;  // CartPole's true reward is 1 every step
+  };
+  live.on_metrics = [&](const LiveMetrics& m) {
+    if (m.hrn_loss) {
+      ++losses;
+      finite = finite && std::isfinite(*m.hrn_loss) && *m.hrn_loss >= 0;
+    }
+    if (m.d_expert) {
+      ++rounds;
+      in_range = in_range && *m.d_expert >= 0 && *m.d_expert <= 1 && m.d_generator &&
+                 *m.d_generator >= 0 && *m.d_generator <= 1;
+    }
+    EXPECT_GE(m.h_updates, last_updates);
+    last_updates = m.h_updates;
+  };
+  const GairlRunResult rb = run_gairl(c, live);
+  EXPECT_EQ(part1, ra.summary["agents"]["gairl"]["part1"]["env_steps"].get<int>());
+  EXPECT_EQ(part1 + part2, ra.summary["agents"]["gairl"]["env_steps"].get<int>());
+  EXPECT_GE(part2, 1500);
+  EXPECT_GT(not_one, 3000);  // the GAIRL reward is not the true one
+  EXPECT_TRUE(finite);
+  EXPECT_TRUE(in_range);
+  EXPECT_GT(losses, 0);
+  EXPECT_EQ(rounds, ra.summary["agents"]["gairl"]["part1"]["rounds"].get<int>());
+  EXPECT_EQ(last_updates, ra.summary["feedback"]["h_updates"].get<int64_t>());
+  EXPECT_TRUE(ra.h_params == rb.h_params);
+  EXPECT_EQ(ra.summary["agents"]["gairl"]["eval"], rb.summary["agents"]["gairl"]["eval"]);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+std::string file_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// A run stopped after an agent's stage (a kill's stand-in) and resumed ends with the numbers,
+// curves, feedback log and H of an uninterrupted run: stopped after BC, after the GAIRL agent
+// (kept), and while the GAIRL agent trained (trained again: the log is cut back to Part 1's
+// events).
+TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
+  const GairlRunConfig c = load_gairl_config({}, tiny());
+  const fs::path whole = fresh_dir("resume_whole");
+  GairlRunOptions o;
+  o.out_dir = whole;
+  const GairlRunResult full = run_gairl(c, o);
+  // "gairl-mid": stopped after the GAIRL agent, whose record is then removed — a kill while it
+  // trained, after its feedback was logged.
+  for (const std::string stop : {"bc", "gairl", "gairl-mid"}) {
+    SCOPED_TRACE(stop);
+    const fs::path d = fresh_dir("resume_" + stop);
+    GairlRunOptions first;
+    first.out_dir = d;
+    first.stop_after = stop == "gairl-mid" ? "gairl" : stop;
+    EXPECT_THROW(run_gairl(c, first), InvalidState);
+    EXPECT_FALSE(fs::exists(d / "summary.json"));
+    if (stop == "gairl-mid") fs::remove(d / "stages" / "gairl.json");
+    // Without --resume the folder is refused; with it the run goes on.
+    GairlRunOptions again;
+    again.out_dir = d;
+    EXPECT_THROW(run_gairl(c, again), ConfigError);
+    again.resume = true;
+    const GairlRunResult r = run_gairl(c, again);
+    for (const char* k : {"gairl", "gail", "dqnd", "dqnh", "bc"}) {
+      EXPECT_EQ(full.summary["agents"][k]["eval"], r.summary["agents"][k]["eval"]) << k;
+      EXPECT_EQ(full.summary["agents"][k]["test_runs"], r.summary["agents"][k]["test_runs"]) << k;
+      EXPECT_EQ(file_text(whole / "curves" / (std::string(k) + ".csv")),
+                file_text(d / "curves" / (std::string(k) + ".csv")))
+          << k;
+    }
+    EXPECT_EQ(full.summary["feedback"], r.summary["feedback"]);
+    EXPECT_TRUE(full.h_params == r.h_params);
+    const LoadedFeedbackLog la = load_feedback_log(whole / "feedback.jsonl");
+    const LoadedFeedbackLog lb = load_feedback_log(d / "feedback.jsonl");
+    ASSERT_EQ(la.events.size(), lb.events.size());
+    for (size_t i = 0; i < la.events.size(); ++i)
+      ASSERT_EQ(la.events[i].step_id(), lb.events[i].step_id()) << i;
+    EXPECT_GE(r.summary["resumed"].size(), 2u);  // Part 1 and at least BC
+    // The log was cut back to Part 1's events only there; the whole first log is kept aside.
+    EXPECT_EQ(fs::exists(d / "stages" / "feedback-attempt-1.jsonl"), stop == "gairl-mid");
+    // Other settings are refused, naming the key.
+    fs::remove(d / "summary.json");
+    std::vector<std::string> other = tiny();
+    other.push_back("alpha=0.25");
+    try {
+      run_gairl(load_gairl_config({}, other), again);
+      ADD_FAILURE() << "other settings were accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("'alpha'"), std::string::npos) << e.what();
+    }
+    fs::remove_all(d);
+  }
+  fs::remove_all(whole);
+}
+
 TEST(GairlTrainerLearns, CartPoleFromSuboptimalDemosReaches475) {
   const fs::path d = fresh_dir("learns");
   GairlRunOptions o;
   o.out_dir = d;
+  // The GAIRL agent only (its numbers are the full run's: every agent has its own seeded
+  // streams); the four baselines would triple the test's time.
+  o.gairl_only = true;
   const GairlRunResult r = run_gairl(load_gairl_config({}, {}), o);
   const double demos = r.summary["demonstrations"]["mean"].get<double>();
   const double gairl = r.summary["agents"]["gairl"]["eval"]["mean"].get<double>();

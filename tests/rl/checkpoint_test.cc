@@ -18,7 +18,7 @@ namespace gairl {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path temp_dir(const std::string& name) {
+fs::path ckpt_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("gairl_ckpt_test_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
@@ -51,7 +51,7 @@ void expect_resume_identical(const std::string& env_id, const Config& ac, OffPol
   straight.loop.begin(3);
   straight.loop.run();
 
-  const fs::path file = temp_dir(env_id) / "checkpoint.safetensors";
+  const fs::path file = ckpt_dir(env_id) / "checkpoint.safetensors";
   {
     TrainingRun<Agent, Config> first(env_id, ac, lc);
     first.loop.begin(3);
@@ -151,7 +151,7 @@ std::vector<std::string> monitor_rows(const fs::path& f) {
 }
 
 TEST(Checkpoint, TrainResumeFromAMidRunCheckpointGivesTheSameRunFolder) {
-  const fs::path root = temp_dir("train");
+  const fs::path root = ckpt_dir("train");
   TrainRequest req;
   req.algo = "dqn";
   req.env_id = "CartPole-v1";

@@ -15,7 +15,7 @@ namespace gairl {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path temp_dir(const std::string& name) {
+fs::path learns_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("gairl_learns_test_" + name);
   fs::remove_all(d);
   return d;
@@ -26,7 +26,7 @@ TEST(DqnLearns, CartPoleZooSettingReaches475Within50kSteps) {
   req.algo = "dqn";
   req.config = find_data("configs/bench/sb3-zoo-dqn-cartpole.toml");
   req.seed = 0;
-  req.out_dir = temp_dir("dqn");
+  req.out_dir = learns_dir("dqn");
   req.progress = false;
   // Evaluations every 8 phases. DQN on CartPole oscillates between ~500 and ~120 once it has
   // learnt (seed 0's final evaluation is one of the low ones: docs/performance.md), so the test
@@ -64,7 +64,7 @@ TEST(Td3Learns, InvertedDoublePendulumFarAboveRandomIn20kSteps) {
   req.env_id = "InvertedDoublePendulum-v4";
   req.seed = 0;
   req.steps = 20'000;
-  req.out_dir = temp_dir("td3");
+  req.out_dir = learns_dir("td3");
   req.progress = false;
   req.overrides = {"loop.learning_starts=1000", "loop.eval_freq=0", "loop.eval_episodes=10",
                    "run.checkpoint_freq=0"};

@@ -1,15 +1,14 @@
 // Policy folders: acting for each kind, save/load round trips, and an error for every malformed
 // piece of a folder.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
-#include "gairl/nn/safetensors.h"
 #include "gairl/rl/policy.h"
 
 #include <gtest/gtest.h>
 
-
 #include <fstream>
 
 #include "gairl/core/error.h"
+#include "gairl/nn/safetensors.h"
 #include "gairl/rl/tensor_file.h"
 #include "test_vec.h"
 
@@ -19,7 +18,7 @@ namespace {
 using testing::vals;
 namespace fs = std::filesystem;
 
-fs::path temp_dir(const std::string& name) {
+fs::path policy_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() /
                ("gairl_policy_test_" + name + "_" +
                 std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
@@ -117,9 +116,8 @@ TEST(Policy, SaveLoadRoundTripsEveryKind) {
     Policy p = make(k);
     p.extra["quality"] = "optimal";
     if (k == PolicyKind::kGaussian)
-      p.obs_normalizer =
-          std::make_pair(vals({1, 2, 3}), vals({1, 2, 3}));
-    const fs::path d = temp_dir(policy_kind_name(k));
+      p.obs_normalizer = std::make_pair(vals({1, 2, 3}), vals({1, 2, 3}));
+    const fs::path d = policy_dir(policy_kind_name(k));
     p.save(d);
     const Policy q = Policy::load(d);
     EXPECT_EQ(q.kind(), k);
@@ -146,7 +144,7 @@ TEST(Policy, SaveLoadRoundTripsEveryKind) {
 
 TEST(Policy, WeightsUseTorchSequentialNames) {
   const Policy p = make(PolicyKind::kDeterministic);
-  const fs::path d = temp_dir("names");
+  const fs::path d = policy_dir("names");
   TensorMap extra;
   TensorMetadata unused;
   mlp_to_tensors(p.net(), extra, unused, "q1.");
@@ -165,7 +163,7 @@ TEST(Policy, WeightsUseTorchSequentialNames) {
 class MalformedPolicy : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = temp_dir("bad");
+    dir_ = policy_dir("bad");
     make(PolicyKind::kGaussian).save(dir_);
     std::ifstream in(dir_ / "policy.json");
     json_ = nlohmann::json::parse(in);

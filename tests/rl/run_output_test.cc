@@ -21,7 +21,7 @@ std::vector<std::string> lines(const fs::path& f) {
   return out;
 }
 
-fs::path temp_dir(const std::string& name) {
+fs::path output_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("gairl_run_output_test_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
@@ -29,7 +29,7 @@ fs::path temp_dir(const std::string& name) {
 }
 
 TEST(RunOutput, MonitorCsvHasSb3sLayout) {
-  const fs::path d = temp_dir("monitor");
+  const fs::path d = output_dir("monitor");
   const double before = unix_time();
   MonitorCsv m(d / "monitor.csv", "CartPole-v1");
   m.add(21.0, 21);
@@ -47,7 +47,7 @@ TEST(RunOutput, MonitorCsvHasSb3sLayout) {
 }
 
 TEST(RunOutput, ResumeTruncatesToTheCheckpointedSize) {
-  const fs::path d = temp_dir("resume");
+  const fs::path d = output_dir("resume");
   uint64_t bytes;
   double t0;
   {
@@ -69,7 +69,7 @@ TEST(RunOutput, ResumeTruncatesToTheCheckpointedSize) {
 }
 
 TEST(RunOutput, ProgressCsvWritesHeaderRowsAndEmptyCellsForNaN) {
-  const fs::path d = temp_dir("progress");
+  const fs::path d = output_dir("progress");
   ProgressCsv p(d / "progress.csv", {"a", "b", "c"});
   p.add({1, NAN, 2.5});
   EXPECT_THROW(p.add({1, 2}), ShapeError);
@@ -81,7 +81,7 @@ TEST(RunOutput, ProgressCsvWritesHeaderRowsAndEmptyCellsForNaN) {
 }
 
 TEST(RunOutput, SummaryHasTheRequiredKeys) {
-  const fs::path d = temp_dir("summary");
+  const fs::path d = output_dir("summary");
   RunSummary s;
   s.algo = "dqn";
   s.env = "CartPole-v1";

@@ -80,8 +80,9 @@ class HttpServerTest : public ::testing::Test {
       step_ = 0;
     }
     const StepResult r = env_->step(Action::discrete(step_ % 2));
-    session_->show(
-        LiveStep{"part1", episode_, step_, *env_, r.reward, r.terminated, r.truncated, 0.05});
+    // The GAIRL reward of a step is 0.25 × its index in the episode (checked by the metrics test).
+    session_->show(LiveStep{"part1", episode_, step_, *env_, r.reward, r.terminated, r.truncated,
+                            0.05, 0.25 * step_});
     shown_.push_back(StepId{episode_, step_});  // only the driving thread touches it
     ++step_;
   }
@@ -354,6 +355,44 @@ TEST_F(HttpServerTest, TwentyWatchersSeeTheSameFrames) {
   // Closed streams are counted out again.
   for (int i = 0; i < 400 && session_->watchers.load() > 0; ++i) std::this_thread::sleep_for(5ms);
   EXPECT_EQ(session_->watchers.load(), 0);
+}
+
+TEST_F(HttpServerTest, MetricsReachTheStateAndTheStream) {
+  start();
+  // Before the learners report, the snapshot says null (the page shows "—").
+  nlohmann::json s = nlohmann::json::parse(client().Get("/api/state", auth())->body);
+  EXPECT_TRUE(s["metrics"]["hrn_loss"].is_null());
+  EXPECT_TRUE(s["metrics"]["accuracy"].is_null());
+  EXPECT_TRUE(s["metrics"]["gairl_reward"].is_null());
+  std::string stream;
+  std::thread watcher([&] {
+    httplib::Client c("127.0.0.1", port_);
+    c.set_read_timeout(5, 0);
+    c.Get(("/api/events?token=" + kToken).c_str(), [&](const char* d, size_t n) {
+      stream.append(d, n);
+      return stream.find("event: metrics") == std::string::npos ||
+             stream.find("\"generator\":0.75") == std::string::npos;
+    });
+  });
+  for (int i = 0; i < 400 && session_->watchers.load() < 1; ++i) std::this_thread::sleep_for(5ms);
+  session_->metrics(LiveMetrics{"part1", 0.125, 40, {}, {}});    // H learnt from feedback
+  show_steps(5);                                                 // GAIRL rewards 0, .25, … 1
+  session_->metrics(LiveMetrics{"part1", {}, 40, 0.875, 0.75});  // a discriminator round
+  watcher.join();
+  s = nlohmann::json::parse(client().Get("/api/state", auth())->body);
+  EXPECT_EQ(s["metrics"]["hrn_loss"].get<double>(), 0.125);  // kept: the round had no loss
+  EXPECT_EQ(s["metrics"]["h_updates"].get<int>(), 40);
+  EXPECT_EQ(s["metrics"]["accuracy"]["expert"].get<double>(), 0.875);
+  EXPECT_EQ(s["metrics"]["accuracy"]["generator"].get<double>(), 0.75);
+  EXPECT_EQ(s["metrics"]["gairl_reward"].get<double>(), 1.0);  // the last step's
+  // Frames carry the step's GAIRL reward and the episode's sum so far.
+  const size_t f = stream.rfind("event: frame");
+  ASSERT_NE(f, std::string::npos) << stream;
+  const size_t d = stream.find("data: ", f) + 6;
+  const auto frame = nlohmann::json::parse(stream.substr(d, stream.find('\n', d) - d));
+  EXPECT_EQ(frame["gairl_reward"].get<double>(), 1.0);
+  EXPECT_EQ(frame["gairl_return"].get<double>(), 2.5);
+  EXPECT_NE(stream.find("event: metrics"), std::string::npos);
 }
 
 TEST_F(HttpServerTest, ReplaySessionRefusesFeedback) {

@@ -82,7 +82,8 @@ try {
   // Relative (gairl serve runs in the repository root), so no machine's path shows in the page.
   const { child, url } = await serve(['--fps', '60', '--out', path.relative(root, serveDir),
     '--set', 'gail.total_steps=2000', '--set', 'part2.total_steps=2000', '--set', 'eval.final_episodes=5',
-    '--set', 'eval.curve_freq=1000000'], 'train');
+    '--set', 'eval.curve_freq=1000000', '--set', 'gail.g_steps=1', '--set', 'gail.trpo.timesteps_per_batch=256'],
+  'train');
   const page = await context.newPage();
   const consoleErrors = [];
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
@@ -139,6 +140,16 @@ try {
       `press ${k}: credited only to shown steps, none after the step on screen`);
     check(ack && ack.press === k && ack.credited.length === evs.length, `press ${k}: the answer names the same steps`);
   });
+
+  // The metrics: the shown step's GAIRL reward, then H's loss (after it learnt from the presses)
+  // and D's accuracies (after a discriminator round, every 256 steps here).
+  await waitFor(page, () => { const m = window.gairlPage.metrics; return m && m.hrn_loss != null && m.accuracy != null; },
+    null, 15000, 'H\'s loss and D\'s accuracies arrive');
+  const shown = await page.evaluate(() => ({ g: document.getElementById('m-gairl').textContent,
+    h: document.getElementById('m-hrn').textContent, a: document.getElementById('m-acc').textContent }));
+  check(Number.isFinite(Number(shown.g)), `the GAIRL reward of the step is shown (${shown.g})`);
+  check(/^\d+\.\d{4}/.test(shown.h), `the HRN loss is shown (${shown.h})`);
+  check(/expert [01]\.\d\d · generator [01]\.\d\d/.test(shown.a), `D's accuracies are shown (${shown.a})`);
 
   // Pause with space: the frames stop; space again resumes.
   await page.keyboard.press(' ');

@@ -13,15 +13,18 @@ struct Color {
   float r = 0, g = 0, b = 0, a = 1;  // 0 … 1
 };
 
+// An opaque colour from 0–255 channels (the values Gymnasium's renderers use).
+inline Color rgb(int r, int g, int b) { return {r / 255.f, g / 255.f, b / 255.f, 1.f}; }
+
 struct Shape {
   enum class Kind { kPolygon, kCapsule, kCircle, kLine };
   Kind kind = Kind::kPolygon;
   // Polygon: closed outline; Line: polyline; Capsule: the two end points of the axis;
   // Circle: the centre.
   std::vector<std::array<float, 2>> points;
-  float radius = 0;   // Capsule and Circle
-  float width = 0;    // stroke width for Line (and outlines), world units
-  Color fill;         // Polygon, Capsule, Circle
+  float radius = 0;  // Capsule and Circle
+  float width = 0;   // stroke width for Line (and outlines), world units
+  Color fill;        // Polygon, Capsule, Circle
   Color stroke{0, 0, 0, 0};
   std::string label;  // optional, e.g. "pole", "leg_left"
 };

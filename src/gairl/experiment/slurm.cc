@@ -60,8 +60,7 @@ std::string slurm_script(const SweepGrid& grid, const SlurmSettings& s,
   t += "if [ -s \"$DIR/summary.json\" ] && grep -q '\"agents\"' \"$DIR/summary.json\"; then\n";
   t += "  echo \"$NAME: finished already\"; exit 0\n";
   t += "fi\n";
-  t += "# An unfinished one was killed: gairl run has no mid-run checkpoints, start it again.\n";
-  t += "rm -rf \"$DIR\"\n";
+  t += "# An unfinished one was killed: --resume (in ARGS) keeps the agents it finished.\n";
   t += "mkdir -p \"$DIR\"\n";
   t += "printf '%s\\n' \"$RUNJSON\" > \"$DIR/run.json\"\n";
   t += "echo \"$NAME: $GAIRL ${ARGS[*]}\"\n";

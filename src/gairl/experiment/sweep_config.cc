@@ -166,6 +166,7 @@ std::vector<std::string> RunSpec::args() const {
   }
   a.push_back("--out");
   a.push_back(dir.string());
+  a.push_back("--resume");  // a killed run continues; a fresh folder starts
   return a;
 }
 

@@ -181,15 +181,11 @@ SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& o) {
       const size_t i = pending[next++];
       const RunSpec& r = grid.runs[i];
       RunReport& rep = result.runs[i];
-      std::error_code ec;
-      if (fs::exists(r.dir)) {
-        // An unfinished run (killed or failed): gairl run has no mid-run checkpoints and
-        // refuses a folder with a feedback log, so the run starts again from scratch.
-        rep.restarted = true;
-        fs::remove_all(r.dir, ec);
-        if (ec)
-          throw IoError(fmt::format("{}: cannot be removed: {}", r.dir.string(), ec.message()));
-        log(fmt::format("sweep: {} was unfinished; starting it again", r.name));
+      if (fs::exists(r.dir / "run.json")) {
+        // An unfinished run (killed or failed): `gairl run --resume` (in every run's arguments)
+        // keeps the agents it finished and trains the others.
+        rep.resumed = true;
+        log(fmt::format("sweep: {} was unfinished; resuming it", r.name));
       }
       fs::create_directories(r.dir);
       write_json(r.dir / "run.json", r.to_json());

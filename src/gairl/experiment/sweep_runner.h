@@ -1,7 +1,7 @@
 // Running a sweep's grid on this machine: N worker processes, each a `gairl run` in its own run
-// folder; finished runs are skipped, killed or failed ones start again from scratch (gairl run
-// has no mid-run checkpoints), a failing run is reported and the others go on; progress and an
-// ETA after every change and every `progress_every_s`.
+// folder; finished runs are skipped, killed or failed ones are continued (`gairl run --resume`:
+// the agents they finished are kept), a failing run is reported and the others go on; progress and
+// an ETA after every change and every `progress_every_s`.
 #pragma once
 
 #include <filesystem>
@@ -27,9 +27,9 @@ enum class RunOutcome { kSkipped, kDone, kFailed, kConflict };
 struct RunReport {
   std::string name;
   RunOutcome outcome = RunOutcome::kFailed;
-  std::string detail;      // "exit 2", "killed by signal 9", the conflict, …
-  double wall_s = 0;       // of this attempt (0 when skipped)
-  bool restarted = false;  // the folder held an unfinished run that was removed first
+  std::string detail;    // "exit 2", "killed by signal 9", the conflict, …
+  double wall_s = 0;     // of this attempt (0 when skipped)
+  bool resumed = false;  // the folder held an unfinished run, continued with --resume
 };
 
 struct SweepRunResult {

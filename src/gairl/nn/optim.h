@@ -64,6 +64,13 @@ struct AdamConfig {
   float weight_decay = 0.0f;  // L2 term wd·θ added to the gradient (torch's, not AdamW's); off
 };
 
+// torch.optim.Adam's defaults with step size `lr` (the learners' settings give lr as a double).
+inline AdamConfig adam_with_lr(double lr) {
+  AdamConfig a;
+  a.lr = static_cast<float>(lr);
+  return a;
+}
+
 // Adam (Kingma & Ba 2015) as torch.optim.Adam (amsgrad off):
 //   t ← t+1; g ← g + wd·θ; m ← β1·m + (1−β1)·g; v ← β2·v + (1−β2)·g²
 //   θ ← θ − lr/(1−β1ᵗ) · m / (√v / √(1−β2ᵗ) + eps)

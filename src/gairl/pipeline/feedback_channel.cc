@@ -77,7 +77,9 @@ void FeedbackChannel::flush() {
   }
   pending_.clear();
   // Algorithm 1: feedback received → sample minibatches from the buffer → RMSprop on L_hrn.
-  counts_.h_updates += h_.train(*buffer_).updates;
+  const HumanRewardTrainStats st = h_.train(*buffer_);
+  counts_.h_updates += st.updates;
+  if (on_train_) on_train_(st);
 }
 
 }  // namespace gairl

@@ -8,8 +8,10 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gairl/core/space.h"
@@ -34,6 +36,8 @@ class FeedbackChannel {
   FeedbackChannel(std::string run_id, FeedbackSource& source, HumanRewardNet& h,
                   const Space& action_space, FeedbackLog* log, double fps, int train_every);
 
+  // Where the next feedback is logged (null: not logged; a resumed run's Part 1).
+  void set_log(FeedbackLog* log) { log_ = log; }
   // The buffer the next labels go to (B1, then B2).
   void set_buffer(LabelledPairs* buffer) { buffer_ = buffer; }
   // Episodes are numbered across the whole run: the source sees episode offset + local episode,
@@ -49,6 +53,10 @@ class FeedbackChannel {
   void flush();
 
   const FeedbackCounts& counts() const { return counts_; }
+  // Called after each round of H updates with its stats (the live page's loss).
+  void set_on_train(std::function<void(const HumanRewardTrainStats&)> f) {
+    on_train_ = std::move(f);
+  }
 
  private:
   struct Pair {
@@ -71,6 +79,7 @@ class FeedbackChannel {
   std::vector<FeedbackEvent> pending_;
   int64_t last_press_ = -2;
   FeedbackCounts counts_;
+  std::function<void(const HumanRewardTrainStats&)> on_train_;
 };
 
 }  // namespace gairl

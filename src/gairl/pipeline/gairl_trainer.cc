@@ -26,6 +26,7 @@
 #include "gairl/rl/evaluate.h"
 #include "gairl/rl/policy.h"
 #include "gairl/rl/replay_buffer.h"
+#include "gairl/rl/tensor_file.h"
 
 namespace gairl {
 
@@ -45,14 +46,18 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// A learning curve: env steps → mean ± std of the true return.
+// A learning curve: env steps → mean ± std of the true return. With `write` false (a resumed
+// run whose stage for this curve is done) points are dropped and the file stays as it was.
 class Curve {
  public:
-  explicit Curve(fs::path path) : out_(path) {
+  explicit Curve(fs::path path, bool write = true) {
+    if (!write) return;
+    out_.open(path);
     if (!out_) throw IoError(fmt::format("{}: cannot be written", path.string()));
     out_ << "env_steps,mean,std,episodes\n";
   }
   void add(int64_t steps, const EvalResult& r) {
+    if (!out_.is_open()) return;
     out_ << steps << ',' << fmt::format("{:.6g},{:.6g}", r.mean, r.std) << ',' << r.episodes
          << '\n';
     out_.flush();
@@ -61,6 +66,68 @@ class Curve {
  private:
   std::ofstream out_;
 };
+
+// What a resumed run skips: DIR/stages/<name>.json, written atomically when a stage finished —
+// config (the resolved settings), part1 (its counts and the feedback log's length after it), and
+// one per agent (its summary entry; gairl's also the run's feedback counts and H's weights).
+class Stages {
+ public:
+  explicit Stages(fs::path dir) : dir_(std::move(dir)) {}
+  bool done(const std::string& name) const { return fs::exists(file(name)); }
+  nlohmann::json load(const std::string& name) const {
+    std::ifstream in(file(name));
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (!in || j.is_discarded() || !j.is_object())
+      throw IoError(
+          fmt::format("{}: not a stage record (JSON object); remove the run folder to "
+                      "start the run afresh",
+                      file(name).string()));
+    return j;
+  }
+  void save(const std::string& name, const nlohmann::json& j) const {
+    fs::create_directories(dir_);
+    write_file_atomic(file(name), j.dump(1) + "\n");
+  }
+  const fs::path& dir() const { return dir_; }
+
+ private:
+  fs::path file(const std::string& name) const { return dir_ / (name + ".json"); }
+  fs::path dir_;
+};
+
+// The first top-level key whose value differs (for the resume error).
+std::string first_difference(const nlohmann::json& a, const nlohmann::json& b) {
+  for (const auto& [k, v] : a.items())
+    if (!b.contains(k) || b[k] != v) return k;
+  for (const auto& [k, v] : b.items())
+    if (!a.contains(k)) return k;
+  return "?";
+}
+
+// Cuts the feedback log back to `bytes` (its length after Part 1). The whole log is copied to
+// stages/feedback-attempt-<k>.jsonl first: nothing a run wrote is lost.
+void truncate_log(const fs::path& log, uint64_t bytes, const fs::path& stages) {
+  std::error_code ec;
+  const uint64_t size = fs::file_size(log, ec);
+  if (ec || size < bytes)
+    throw IoError(
+        fmt::format("--resume: {} is missing or shorter ({} bytes) than after Part 1 "
+                    "({} bytes); remove the run folder to start afresh",
+                    log.string(), ec ? 0 : size, bytes));
+  if (size == bytes) return;
+  int k = 1;
+  while (fs::exists(stages / fmt::format("feedback-attempt-{}.jsonl", k))) ++k;
+  fs::copy_file(log, stages / fmt::format("feedback-attempt-{}.jsonl", k), ec);
+  if (ec)
+    throw IoError(
+        fmt::format("{}: cannot be copied before it is cut back: {}", log.string(), ec.message()));
+  fs::resize_file(log, bytes, ec);
+  if (ec) throw IoError(fmt::format("{}: cannot be cut back: {}", log.string(), ec.message()));
+}
+
+nlohmann::json to_json_array(const Vec& v) {
+  return nlohmann::json(std::vector<float>(v.data(), v.data() + v.size()));
+}
 
 ActFn stochastic_act(const StochasticPolicy& pi) {
   auto p = std::make_shared<StochasticPolicy>(pi);
@@ -85,6 +152,16 @@ nlohmann::json final_eval(Env& env, const ActFn& act, const PipelineEvalConfig& 
             {"returns", t.returns}}}};
 }
 
+// One step's reward under `model`: the live page's per-step GAIRL reward.
+double step_reward(const RewardModel& model, const Vec& obs, const Vec& action_flat,
+                   const Vec& next_obs, double env_reward) {
+  const Mat o = obs, a = action_flat, n = next_obs;  // one column each
+  Vec r(1), out;
+  r[0] = env_reward;
+  model.reward(RewardBatch{o, a, n, r}, out);
+  return out[0];
+}
+
 // Part 2 and its baselines: evaluations go to the curve (shifted by `offset` steps, Part 1's),
 // steps go to the feedback channel when there is one.
 class Part2Observer : public LoopObserver {
@@ -97,11 +174,12 @@ class Part2Observer : public LoopObserver {
         log_(std::move(log)),
         name_(std::move(name)) {}
   // The live page's hook: every step, with the episode numbered across the run.
-  void set_live(const std::function<void(const LiveStep&)>* live, int episode_offset,
-                double alpha) {
+  void set_live(const std::function<void(const LiveStep&)>* live, int episode_offset, double alpha,
+                const RewardModel* reward) {
     live_ = live;
     episode_offset_ = episode_offset;
     alpha_ = alpha;
+    reward_ = reward;
   }
   void on_step(OffPolicyLoop& loop, const StepEvent& e) override {
     if (channel_)
@@ -109,7 +187,8 @@ class Part2Observer : public LoopObserver {
                         e.env_reward, e.terminated, e.truncated);
     if (live_ && *live_)
       (*live_)(LiveStep{"part2", episode_offset_ + static_cast<int>(e.episode), e.episode_step,
-                        loop.env(), e.env_reward, e.terminated, e.truncated, alpha_});
+                        loop.env(), e.env_reward, e.terminated, e.truncated, alpha_,
+                        step_reward(*reward_, e.obs, e.action_flat, e.next_obs, e.env_reward)});
   }
   void on_eval(OffPolicyLoop&, const EvalEvent& e) override {
     curve_.add(offset_ + e.env_steps, e.result);
@@ -127,6 +206,7 @@ class Part2Observer : public LoopObserver {
   const std::function<void(const LiveStep&)>* live_ = nullptr;
   int episode_offset_ = 0;
   double alpha_ = 0;
+  const RewardModel* reward_ = nullptr;
 };
 
 std::unique_ptr<OffPolicyAgent> make_agent(const GairlRunConfig& c, const Env& env, Rng& rng) {
@@ -158,7 +238,7 @@ Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64
   loop_cfg.eval_seed = c.eval.seed;
   OffPolicyLoop loop(loop_cfg, *agent, *env, *eval_env, reward, buffer, rng);
   Part2Observer obs(curve, offset, channel, log, name);
-  if (live) obs.set_live(live, episode_offset, c.alpha);
+  if (live) obs.set_live(live, episode_offset, c.alpha, &reward);
   loop.add_observer(&obs);
   loop.begin(child_seed(seed, 7));
   loop.run();
@@ -182,8 +262,8 @@ std::unique_ptr<FeedbackSource> simulated_trainer(const GairlRunConfig& c, uint6
   if (c.feedback.expert == "controller") {
     // The hand-written CartPole controller as the expert: good iff the action is its action.
     if (c.env != "CartPole-v1")
-      throw ConfigError(fmt::format("feedback: expert = \"controller\" is CartPole-v1's, not {}'s",
-                                    c.env));
+      throw ConfigError(
+          fmt::format("feedback: expert = \"controller\" is CartPole-v1's, not {}'s", c.env));
     oracle = std::make_shared<ActionDistanceOracle>(
         [](const Vec& obs) { return Action::discrete(cartpole_controller_action(obs)); });
   } else {
@@ -237,6 +317,38 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   };
   const uint64_t seed = static_cast<uint64_t>(c.seed);
   const std::string run_id = o.out_dir.filename().string();
+  const fs::path log_path = o.out_dir / "feedback.jsonl";
+  Stages stages(o.out_dir / "stages");
+  const nlohmann::json config_json = settings_to_json(c);
+  // Resuming: Part 1 is computed again (every stream is seeded, so it comes out the same, which
+  // is checked) and the agents whose stage record exists are taken from it. A run killed before
+  // Part 1 finished starts afresh.
+  if (o.resume && (o.source != nullptr || fs::exists(o.out_dir / "feedback-web.jsonl")))
+    throw ConfigError(
+        fmt::format("--resume {}: a live session's run (a person's feedback cannot be given again)",
+                    o.out_dir.string()));
+  const bool resuming = o.resume && stages.done("part1");
+  if (resuming) {
+    const nlohmann::json was = stages.load("config");
+    if (was != config_json)
+      throw ConfigError(fmt::format(
+          "--resume {}: the run was started with other settings ('{}' differs); use the same "
+          "config and --set options, or another --out",
+          o.out_dir.string(), first_difference(was, config_json)));
+    say(fmt::format("gairl run: resuming {} (Part 1 is computed again; finished agents are kept)",
+                    o.out_dir.string()));
+  } else {
+    if (o.resume) {
+      fs::remove(log_path);
+      fs::remove_all(stages.dir());
+    } else if (fs::exists(log_path)) {
+      throw ConfigError(fmt::format(
+          "{}: already holds a run (feedback.jsonl); --resume continues it", o.out_dir.string()));
+    }
+    stages.save("config", config_json);
+  }
+  auto stage_done = [&](const std::string& name) { return resuming && stages.done(name); };
+  nlohmann::json resumed = nlohmann::json::array();  // stages taken from the earlier attempt
   fs::create_directories(o.out_dir / "curves");
 
   // ---- demonstrations ----
@@ -244,9 +356,8 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   const bool builtin = c.demos == "builtin";
   const std::string demos =
       c.demos.empty() ? fmt::format("data/demos/{}/{}", c.env, c.demo_quality) : c.demos;
-  Dataset ds = builtin
-                   ? builtin_demos(c.env, c.demo_quality, c.demo_episodes, child_seed(seed, 1))
-                   : read_demos(demos, *probe, c.demo_episodes);
+  Dataset ds = builtin ? builtin_demos(c.env, c.demo_quality, c.demo_episodes, child_seed(seed, 1))
+                       : read_demos(demos, *probe, c.demo_episodes);
   ExpertData expert = expert_data(ds, *probe, builtin ? "built-in demos" : demos);
   std::vector<double> demo_returns;
   for (const Episode& e : ds.episodes) demo_returns.push_back(e.total_return());
@@ -269,10 +380,28 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   header.env = c.env;
   header.scale = scale;
   header.meta = {{"seed", c.seed}, {"source", c.feedback.source}};
-  std::unique_ptr<FeedbackLog> flog = FeedbackLog::create(o.out_dir / "feedback.jsonl", header);
-  FeedbackChannel channel(run_id, source, h, probe->action_space(), flog.get(), c.feedback.fps,
-                          c.feedback.train_every);
+  std::unique_ptr<FeedbackLog> flog;
+  nlohmann::json part1_record;
+  if (!resuming) {
+    flog = FeedbackLog::create(log_path, header);
+  } else {
+    part1_record = stages.load("part1");
+    if (!stage_done("gairl")) {
+      // The GAIRL agent's Part 2 runs again: the log goes back to its length after Part 1 (the
+      // deterministic source gives the same events again).
+      truncate_log(log_path, part1_record.at("log_bytes").get<uint64_t>(), stages.dir());
+      flog = FeedbackLog::reopen(log_path);
+    }
+  }
+  // While Part 1 is computed again the log is not written: it holds those events already.
+  FeedbackChannel channel(run_id, source, h, probe->action_space(), resuming ? nullptr : flog.get(),
+                          c.feedback.fps, c.feedback.train_every);
   channel.set_buffer(&b1);
+  const char* phase = "part1";
+  if (o.on_metrics)
+    channel.set_on_train([&o, &phase, &channel](const HumanRewardTrainStats& st) {
+      o.on_metrics(LiveMetrics{phase, st.loss, channel.counts().h_updates, {}, {}});
+    });
 
   nlohmann::json agents = nlohmann::json::object();
 
@@ -282,16 +411,19 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   HumanRewardModel h_live(h);
   GairlReward part1_reward(gail.c_gail(), h_live, c.alpha1);
   gail.set_policy_reward(&part1_reward);
-  gail.set_step_hook([&channel, &o, &c](const GeneratedStep& s) {
+  const Space& action_space = probe->action_space();
+  gail.set_step_hook([&channel, &o, &c, &part1_reward, &action_space](const GeneratedStep& s) {
     channel.observe(s.episode, s.step, s.obs, s.action, s.result.obs, s.result.reward,
                     s.result.terminated, s.result.truncated);
     if (o.on_step)
       o.on_step(LiveStep{"part1", s.episode, s.step, s.env, s.result.reward, s.result.terminated,
-                         s.result.truncated, c.alpha1});
+                         s.result.truncated, c.alpha1,
+                         step_reward(part1_reward, s.obs, action_space.encode(s.action),
+                                     s.result.obs, s.result.reward)});
   });
   std::unique_ptr<Env> eval_env = make_env(c.env);
-  Curve gairl_curve(o.out_dir / "curves" / "gairl.csv");
-  Curve gail_curve(o.out_dir / "curves" / "gail.csv");
+  Curve gairl_curve(o.out_dir / "curves" / "gairl.csv", !stage_done("gairl"));
+  Curve gail_curve(o.out_dir / "curves" / "gail.csv", !stage_done("gail"));
   int64_t next_curve = c.eval.curve_freq;
   auto curve_point = [&](Curve& a, Curve* b, const char* name) {
     while (gail.total_steps() >= next_curve) {
@@ -305,8 +437,13 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     }
   };
   nlohmann::json last_acc;
+  int part1_rounds = 0;
   const bool converged = gail.run_part1([&](const GailRound& r) {
+    ++part1_rounds;
     last_acc = {{"expert", r.accuracy.expert}, {"generator", r.accuracy.generator}};
+    if (o.on_metrics)
+      o.on_metrics(LiveMetrics{
+          "part1", {}, channel.counts().h_updates, r.accuracy.expert, r.accuracy.generator});
     curve_point(gairl_curve, &gail_curve, "part1");
     return true;
   });
@@ -317,6 +454,42 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   say(fmt::format("part 1: {} env steps, {} by D's accuracies {} in {:.1f} s; {} feedback events",
                   part1_steps, converged ? "stopped" : "budget spent (not stopped)",
                   last_acc.dump(), part1_wall, part1_counts.events));
+  if (resuming) {
+    if (part1_record.at("env_steps").get<int64_t>() != part1_steps ||
+        part1_record.at("feedback_events").get<int64_t>() != part1_counts.events)
+      throw InvalidState(fmt::format(
+          "--resume {}: Part 1 computed again differs from the first attempt ({} env steps and {} "
+          "feedback events, then {} and {}): the program or its data changed; start the run "
+          "afresh in another folder",
+          o.out_dir.string(), part1_steps, part1_counts.events,
+          part1_record["env_steps"].get<int64_t>(),
+          part1_record["feedback_events"].get<int64_t>()));
+    channel.set_log(flog.get());  // null when the GAIRL agent is done (no feedback follows)
+    resumed.push_back("part1 (computed again)");
+  } else {
+    stages.save("part1", {{"env_steps", part1_steps},
+                          {"feedback_events", part1_counts.events},
+                          {"log_bytes", static_cast<uint64_t>(fs::file_size(log_path))}});
+  }
+  // Runs an agent's stage, or takes its record when a resumed run finished it before; after the
+  // record is saved, `stop_after` ends the run there (the tests' stand-in for a kill).
+  auto stage = [&](const std::string& name, const std::function<nlohmann::json()>& body) {
+    nlohmann::json record;
+    if (stage_done(name)) {
+      record = stages.load(name);
+      resumed.push_back(name);
+      say(fmt::format("{}: finished in the earlier attempt: return {:.1f} ± {:.1f}", name,
+                      record.at("agent").at("eval").at("mean").get<double>(),
+                      record["agent"]["eval"].at("std").get<double>()));
+    } else {
+      record = body();
+      stages.save(name, record);
+    }
+    agents[name] = record.at("agent");
+    if (o.stop_after == name)
+      throw InvalidState(fmt::format("run stopped after the {} stage (stop_after)", name));
+    return record;
+  };
 
   // What Part 1 leaves: D frozen, H as trained so far (for the H-only agent).
   const DiscriminatorReward d_frozen = gail.frozen_reward();
@@ -324,31 +497,33 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   const HumanRewardModel h_frozen(h_part1);
 
   // ---- BC ----
-  if (!o.gairl_only) {
-    const auto t = std::chrono::steady_clock::now();
-    Bc bc(probe->observation_space(), probe->action_space(), c.bc, child_seed(seed, 5));
-    bc.fit(expert);
-    nlohmann::json a = final_eval(*eval_env, stochastic_act(bc.policy()), c.eval);
-    EvalResult point;
-    point.episodes = a["eval"]["episodes"].get<int>();
-    point.mean = a["eval"]["mean"].get<double>();
-    point.std = a["eval"]["std"].get<double>();
-    Curve(o.out_dir / "curves" / "bc.csv").add(0, point);
-    a["env_steps"] = 0;
-    a["wall_s"] = seconds_since(t);
-    agents["bc"] = a;
-    say(fmt::format("bc: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
-                    a["eval"]["std"].get<double>()));
-  }
+  if (!o.gairl_only)
+    stage("bc", [&] {
+      const auto t = std::chrono::steady_clock::now();
+      Bc bc(probe->observation_space(), probe->action_space(), c.bc, child_seed(seed, 5));
+      bc.fit(expert);
+      nlohmann::json a = final_eval(*eval_env, stochastic_act(bc.policy()), c.eval);
+      EvalResult point;
+      point.episodes = a["eval"]["episodes"].get<int>();
+      point.mean = a["eval"]["mean"].get<double>();
+      point.std = a["eval"]["std"].get<double>();
+      Curve(o.out_dir / "curves" / "bc.csv").add(0, point);
+      a["env_steps"] = 0;
+      a["wall_s"] = seconds_since(t);
+      say(fmt::format("bc: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
+                      a["eval"]["std"].get<double>()));
+      return nlohmann::json{{"agent", a}};
+    });
 
   const bool discrete = probe->action_space().is_discrete();
   const std::string rl = discrete ? "dqn" : "td3";
 
   // ---- Part 2: GAIRL ----
-  {
+  const nlohmann::json gairl_record = stage("gairl", [&] {
     const auto t = std::chrono::steady_clock::now();
     channel.set_buffer(&b2);
     channel.start_part(channel.next_episode());
+    phase = "part2";
     GairlReward reward(d_frozen, h_live, c.alpha);
     FeedbackChannel* ch = c.feedback.part2 ? &channel : nullptr;
     const int episode_offset = channel.next_episode();
@@ -359,56 +534,79 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     a["wall_s"] = part1_wall + seconds_since(t);
     a["part1"] = {{"env_steps", part1_steps},
                   {"converged", converged},
+                  {"rounds", part1_rounds},
                   {"accuracy", last_acc},
                   {"feedback_events", part1_counts.events}};
     // The GAIRL agent's final policy (gairl eval / gairl serve --replay load it).
     r.policy->extra["agent"] = "gairl";
     r.policy->save(o.out_dir / "policies" / "gairl");
     a["policy"] = "policies/gairl";
-    agents["gairl"] = a;
     say(fmt::format("gairl: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
                     a["eval"]["std"].get<double>()));
-  }
+    const FeedbackCounts& n = channel.counts();
+    return nlohmann::json{{"agent", a},
+                          {"feedback",
+                           {{"events", n.events},
+                            {"positive", n.positive},
+                            {"negative", n.negative},
+                            {"labels", n.labels},
+                            {"unresolved", n.unresolved},
+                            {"h_updates", n.h_updates}}},
+                          {"h_params", to_json_array(h.net().params())}};
+  });
   // ---- DQND/TD3D (c_gail only) and DQNH/TD3H (H as Part 1 left it, only) ----
   auto part2_baseline = [&](const RewardModel& reward, uint64_t stream, const std::string& name) {
-    const auto t = std::chrono::steady_clock::now();
-    Curve curve(o.out_dir / "curves" / (name + ".csv"));
-    Part2Result r =
-        run_part2(c, reward, child_seed(seed, stream), curve, part1_steps, nullptr, log, name);
-    nlohmann::json a = r.final;
-    a["env_steps"] = part1_steps + r.env_steps;
-    a["wall_s"] = part1_wall + seconds_since(t);
-    agents[name] = a;
-    say(fmt::format("{}: return {:.1f} ± {:.1f}", name, a["eval"]["mean"].get<double>(),
-                    a["eval"]["std"].get<double>()));
+    stage(name, [&] {
+      const auto t = std::chrono::steady_clock::now();
+      Curve curve(o.out_dir / "curves" / (name + ".csv"));
+      Part2Result r =
+          run_part2(c, reward, child_seed(seed, stream), curve, part1_steps, nullptr, log, name);
+      nlohmann::json a = r.final;
+      a["env_steps"] = part1_steps + r.env_steps;
+      a["wall_s"] = part1_wall + seconds_since(t);
+      say(fmt::format("{}: return {:.1f} ± {:.1f}", name, a["eval"]["mean"].get<double>(),
+                      a["eval"]["std"].get<double>()));
+      return nlohmann::json{{"agent", a}};
+    });
   };
   if (!o.gairl_only) {
     part2_baseline(d_frozen, 11, rl + "d");
     part2_baseline(h_frozen, 12, rl + "h");
   }
   // ---- GAIL: TRPO continues on the live c_gail for Part 2's budget ----
-  if (!o.gairl_only) {
-    const auto t = std::chrono::steady_clock::now();
-    gail.set_policy_reward(nullptr);
-    gail.set_step_hook({});
-    gail.run(
-        [&](const GailRound&) {
-          curve_point(gail_curve, nullptr, "gail");
-          return true;
-        },
-        part1_steps + c.part2.total_steps);
-    nlohmann::json a = final_eval(*eval_env, stochastic_act(gail.generator().policy()), c.eval);
-    a["env_steps"] = gail.total_steps();
-    a["wall_s"] = part1_wall + seconds_since(t);
-    agents["gail"] = a;
-    say(fmt::format("gail: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
-                    a["eval"]["std"].get<double>()));
-  }
+  if (!o.gairl_only)
+    stage("gail", [&] {
+      const auto t = std::chrono::steady_clock::now();
+      gail.set_policy_reward(nullptr);
+      gail.set_step_hook({});
+      gail.run(
+          [&](const GailRound&) {
+            curve_point(gail_curve, nullptr, "gail");
+            return true;
+          },
+          part1_steps + c.part2.total_steps);
+      nlohmann::json a = final_eval(*eval_env, stochastic_act(gail.generator().policy()), c.eval);
+      a["env_steps"] = gail.total_steps();
+      a["wall_s"] = part1_wall + seconds_since(t);
+      say(fmt::format("gail: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
+                      a["eval"]["std"].get<double>()));
+      return nlohmann::json{{"agent", a}};
+    });
 
-  const FeedbackCounts& fc = channel.counts();
+  // The run's feedback and H as the GAIRL agent's stage left them (from its record when a
+  // resumed run did not train it again).
+  const nlohmann::json& fb = gairl_record.at("feedback");
+  FeedbackCounts fc;
+  fc.events = fb.at("events").get<int64_t>();
+  fc.positive = fb.at("positive").get<int64_t>();
+  fc.negative = fb.at("negative").get<int64_t>();
+  fc.labels = fb.at("labels").get<int64_t>();
+  fc.unresolved = fb.at("unresolved").get<int64_t>();
+  fc.h_updates = fb.at("h_updates").get<int64_t>();
   GairlRunResult out;
   out.run_dir = o.out_dir;
-  out.h_params = h.net().params();
+  const std::vector<float> hp = gairl_record.at("h_params").get<std::vector<float>>();
+  out.h_params = Eigen::Map<const Vec>(hp.data(), static_cast<Eigen::Index>(hp.size()));
   out.summary = {{"env", c.env},
                  {"seed", c.seed},
                  {"alpha", c.alpha},
@@ -430,11 +628,10 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
                    {"source", c.feedback.source},
                    {"log", "feedback.jsonl"}}},
                  {"wall_s", seconds_since(t_run)},
-                 {"config", settings_to_json(c)}};
-  std::ofstream f(o.out_dir / "summary.json");
-  f << out.summary.dump(2) << '\n';
-  if (!f)
-    throw IoError(fmt::format("{}: cannot be written", (o.out_dir / "summary.json").string()));
+                 {"resumed", resumed},
+                 {"config", config_json}};
+  // Atomically: a sweep takes a complete summary.json for a finished run.
+  write_file_atomic(o.out_dir / "summary.json", out.summary.dump(2) + "\n");
   return out;
 }
 

@@ -23,6 +23,7 @@
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,8 +42,8 @@ namespace gairl {
 // The feedback source and the simulated trainer's knobs (feedback/simulated_trainer.h has the
 // reasoning behind each default).
 struct FeedbackSettings {
-  std::string source = "simulated";   // "simulated" (SimulatedTrainer) or "replay" (a log)
-  std::string replay_log = "";        // source = "replay": the feedback.jsonl to play back
+  std::string source = "simulated";  // "simulated" (SimulatedTrainer) or "replay" (a log)
+  std::string replay_log = "";       // source = "replay": the feedback.jsonl to play back
   // simulated: the optimal demonstrator whose judgement the trainer imitates (a policy folder;
   // "" = data/demonstrators/<env>/optimal). Discrete: its Q-values (good iff Q(s,a) is within
   // `margin` of max_b Q(s,b)); continuous: distance to its action. "controller" = the
@@ -63,7 +64,7 @@ struct FeedbackSettings {
   // actions (only the expert's greedy action is good), 0.25 for continuous ones (the RMS
   // distance to the expert's action, in action units; with 0 no continuous action is ever good)
   double margin = -1;
-  bool outcome_feedback = true;       // simulated: ±N at the task's goal and failure
+  bool outcome_feedback = true;  // simulated: ±N at the task's goal and failure
   template <class V>
   void visit(V& v) {
     v("source", source);
@@ -166,6 +167,20 @@ struct LiveStep {
   double reward;  // the true reward (shown, never learnt from)
   bool terminated, truncated;
   double alpha;  // the weight of H in the reward being optimised (α₁ in Part 1, α in Part 2)
+  // The reward the agent optimises for this step, c_gail + α·H (α₁ in Part 1), with D and H as
+  // they are now; the live page plots it beside the true reward.
+  double gairl_reward;
+};
+
+// What the learners report while the run goes, for the live page: after H learnt from feedback
+// (its loss) and after each discriminator round of Part 1 (D's accuracies). A field without news
+// in this report is empty.
+struct LiveMetrics {
+  const char* phase;                  // "part1" or "part2"
+  std::optional<double> hrn_loss;     // L_hrn of H's last minibatch
+  int64_t h_updates = 0;              // RMSprop steps of H driven by feedback so far
+  std::optional<double> d_expert;     // D's accuracy on the demonstrations
+  std::optional<double> d_generator;  // D's accuracy on the generator's pairs
 };
 
 struct GairlRunOptions {
@@ -177,8 +192,21 @@ struct GairlRunOptions {
   // Called after every step of the feedback-trained agent, after the feedback source saw it.
   // The live server paces the run here (it may block: pause, frame rate).
   std::function<void(const LiveStep&)> on_step;
+  // Called with H's loss after each update from feedback and with D's accuracies after each
+  // Part 1 round (the live page's metrics). Runs on the training thread.
+  std::function<void(const LiveMetrics&)> on_metrics;
   // When true (the live server) only Part 1 and the GAIRL agent train: the baselines are skipped.
   bool gairl_only = false;
+  // Continue the run in out_dir (killed, or stopped by stop_after): Part 1 is computed again —
+  // the same, because every stream is seeded, which is checked — and the agents whose stage
+  // finished (out_dir/stages/<agent>.json) are not trained again; the feedback log is cut back
+  // to Part 1's events when the GAIRL agent trains again. The settings must be the run's
+  // (ConfigError naming the first key that differs). A folder without Part 1's record starts
+  // afresh. Without resume a folder holding a feedback log is refused.
+  bool resume = false;
+  // Ends the run with InvalidState right after this stage's record was saved ("bc", "gairl",
+  // "dqnd", "td3d", "dqnh", "td3h", "gail"): the tests' stand-in for a killed run.
+  std::string stop_after;
 };
 
 struct GairlRunResult {
@@ -187,14 +215,14 @@ struct GairlRunResult {
   Vec h_params;  // H after the run (replay test compares these bitwise)
 };
 
-// Trains the five agents, writes DIR/summary.json, DIR/feedback.jsonl, DIR/curves/<agent>.csv.
+// Trains the five agents, writes DIR/summary.json, DIR/feedback.jsonl, DIR/curves/<agent>.csv,
+// DIR/stages/ (what --resume continues from) and DIR/policies/gairl.
 GairlRunResult run_gairl(const GairlRunConfig& config, const GairlRunOptions& options);
 
 // The simulated trainer of `config.feedback` for `config.env`, judging with the expert of
 // [feedback] expert (the optimal demonstrator by default); ConfigError/IoError naming the
 // folder when it is missing. Used by run_gairl and by `gairl serve --simulated`.
-std::unique_ptr<FeedbackSource> make_simulated_trainer(const GairlRunConfig& config,
-                                                       uint64_t seed);
+std::unique_ptr<FeedbackSource> make_simulated_trainer(const GairlRunConfig& config, uint64_t seed);
 
 // The table of a summary: demonstrations and the five agents, mean ± std of the true return,
 // env steps, wall time, feedback events.

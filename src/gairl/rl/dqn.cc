@@ -32,14 +32,6 @@ void DqnConfig::validate(const SettingsContext& c) const {
   c.require(max_grad_norm >= 0, "max_grad_norm", ">= 0", max_grad_norm);
 }
 
-namespace {
-AdamConfig adam(double lr) {
-  AdamConfig a;
-  a.lr = static_cast<float>(lr);
-  return a;
-}
-}  // namespace
-
 Dqn::Dqn(const DqnConfig& config, const Space& observation_space, const Space& action_space,
          std::string env_id, Rng& rng)
     : config_(config),
@@ -57,7 +49,7 @@ Dqn::Dqn(const DqnConfig& config, const Space& observation_space, const Space& a
                                   observation_space.describe()));
   q_ = Mlp(config_.net.mlp(observation_space.flat_dim(), action_space.n()), rng);
   q_target_ = q_;
-  opt_ = Adam(q_.num_params(), adam(config_.learning_rate));
+  opt_ = Adam(q_.num_params(), adam_with_lr(config_.learning_rate));
 }
 
 Action Dqn::act(const Vec& obs) const {

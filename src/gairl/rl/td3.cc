@@ -2,8 +2,6 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/rl/td3.h"
 
-#include "gairl/nn/safetensors.h"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -13,6 +11,7 @@
 #include "gairl/core/error.h"
 #include "gairl/core/settings.h"
 #include "gairl/nn/losses.h"
+#include "gairl/nn/safetensors.h"
 #include "gairl/rl/agent_state.h"
 
 namespace gairl {
@@ -28,14 +27,6 @@ void Td3Config::validate(const SettingsContext& c) const {
   c.require(target_noise_clip >= 0, "target_noise_clip", ">= 0", target_noise_clip);
   c.require(exploration_noise >= 0, "exploration_noise", ">= 0", exploration_noise);
 }
-
-namespace {
-AdamConfig adam(double lr) {
-  AdamConfig a;
-  a.lr = static_cast<float>(lr);
-  return a;
-}
-}  // namespace
 
 Td3::Td3(const Td3Config& config, const Space& observation_space, const Space& action_space,
          std::string env_id, Rng& rng)
@@ -65,9 +56,9 @@ Td3::Td3(const Td3Config& config, const Space& observation_space, const Space& a
   actor_target_ = actor_;
   q1_target_ = q1_;
   q2_target_ = q2_;
-  actor_opt_ = Adam(actor_.num_params(), adam(config_.learning_rate));
-  q1_opt_ = Adam(q1_.num_params(), adam(config_.learning_rate));
-  q2_opt_ = Adam(q2_.num_params(), adam(config_.learning_rate));
+  actor_opt_ = Adam(actor_.num_params(), adam_with_lr(config_.learning_rate));
+  q1_opt_ = Adam(q1_.num_params(), adam_with_lr(config_.learning_rate));
+  q2_opt_ = Adam(q2_.num_params(), adam_with_lr(config_.learning_rate));
 }
 
 Vec Td3::unscale(const Vec& scaled) const { return mid_ + half_range_.cwiseProduct(scaled); }

@@ -18,12 +18,13 @@
 
 namespace gairl {
 
-namespace {
-
+// A served file of the page (outside the anonymous namespace: HttpServer::Impl holds them).
 struct StaticFile {
   std::string body;
   std::string mime;
 };
+
+namespace {
 
 // The page's files: only these are served (never a listing, never node_modules/).
 const std::map<std::string, std::pair<std::string, std::string>> kStatic = {

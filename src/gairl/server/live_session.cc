@@ -22,6 +22,10 @@ std::string sse(const std::string& event, const nlohmann::json& data) {
          "\ndata: " + data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n\n";
 }
 
+nlohmann::json finite_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
+}
+
 double wall_clock() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
@@ -104,8 +108,11 @@ void LiveSession::begin_run(std::shared_ptr<WebFeedbackSource> source, std::stri
     episodes_ = nlohmann::json::array();
     episode_ = step_ = -1;
     ep_return_ = 0;
+    ep_gairl_return_ = 0;
     ep_length_ = 0;
     result_ = nullptr;
+    hrn_loss_ = accuracy_ = gairl_reward_ = nullptr;
+    h_updates_ = 0;
     s = status_locked();
   }
   publish("run", s);
@@ -133,6 +140,28 @@ void LiveSession::log(const std::string& line) {
   publish("log", {{"line", line}, {"t", now()}});
 }
 
+void LiveSession::metrics(const LiveMetrics& m) {
+  nlohmann::json j;
+  {
+    std::lock_guard lk(mu_);
+    if (m.hrn_loss && std::isfinite(*m.hrn_loss)) hrn_loss_ = *m.hrn_loss;
+    h_updates_ = m.h_updates;
+    if (m.d_expert && m.d_generator)
+      accuracy_ = {{"expert", *m.d_expert}, {"generator", *m.d_generator}};
+    j = metrics_locked();
+  }
+  j["phase"] = m.phase;
+  j["t"] = now();
+  publish("metrics", j);
+}
+
+nlohmann::json LiveSession::metrics_locked() const {
+  return {{"hrn_loss", hrn_loss_},
+          {"h_updates", h_updates_},
+          {"accuracy", accuracy_},
+          {"gairl_reward", gairl_reward_}};
+}
+
 void LiveSession::show(const LiveStep& s) {
   std::shared_ptr<WebFeedbackSource> source;
   int64_t id = 0;
@@ -158,7 +187,13 @@ void LiveSession::show(const LiveStep& s) {
     source = source_;
     if (s.episode != episode_) {
       ep_return_ = 0;
+      ep_gairl_return_ = 0;
       ep_length_ = 0;
+    }
+    // Replay and watch have no GAIRL reward (NaN): it stays null.
+    if (std::isfinite(s.gairl_reward)) {
+      ep_gairl_return_ += s.gairl_reward;
+      gairl_reward_ = s.gairl_reward;
     }
     phase_ = s.phase;
     alpha_ = s.alpha;
@@ -174,12 +209,15 @@ void LiveSession::show(const LiveStep& s) {
                           {"phase", s.phase},
                           {"alpha", s.alpha},
                           {"reward", s.reward},
+                          {"gairl_reward", finite_or_null(s.gairl_reward)},
                           {"terminated", s.terminated},
                           {"truncated", s.truncated},
                           {"t", t},
                           {"scene", s.env.scene().to_json()}};
   std::lock_guard lk(mu_);
   frame["return"] = ep_return_;
+  frame["gairl_return"] =
+      gairl_reward_.is_null() ? nlohmann::json() : nlohmann::json(ep_gairl_return_);
   last_frame_ = sse("frame", frame);
   {
     std::lock_guard hk(hub_mu_);
@@ -187,11 +225,14 @@ void LiveSession::show(const LiveStep& s) {
     if (ring_.size() > config_.ring) ring_.pop_front();
   }
   if (s.terminated || s.truncated) {
-    nlohmann::json episode = {{"episode", s.episode},
-                              {"phase", s.phase},
-                              {"return", ep_return_},
-                              {"length", ep_length_},
-                              {"terminated", s.terminated}};
+    nlohmann::json episode = {
+        {"episode", s.episode},
+        {"phase", s.phase},
+        {"return", ep_return_},
+        {"gairl_return",
+         gairl_reward_.is_null() ? nlohmann::json() : nlohmann::json(ep_gairl_return_)},
+        {"length", ep_length_},
+        {"terminated", s.terminated}};
     episodes_.push_back(episode);
     if (episodes_.size() > config_.max_episodes) episodes_.erase(episodes_.begin());
     publish("episode", episode);  // under mu_ too: a new watcher's snapshot has it or will get it
@@ -313,9 +354,8 @@ nlohmann::json LiveSession::status_locked() const {
   } else {
     j["feedback"] = nullptr;
   }
-  // Not exposed by the trainer's LiveStep hook yet (see docs/web.md): sent as null so the page
-  // shows "—" rather than a made-up number.
-  j["metrics"] = {{"hrn_loss", nullptr}, {"accuracy", nullptr}, {"gairl_reward", nullptr}};
+  // Null until the learners report them (and always in replay/watch): the page shows "—".
+  j["metrics"] = metrics_locked();
   if (!result_.is_null()) j["result"] = result_;
   return j;
 }

@@ -59,6 +59,8 @@ class LiveSession {
   void show(const LiveStep& step);
   // A progress line of the run (shown in the page's log).
   void log(const std::string& line);
+  // The learners' news (H's loss, D's accuracies): kept for the snapshot, sent as "metrics".
+  void metrics(const LiveMetrics& m);
 
   // ---- HTTP threads ----
   // POST /api/feedback body. ConfigError: bad body (400); InvalidState: no training run (409).
@@ -85,7 +87,8 @@ class LiveSession {
 
  private:
   using Clock = std::chrono::steady_clock;
-  nlohmann::json status_locked() const;  // mu_ held
+  nlohmann::json status_locked() const;   // mu_ held
+  nlohmann::json metrics_locked() const;  // mu_ held
   void publish(const std::string& event, const nlohmann::json& data);
 
   LiveSessionConfig config_;
@@ -105,7 +108,11 @@ class LiveSession {
   double alpha_ = 0;
   int episode_ = -1, step_ = -1;
   double ep_return_ = 0;
+  double ep_gairl_return_ = 0;  // sum of the shown steps' GAIRL rewards in this episode
   int ep_length_ = 0;
+  // metrics (null until the learners report them)
+  nlohmann::json hrn_loss_, accuracy_, gairl_reward_;
+  int64_t h_updates_ = 0;
   nlohmann::json episodes_ = nlohmann::json::array();  // {"episode","phase","return","length"}
   std::deque<std::string> log_lines_;
   std::string last_frame_;  // the last frame message, for new watchers

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <thread>
 
@@ -117,6 +118,7 @@ void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::
       session.log(line);
     };
     opt.on_step = [&session](const LiveStep& s) { session.show(s); };
+    opt.on_metrics = [&session](const LiveMetrics& m) { session.metrics(m); };
     try {
       const GairlRunResult res = run_gairl(cfg, opt);
       const nlohmann::json& a = res.summary["agents"]["gairl"];
@@ -154,7 +156,8 @@ void serve_playback(const ServeOptions& o, Env& env, const Policy* policy, LiveS
         for (int t = 0;; ++t) {
           const Action a = policy ? policy->act(obs) : random_action(env.action_space(), rng);
           const StepResult r = env.step(a);
-          session.show(LiveStep{phase, ep, t, env, r.reward, r.terminated, r.truncated, 0.0});
+          session.show(LiveStep{phase, ep, t, env, r.reward, r.terminated, r.truncated, 0.0,
+                                std::numeric_limits<double>::quiet_NaN()});
           obs = r.obs;
           if (r.terminated || r.truncated) break;
         }

@@ -25,8 +25,6 @@ Space cartpole_observation_space() {
   return Space::box(-high, high);
 }
 
-Color rgb(int r, int g, int b) { return {r / 255.f, g / 255.f, b / 255.f, 1.f}; }
-
 }  // namespace
 
 CartPole::CartPole() : Env(cartpole_spec(), cartpole_observation_space(), Space::discrete(2)) {}

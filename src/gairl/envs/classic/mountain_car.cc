@@ -28,8 +28,6 @@ Space mountain_car_observation_space() {
   return Space::box(low, high);
 }
 
-Color rgb(int r, int g, int b) { return {r / 255.f, g / 255.f, b / 255.f, 1.f}; }
-
 }  // namespace
 
 MountainCar::MountainCar(Reward reward)

@@ -9,7 +9,7 @@
 namespace gairl {
 namespace {
 
-constexpr const char* kId = "HalfCheetah-v4";
+constexpr const char* kCheetahId = "HalfCheetah-v4";
 
 // Gymnasium HalfCheetah-v4's constructor arguments, with its defaults.
 struct HalfCheetahConfig {
@@ -23,7 +23,7 @@ struct HalfCheetahConfig {
 class HalfCheetah final : public MujocoEnv {
  public:
   explicit HalfCheetah(const HalfCheetahConfig& config)
-      : MujocoEnv({kId, 1000, 4800.0}, load_mujoco_model("mujoco/half_cheetah.xml"),
+      : MujocoEnv({kCheetahId, 1000, 4800.0}, load_mujoco_model("mujoco/half_cheetah.xml"),
                   /*frame_skip=*/5, config.exclude_current_positions_from_observation ? 17 : 18,
                   SceneView{/*track_body=*/1, /*half_width=*/1.8f, /*zmin=*/-0.4f, /*zmax=*/2.0f}),
         config_(config) {}
@@ -69,18 +69,18 @@ class HalfCheetah final : public MujocoEnv {
 }  // namespace
 
 std::unique_ptr<Env> make_half_cheetah(const nlohmann::json& options) {
-  check_options(kId, options,
+  check_options(kCheetahId, options,
                 {"forward_reward_weight", "ctrl_cost_weight", "reset_noise_scale",
                  "exclude_current_positions_from_observation"});
   HalfCheetahConfig c;
-  c.forward_reward_weight =
-      number_option(kId, options, "forward_reward_weight", c.forward_reward_weight, -1e6, 1e6);
+  c.forward_reward_weight = number_option(kCheetahId, options, "forward_reward_weight",
+                                          c.forward_reward_weight, -1e6, 1e6);
   c.ctrl_cost_weight =
-      number_option(kId, options, "ctrl_cost_weight", c.ctrl_cost_weight, -1e6, 1e6);
+      number_option(kCheetahId, options, "ctrl_cost_weight", c.ctrl_cost_weight, -1e6, 1e6);
   c.reset_noise_scale =
-      number_option(kId, options, "reset_noise_scale", c.reset_noise_scale, 0, 1e3);
+      number_option(kCheetahId, options, "reset_noise_scale", c.reset_noise_scale, 0, 1e3);
   c.exclude_current_positions_from_observation =
-      bool_option(kId, options, "exclude_current_positions_from_observation",
+      bool_option(kCheetahId, options, "exclude_current_positions_from_observation",
                   c.exclude_current_positions_from_observation);
   return std::make_unique<HalfCheetah>(c);
 }

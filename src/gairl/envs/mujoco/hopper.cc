@@ -14,7 +14,7 @@
 namespace gairl {
 namespace {
 
-constexpr const char* kId = "Hopper-v4";
+constexpr const char* kHopperId = "Hopper-v4";
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Gymnasium Hopper-v4's constructor arguments, with its defaults.
@@ -36,8 +36,8 @@ bool inside(double v, const std::pair<double, double>& r) { return r.first < v &
 class Hopper final : public MujocoEnv {
  public:
   explicit Hopper(const HopperConfig& config)
-      : MujocoEnv({kId, 1000, 3800.0}, load_mujoco_model("mujoco/hopper.xml"), /*frame_skip=*/4,
-                  config.exclude_current_positions_from_observation ? 11 : 12,
+      : MujocoEnv({kHopperId, 1000, 3800.0}, load_mujoco_model("mujoco/hopper.xml"),
+                  /*frame_skip=*/4, config.exclude_current_positions_from_observation ? 11 : 12,
                   SceneView{/*track_body=*/1, /*half_width=*/1.5f, /*zmin=*/-0.2f, /*zmax=*/1.8f}),
         config_(config) {}
 
@@ -98,25 +98,28 @@ class Hopper final : public MujocoEnv {
 
 std::unique_ptr<Env> make_hopper(const nlohmann::json& options) {
   check_options(
-      kId, options,
+      kHopperId, options,
       {"forward_reward_weight", "ctrl_cost_weight", "healthy_reward", "terminate_when_unhealthy",
        "healthy_state_range", "healthy_z_range", "healthy_angle_range", "reset_noise_scale",
        "exclude_current_positions_from_observation"});
   HopperConfig c;
-  c.forward_reward_weight =
-      number_option(kId, options, "forward_reward_weight", c.forward_reward_weight, -1e6, 1e6);
+  c.forward_reward_weight = number_option(kHopperId, options, "forward_reward_weight",
+                                          c.forward_reward_weight, -1e6, 1e6);
   c.ctrl_cost_weight =
-      number_option(kId, options, "ctrl_cost_weight", c.ctrl_cost_weight, -1e6, 1e6);
-  c.healthy_reward = number_option(kId, options, "healthy_reward", c.healthy_reward, -1e6, 1e6);
+      number_option(kHopperId, options, "ctrl_cost_weight", c.ctrl_cost_weight, -1e6, 1e6);
+  c.healthy_reward =
+      number_option(kHopperId, options, "healthy_reward", c.healthy_reward, -1e6, 1e6);
   c.terminate_when_unhealthy =
-      bool_option(kId, options, "terminate_when_unhealthy", c.terminate_when_unhealthy);
-  c.healthy_state_range = range_option(kId, options, "healthy_state_range", c.healthy_state_range);
-  c.healthy_z_range = range_option(kId, options, "healthy_z_range", c.healthy_z_range);
-  c.healthy_angle_range = range_option(kId, options, "healthy_angle_range", c.healthy_angle_range);
+      bool_option(kHopperId, options, "terminate_when_unhealthy", c.terminate_when_unhealthy);
+  c.healthy_state_range =
+      range_option(kHopperId, options, "healthy_state_range", c.healthy_state_range);
+  c.healthy_z_range = range_option(kHopperId, options, "healthy_z_range", c.healthy_z_range);
+  c.healthy_angle_range =
+      range_option(kHopperId, options, "healthy_angle_range", c.healthy_angle_range);
   c.reset_noise_scale =
-      number_option(kId, options, "reset_noise_scale", c.reset_noise_scale, 0, 1e3);
+      number_option(kHopperId, options, "reset_noise_scale", c.reset_noise_scale, 0, 1e3);
   c.exclude_current_positions_from_observation =
-      bool_option(kId, options, "exclude_current_positions_from_observation",
+      bool_option(kHopperId, options, "exclude_current_positions_from_observation",
                   c.exclude_current_positions_from_observation);
   return std::make_unique<Hopper>(c);
 }

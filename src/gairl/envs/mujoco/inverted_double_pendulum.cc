@@ -13,7 +13,7 @@
 namespace gairl {
 namespace {
 
-constexpr const char* kId = "InvertedDoublePendulum-v4";
+constexpr const char* kIdpId = "InvertedDoublePendulum-v4";
 
 struct InvertedDoublePendulumConfig {
   // Half-width of the uniform qpos noise and standard deviation of the normal qvel noise at reset
@@ -24,7 +24,7 @@ struct InvertedDoublePendulumConfig {
 class InvertedDoublePendulum final : public MujocoEnv {
  public:
   explicit InvertedDoublePendulum(const InvertedDoublePendulumConfig& config)
-      : MujocoEnv({kId, 1000, 9100.0}, load_mujoco_model("mujoco/inverted_double_pendulum.xml"),
+      : MujocoEnv({kIdpId, 1000, 9100.0}, load_mujoco_model("mujoco/inverted_double_pendulum.xml"),
                   /*frame_skip=*/5, /*obs_dim=*/11,
                   // The floor is 3 m below the rail; show it and the upright poles (tip at 1.2).
                   SceneView{/*track_body=*/1, /*half_width=*/3.75f, /*zmin=*/-3.2f, /*zmax=*/1.8f}),
@@ -84,10 +84,10 @@ class InvertedDoublePendulum final : public MujocoEnv {
 }  // namespace
 
 std::unique_ptr<Env> make_inverted_double_pendulum(const nlohmann::json& options) {
-  check_options(kId, options, {"reset_noise_scale"});
+  check_options(kIdpId, options, {"reset_noise_scale"});
   InvertedDoublePendulumConfig c;
   c.reset_noise_scale =
-      number_option(kId, options, "reset_noise_scale", c.reset_noise_scale, 0, 1e3);
+      number_option(kIdpId, options, "reset_noise_scale", c.reset_noise_scale, 0, 1e3);
   return std::make_unique<InvertedDoublePendulum>(c);
 }
 
