@@ -21,10 +21,11 @@ option(GAIRL_APPS "Build the gairl command line" ON)
 # build's compile CPU fell by about a third (1,175 s file by file). `make test`'s two builds are
 # most of CI's time. -DGAIRL_UNITY=OFF compiles file by file (faster rebuilds after a one-file
 # edit). Names at file scope (anonymous namespaces included) must be unique within a target.
-option(GAIRL_UNITY "Unity builds: sources compiled in batches of 8" ON)
+option(GAIRL_UNITY "Unity builds: sources compiled in batches" ON)
+set(GAIRL_UNITY_BATCH 8 CACHE STRING "Sources per unity batch")
 if(GAIRL_UNITY)
   set(CMAKE_UNITY_BUILD ON)
-  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE ${GAIRL_UNITY_BATCH})
 endif()
 
 add_compile_options(-Wall -Wextra)

@@ -134,7 +134,12 @@ std::string file_text(const fs::path& p) {
 // (kept), and while the GAIRL agent trained (trained again: the log is cut back to Part 1's
 // events).
 TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
-  const GairlRunConfig c = load_gairl_config({}, tiny());
+  // Smaller than tiny(): seven runs and resumes (the ASan pass runs this too).
+  std::vector<std::string> small = tiny();
+  for (const char* s : {"gail.total_steps=1024", "part2.total_steps=800", "part2.learning_starts=300",
+                        "bc.max_epochs=2"})
+    small.push_back(s);
+  const GairlRunConfig c = load_gairl_config({}, small);
   const fs::path whole = fresh_dir("resume_whole");
   GairlRunOptions o;
   o.out_dir = whole;
@@ -175,7 +180,7 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
     EXPECT_EQ(fs::exists(d / "stages" / "feedback-attempt-1.jsonl"), stop == "gairl-mid");
     // Other settings are refused, naming the key.
     fs::remove(d / "summary.json");
-    std::vector<std::string> other = tiny();
+    std::vector<std::string> other = small;
     other.push_back("alpha=0.25");
     try {
       run_gairl(load_gairl_config({}, other), again);
