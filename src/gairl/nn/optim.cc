@@ -66,6 +66,7 @@ Adam::Adam(Eigen::Index size, AdamConfig config)
     : Optimizer(size, {"exp_avg", "exp_avg_sq"}), config_(config) {}
 
 void Adam::step(Eigen::Ref<Vec> params, const Eigen::Ref<const Vec>& grads) {
+  const FlushSubnormals ftz;
   check_sizes(params, grads);
   ++steps_;
   const AdamConfig& c = config_;
@@ -101,6 +102,7 @@ Rmsprop::Rmsprop(Eigen::Index size, RmspropConfig config)
       config_(config) {}
 
 void Rmsprop::step(Eigen::Ref<Vec> params, const Eigen::Ref<const Vec>& grads) {
+  const FlushSubnormals ftz;
   check_sizes(params, grads);
   ++steps_;
   const RmspropConfig& c = config_;
@@ -142,6 +144,7 @@ Sgd::Sgd(Eigen::Index size, SgdConfig config)
 }
 
 void Sgd::step(Eigen::Ref<Vec> params, const Eigen::Ref<const Vec>& grads) {
+  const FlushSubnormals ftz;
   check_sizes(params, grads);
   const SgdConfig& c = config_;
   auto p = params.array();
@@ -165,6 +168,7 @@ void Sgd::step(Eigen::Ref<Vec> params, const Eigen::Ref<const Vec>& grads) {
 // ---- clipping and target networks ----
 
 float clip_grad_norm(Eigen::Ref<Vec> grads, float max_norm) {
+  const FlushSubnormals ftz;
   const double norm = grads.cast<double>().norm();
   if (!std::isfinite(norm)) return static_cast<float>(norm);
   const double coef = double(max_norm) / (norm + 1e-6);

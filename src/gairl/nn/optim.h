@@ -7,6 +7,9 @@
 // copies its state.
 #pragma once
 
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -62,6 +65,27 @@ struct AdamConfig {
   float beta2 = 0.999f;       // decay of the second-moment average
   float eps = 1e-8f;          // added after the square root of the bias-corrected second moment
   float weight_decay = 0.0f;  // L2 term wd·θ added to the gradient (torch's, not AdamW's); off
+};
+
+// Subnormal floats make x86 SIMD arithmetic on them about a hundred times slower, and optimiser
+// state is full of them: the second moment of a gradient that is almost always zero decays by β₂
+// every step into the subnormal range. While one of these is alive, subnormal inputs and results
+// count as zero (SSE FTZ + DAZ; the previous mode comes back at its end; a no-op elsewhere). The
+// optimiser steps and clip_grad_norm use one, and so does the off-policy loop's training phase.
+// Measured with perf, the rl-baselines3-zoo CartPole DQN workload spent 45 % of its time in
+// Adam::step and 10 % in clip_grad_norm; with FTZ there and over the whole training phase it ran
+// in 17.6 s instead of 26.7 s, with the same final numbers. A flushed value is below 1.2e-38.
+class FlushSubnormals {
+ public:
+#if defined(__SSE__)
+  FlushSubnormals() : saved_(_mm_getcsr()) { _mm_setcsr(saved_ | 0x8040u); }
+  ~FlushSubnormals() { _mm_setcsr(saved_); }
+  FlushSubnormals(const FlushSubnormals&) = delete;
+  FlushSubnormals& operator=(const FlushSubnormals&) = delete;
+
+ private:
+  unsigned saved_;
+#endif
 };
 
 // torch.optim.Adam's defaults with step size `lr` (the learners' settings give lr as a double).

@@ -9,6 +9,7 @@
 #include "gairl/core/error.h"
 #include "gairl/core/settings.h"
 #include "gairl/envs/env.h"
+#include "gairl/nn/optim.h"
 
 namespace gairl {
 
@@ -111,6 +112,7 @@ void OffPolicyLoop::collect_step() {
 int OffPolicyLoop::train_phase(int collected) {
   // SB3 trains once more than learning_starts steps have been collected.
   if (env_steps_ <= config_.learning_starts) return 0;
+  const FlushSubnormals ftz;  // subnormal activations and gradients cost ~100× (nn/optim.h)
   const int n = config_.gradient_steps >= 0 ? config_.gradient_steps : collected;
   for (int i = 0; i < n; ++i) {
     buffer_.sample(agent_.batch_size(), rng_, batch_);
