@@ -15,6 +15,20 @@ namespace {
 constexpr size_t kHistory = 4096;
 }  // namespace
 
+void to_json(nlohmann::json& j, const FeedbackCounts& c) {
+  j = {{"events", c.events}, {"positive", c.positive},     {"negative", c.negative},
+       {"labels", c.labels}, {"unresolved", c.unresolved}, {"h_updates", c.h_updates}};
+}
+
+void from_json(const nlohmann::json& j, FeedbackCounts& c) {
+  c.events = j.at("events").get<int64_t>();
+  c.positive = j.at("positive").get<int64_t>();
+  c.negative = j.at("negative").get<int64_t>();
+  c.labels = j.at("labels").get<int64_t>();
+  c.unresolved = j.at("unresolved").get<int64_t>();
+  c.h_updates = j.at("h_updates").get<int64_t>();
+}
+
 FeedbackChannel::FeedbackChannel(std::string run_id, FeedbackSource& source, HumanRewardNet& h,
                                  const Space& action_space, FeedbackLog* log, double fps,
                                  int train_every)

@@ -10,6 +10,7 @@
 #include <deque>
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,6 +30,9 @@ struct FeedbackCounts {
   int64_t unresolved = 0;  // labels naming a step no longer (or never) in the history
   int64_t h_updates = 0;   // RMSprop steps of H driven by feedback
 };
+// As summary.json and the GAIRL stage record hold them (nlohmann::json conversions).
+void to_json(nlohmann::json& j, const FeedbackCounts& c);
+void from_json(const nlohmann::json& j, FeedbackCounts& c);
 
 class FeedbackChannel {
  public:

@@ -315,6 +315,10 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   auto say = [&](const std::string& s) {
     if (log) log(s);
   };
+  auto say_return = [&](const std::string& agent, const nlohmann::json& a) {
+    say(fmt::format("{}: return {:.1f} ± {:.1f}", agent, a["eval"]["mean"].get<double>(),
+                    a["eval"]["std"].get<double>()));
+  };
   const uint64_t seed = static_cast<uint64_t>(c.seed);
   const std::string run_id = o.out_dir.filename().string();
   const fs::path log_path = o.out_dir / "feedback.jsonl";
@@ -510,8 +514,7 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
       Curve(o.out_dir / "curves" / "bc.csv").add(0, point);
       a["env_steps"] = 0;
       a["wall_s"] = seconds_since(t);
-      say(fmt::format("bc: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
-                      a["eval"]["std"].get<double>()));
+      say_return("bc", a);
       return nlohmann::json{{"agent", a}};
     });
 
@@ -541,17 +544,9 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     r.policy->extra["agent"] = "gairl";
     r.policy->save(o.out_dir / "policies" / "gairl");
     a["policy"] = "policies/gairl";
-    say(fmt::format("gairl: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
-                    a["eval"]["std"].get<double>()));
-    const FeedbackCounts& n = channel.counts();
+    say_return("gairl", a);
     return nlohmann::json{{"agent", a},
-                          {"feedback",
-                           {{"events", n.events},
-                            {"positive", n.positive},
-                            {"negative", n.negative},
-                            {"labels", n.labels},
-                            {"unresolved", n.unresolved},
-                            {"h_updates", n.h_updates}}},
+                          {"feedback", channel.counts()},
                           {"h_params", to_json_array(h.net().params())}};
   });
   // ---- DQND/TD3D (c_gail only) and DQNH/TD3H (H as Part 1 left it, only) ----
@@ -564,8 +559,7 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
       nlohmann::json a = r.final;
       a["env_steps"] = part1_steps + r.env_steps;
       a["wall_s"] = part1_wall + seconds_since(t);
-      say(fmt::format("{}: return {:.1f} ± {:.1f}", name, a["eval"]["mean"].get<double>(),
-                      a["eval"]["std"].get<double>()));
+      say_return(name, a);
       return nlohmann::json{{"agent", a}};
     });
   };
@@ -588,21 +582,16 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
       nlohmann::json a = final_eval(*eval_env, stochastic_act(gail.generator().policy()), c.eval);
       a["env_steps"] = gail.total_steps();
       a["wall_s"] = part1_wall + seconds_since(t);
-      say(fmt::format("gail: return {:.1f} ± {:.1f}", a["eval"]["mean"].get<double>(),
-                      a["eval"]["std"].get<double>()));
+      say_return("gail", a);
       return nlohmann::json{{"agent", a}};
     });
 
   // The run's feedback and H as the GAIRL agent's stage left them (from its record when a
   // resumed run did not train it again).
-  const nlohmann::json& fb = gairl_record.at("feedback");
-  FeedbackCounts fc;
-  fc.events = fb.at("events").get<int64_t>();
-  fc.positive = fb.at("positive").get<int64_t>();
-  fc.negative = fb.at("negative").get<int64_t>();
-  fc.labels = fb.at("labels").get<int64_t>();
-  fc.unresolved = fb.at("unresolved").get<int64_t>();
-  fc.h_updates = fb.at("h_updates").get<int64_t>();
+  nlohmann::json feedback = gairl_record.at("feedback").get<FeedbackCounts>();
+  feedback["part1_events"] = part1_counts.events;
+  feedback["source"] = c.feedback.source;
+  feedback["log"] = "feedback.jsonl";
   GairlRunResult out;
   out.run_dir = o.out_dir;
   const std::vector<float> hp = gairl_record.at("h_params").get<std::vector<float>>();
@@ -617,16 +606,7 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
                    {"episodes", static_cast<int>(demo_returns.size())},
                    {"source", builtin ? "built-in " + c.demo_quality : demos}}},
                  {"agents", agents},
-                 {"feedback",
-                  {{"events", fc.events},
-                   {"positive", fc.positive},
-                   {"negative", fc.negative},
-                   {"labels", fc.labels},
-                   {"unresolved", fc.unresolved},
-                   {"h_updates", fc.h_updates},
-                   {"part1_events", part1_counts.events},
-                   {"source", c.feedback.source},
-                   {"log", "feedback.jsonl"}}},
+                 {"feedback", feedback},
                  {"wall_s", seconds_since(t_run)},
                  {"resumed", resumed},
                  {"config", config_json}};

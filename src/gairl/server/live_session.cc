@@ -216,8 +216,10 @@ void LiveSession::show(const LiveStep& s) {
                           {"scene", s.env.scene().to_json()}};
   std::lock_guard lk(mu_);
   frame["return"] = ep_return_;
-  frame["gairl_return"] =
+  // Null until a GAIRL reward was shown (always in replay and watch sessions).
+  const nlohmann::json gairl_return =
       gairl_reward_.is_null() ? nlohmann::json() : nlohmann::json(ep_gairl_return_);
+  frame["gairl_return"] = gairl_return;
   last_frame_ = sse("frame", frame);
   {
     std::lock_guard hk(hub_mu_);
@@ -225,14 +227,9 @@ void LiveSession::show(const LiveStep& s) {
     if (ring_.size() > config_.ring) ring_.pop_front();
   }
   if (s.terminated || s.truncated) {
-    nlohmann::json episode = {
-        {"episode", s.episode},
-        {"phase", s.phase},
-        {"return", ep_return_},
-        {"gairl_return",
-         gairl_reward_.is_null() ? nlohmann::json() : nlohmann::json(ep_gairl_return_)},
-        {"length", ep_length_},
-        {"terminated", s.terminated}};
+    nlohmann::json episode = {{"episode", s.episode}, {"phase", s.phase},
+                              {"return", ep_return_}, {"gairl_return", gairl_return},
+                              {"length", ep_length_}, {"terminated", s.terminated}};
     episodes_.push_back(episode);
     if (episodes_.size() > config_.max_episodes) episodes_.erase(episodes_.begin());
     publish("episode", episode);  // under mu_ too: a new watcher's snapshot has it or will get it
