@@ -12,6 +12,7 @@
 #include "gairl/core/rng.h"
 #include "gairl/envs/mujoco/mujoco_env.h"
 #include "gairl/envs/registry.h"
+#include "rate_reporter.h"
 
 namespace gairl {
 namespace {
@@ -107,29 +108,16 @@ void BM_RawMjStep(benchmark::State& state, const char* id) {
       benchmark::Counter(frame_skip, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// Prints the usual table, then one comparison line per task.
-class SummaryReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& r : runs)
-      if (r.run_type == Run::RT_Iteration && !r.error_occurred && r.counters.count("steps_per_s"))
-        rate_[r.benchmark_name()] = r.counters.at("steps_per_s").value;
+// One comparison line per task, after the usual table.
+void print_summary(const RateReporter& reporter) {
+  for (const char* id : kIds) {
+    const double env = reporter.rate(std::string("env_step/") + id);
+    const double raw = reporter.rate(std::string("raw_mj_step/") + id);
+    if (env <= 0 || raw <= 0) continue;
+    std::printf("%-26s env %9.0f steps/s   raw mj_step x frame_skip %9.0f steps/s   env/raw %.3f\n",
+                id, env, raw, env / raw);
   }
-  void summary() const {
-    for (const char* id : kIds) {
-      auto env = rate_.find(std::string("env_step/") + id);
-      auto raw = rate_.find(std::string("raw_mj_step/") + id);
-      if (env == rate_.end() || raw == rate_.end()) continue;
-      std::printf(
-          "%-26s env %9.0f steps/s   raw mj_step x frame_skip %9.0f steps/s   env/raw %.3f\n", id,
-          env->second, raw->second, env->second / raw->second);
-    }
-  }
-
- private:
-  std::map<std::string, double> rate_;
-};
+}
 
 }  // namespace
 }  // namespace gairl
@@ -140,11 +128,5 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark((std::string("raw_mj_step/") + id).c_str(), gairl::BM_RawMjStep,
                                  id);
   }
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  gairl::SummaryReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  reporter.summary();
-  benchmark::Shutdown();
-  return 0;
+  return gairl::run_benchmarks(argc, argv, gairl::print_summary);
 }

@@ -61,6 +61,9 @@ class LunarLander : public Env {
   const std::array<double, lunar::kChunks>& terrain() const { return smooth_y_; }
   // Scene: moon, sky, helipad flags, hull, legs and the flames of the engines fired last step.
   Scene scene() const override;
+  // The Box2D world of the current episode, for benchmarks that time World::Step alone
+  // (bench/box2d_bench.cc); stepping it directly bypasses the environment's bookkeeping.
+  b2World* world() { return world_.get(); }
 
  protected:
   Vec reset_impl() override;
