@@ -20,9 +20,17 @@ for env in "${envs[@]}"; do
       # evaluations in between.
       train=(--algo dqn --config "configs/dqn/$env.toml" --set loop.eval_freq=512)
       record=() ;;
-    MountainCar-v0|LunarLander-v2)
+    MountainCar-v0)
       # rl-baselines3-zoo's tuned DQN, evaluated (and its policy kept) every 2,000 steps.
       train=(--algo dqn --config "configs/dqn/$env.toml" --set loop.eval_freq=2000)
+      record=() ;;
+    LunarLander-v2)
+      # The zoo's DQN setting with the paper's 2×100 tanh network, one update every 4 steps and
+      # 300k steps: the zoo's own [256, 256] ReLU network diverged here (docs/demonstrations.md).
+      train=(--algo dqn --config "configs/dqn/$env.toml" --steps 300000
+             --set 'dqn.net.hidden=[100, 100]' --set 'dqn.net.activation="tanh"'
+             --set loop.gradient_steps=1 --set loop.learning_starts=1000
+             --set loop.eval_freq=2000)
       record=() ;;
     InvertedDoublePendulum-v4)
       # TD3 with the paper's 2×100 tanh networks (the zoo's 400-300 ones cost 12× the time).
