@@ -29,23 +29,33 @@ std::string agent_title(const std::string& a) {
 
 TaskReference builtin_reference(const std::string& env) {
   // The paper normalizes with "optimal performance as 1": the return of the optimal
-  // demonstrator (DQN/TD3 trained on the true reward). Until those demonstrators are trained
-  // and evaluated here, tasks other than CartPole use Gymnasium's registered reward_threshold
-  // ("solved") as a stand-in; docs/reproduction.md says so beside every number.
+  // demonstrator (DQN/TD3 trained on the true reward). These are the shipped optimal
+  // demonstrators (data/demonstrators/<env>/optimal), each evaluated over 100 episodes with
+  // `gairl eval data/demonstrators/<env>/optimal --episodes 100 --seed 4000000`; re-measure them
+  // when scripts/make-demonstrators.sh retrains one. Hopper-v4's demonstrator (100k TD3 steps,
+  // 934.3) mostly stands still, so Gymnasium's reward_threshold stays its stand-in.
   if (env == "CartPole-v1")
-    return {500, 0, "maximum return (500 steps); the optimal controller reaches it every episode",
+    return {500, 0,
+            "maximum return (500 steps); the optimal DQN demonstrator reaches it in every "
+            "evaluation episode",
             0};
   if (env == "MountainCar-v0")
-    return {-110, -200,
-            "Gymnasium reward_threshold -110 (stand-in); 0 = -200, an episode that never "
-            "reaches the flag",
+    return {-102.4, -200,
+            "optimal DQN demonstrator, 100 episodes (-102.4 ± 12.3); 0 = -200, an episode that "
+            "never reaches the flag",
             -1};
-  if (env == "LunarLander-v2" || env == "LunarLanderContinuous-v2")
+  if (env == "LunarLander-v2")
+    return {205.5, 0, "optimal DQN demonstrator, 100 episodes (205.5 ± 85.8)", -1};
+  if (env == "LunarLanderContinuous-v2")
     return {200, 0, "Gymnasium reward_threshold 200 (stand-in)", -1};
   if (env == "InvertedDoublePendulum-v4")
-    return {9100, 0, "Gymnasium reward_threshold 9100 (stand-in)", -1};
-  if (env == "Hopper-v4") return {3800, 0, "Gymnasium reward_threshold 3800 (stand-in)", -1};
-  if (env == "HalfCheetah-v4") return {4800, 0, "Gymnasium reward_threshold 4800 (stand-in)", -1};
+    return {9359.5, 0, "optimal TD3 demonstrator, 100 episodes (9359.5 ± 0.2)", -1};
+  if (env == "Hopper-v4")
+    return {3800, 0,
+            "Gymnasium reward_threshold 3800 (stand-in: the shipped demonstrator reaches 934.3)",
+            -1};
+  if (env == "HalfCheetah-v4")
+    return {4052.9, 0, "optimal TD3 demonstrator, 100 episodes (4052.9 ± 671.2)", -1};
   throw ConfigError(
       fmt::format("report: no reference (optimal return) for {}; give the task's "
                   "`optimal` in the sweep config",

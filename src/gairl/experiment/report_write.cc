@@ -57,18 +57,23 @@ std::string curves_svg(const GroupAggregate& g) {
          y_hi = std::max(g.reference.optimal, g.demos_pooled.hi());
   if (std::isnan(y_lo)) y_lo = 0;
   if (std::isnan(y_hi)) y_hi = 1;
+  // The y range holds the mean lines and the reference lines; a confidence band reaching
+  // further (three seeds make t = 4.3 intervals wide) is cut at the frame rather than squeezing
+  // the curves: CartPole's bands went past 800 for returns that stop at 500.
   for (const auto& [a, ag] : g.agents) {
     if (!interactive(a)) continue;
     for (size_t i = 0; i < ag.curve.x.size(); ++i) {
       x_hi = std::max(x_hi, ag.curve.x[i]);
-      y_lo = std::min(y_lo, ag.curve.y[i].lo());
-      y_hi = std::max(y_hi, ag.curve.y[i].hi());
+      if (std::isnan(ag.curve.y[i].mean)) continue;
+      y_lo = std::min(y_lo, ag.curve.y[i].mean);
+      y_hi = std::max(y_hi, ag.curve.y[i].mean);
     }
   }
+  // Headroom, so that a curve or the optimal line at the top of the range is not on the frame.
   p.x_lo = 0;
   p.x_hi = x_hi;
   p.y_lo = y_lo;
-  p.y_hi = y_hi;
+  p.y_hi = y_hi + 0.04 * (y_hi - y_lo);
   f.axes(p, "environment steps", "mean true return per episode",
          fmt::format("{} ({}): {}, α = {}, {}", g.label, g.env, quality_text(g), g.alpha,
                      seeds_text(g)));

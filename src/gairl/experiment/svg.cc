@@ -73,11 +73,19 @@ std::string series_colour(const std::string& name) {
 
 SvgFigure::SvgFigure(int width, int height) : width_(width), height_(height) {}
 
+std::string SvgFigure::clip_attr(const SvgPanel& p) {
+  return p.clip.empty() ? "" : " clip-path=\"url(#" + p.clip + ")\"";
+}
+
 void SvgFigure::axes(SvgPanel& p, const std::string& x_label, const std::string& y_label,
                      const std::string& title, const std::vector<std::string>& x_labels) {
   std::vector<double> xt;
   if (x_labels.empty()) {
+    // The x axis ends where the data ends (a tick past it would leave an empty stretch: runs
+    // of 1.0045M steps drew to 1.5M); it starts at the first tick at or below the data.
     xt = nice_ticks(p.x_lo, p.x_hi, 5);
+    const double slack = (p.x_hi - p.x_lo) * 1e-6;
+    while (xt.size() > 2 && xt.back() > p.x_hi + slack) xt.pop_back();
     p.x_lo = std::min(p.x_lo, xt.front());
     p.x_hi = std::max(p.x_hi, xt.back());
   } else {
@@ -92,6 +100,11 @@ void SvgFigure::axes(SvgPanel& p, const std::string& x_label, const std::string&
       "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"white\" "
       "stroke=\"#444\"/>\n",
       p.left, p.top, p.width, p.height);
+  p.clip = fmt::format("panel{}", panels_++);
+  body_ += fmt::format(
+      "<clipPath id=\"{}\"><rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" "
+      "height=\"{:.1f}\"/></clipPath>\n",
+      p.clip, p.left, p.top, p.width, p.height);
   for (double y : yt) {
     const double yy = p.py(y);
     body_ += fmt::format(
@@ -135,8 +148,9 @@ void SvgFigure::band(const SvgPanel& p, const std::vector<double>& x, const std:
     pts += fmt::format("{:.1f},{:.1f} ", p.px(x[i]), p.py(hi[i]));
   for (size_t i = x.size(); i-- > 0;) pts += fmt::format("{:.1f},{:.1f} ", p.px(x[i]), p.py(lo[i]));
   body_ += fmt::format(
-      "<polygon class=\"band\" points=\"{}\" fill=\"{}\" fill-opacity=\"{}\" stroke=\"none\"/>\n",
-      pts, colour, opacity);
+      "<polygon class=\"band\" points=\"{}\" fill=\"{}\" fill-opacity=\"{}\" "
+      "stroke=\"none\"{}/>\n",
+      pts, colour, opacity, clip_attr(p));
 }
 
 void SvgFigure::hline(const SvgPanel& p, double y, const std::string& colour,

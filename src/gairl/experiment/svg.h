@@ -21,6 +21,7 @@ std::string series_colour(const std::string& name);
 struct SvgPanel {
   double left, top, width, height;  // box of the plotting area, in pixels
   double x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
+  std::string clip = "";  // id of the clipPath axes() defines for this box (bands use it)
   double px(double x) const { return left + (x - x_lo) / (x_hi - x_lo) * width; }
   double py(double y) const { return top + height - (y - y_lo) / (y_hi - y_lo) * height; }
 };
@@ -57,7 +58,9 @@ class SvgFigure {
   void save(const std::string& path) const;
 
  private:
+  static std::string clip_attr(const SvgPanel& p);  // ` clip-path="url(#…)"`, or "" without
   int width_, height_;
+  int panels_ = 0;  // clipPaths defined so far (their ids are unique within the figure)
   std::string body_;
 };
 
