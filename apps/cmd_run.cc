@@ -23,6 +23,7 @@ struct RunArgs {
   std::string out;
   bool quiet = false;
   bool resume = false;
+  int64_t checkpoint_every = 100'000;
 };
 
 void run_gairl_command(const RunArgs& a) {
@@ -50,6 +51,7 @@ void run_gairl_command(const RunArgs& a) {
   opt.out_dir = dir;
   opt.progress = !a.quiet;
   opt.resume = a.resume;
+  opt.checkpoint_every = a.checkpoint_every;
   const GairlRunResult r = run_gairl(cfg, opt);
   std::printf("%s", format_gairl_table(r.summary).c_str());
   std::printf("feedback events %lld (+%lld / -%lld); run folder %s\n",
@@ -74,8 +76,13 @@ const CommandRegistrar kRun(20, [](CLI::App& root) {
   cmd->add_option("--out", args->out, "run folder (default: runs/{env}__gairl__{seed}__{time})");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress on stderr");
   cmd->add_flag("--resume", args->resume,
-                "continue the run in --out DIR if it was killed (finished agents are kept; Part 1 "
-                "is computed again); starts it if DIR holds none");
+                "continue the run in --out DIR if it was killed (finished agents are kept, the "
+                "DQND/TD3D and DQNH/TD3H agents continue from their last checkpoint; Part 1 is "
+                "computed again); starts it if DIR holds none");
+  cmd->add_option("--checkpoint-every", args->checkpoint_every,
+                  "env steps between checkpoints inside the DQND/TD3D and DQNH/TD3H agents' "
+                  "training (default 100000; 0 = none)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([args] { run_gairl_command(*args); });
 });
 

@@ -136,8 +136,8 @@ std::string file_text(const fs::path& p) {
 TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
   // Smaller than tiny(): seven runs and resumes (the ASan pass runs this too).
   std::vector<std::string> small = tiny();
-  for (const char* s : {"gail.total_steps=1024", "part2.total_steps=800", "part2.learning_starts=300",
-                        "bc.max_epochs=2"})
+  for (const char* s : {"gail.total_steps=1024", "part2.total_steps=800",
+                        "part2.learning_starts=300", "bc.max_epochs=2", "eval.curve_freq=300"})
     small.push_back(s);
   const GairlRunConfig c = load_gairl_config({}, small);
   const fs::path whole = fresh_dir("resume_whole");
@@ -146,11 +146,15 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
   const GairlRunResult full = run_gairl(c, o);
   // "gairl-mid": stopped after the GAIRL agent, whose record is then removed — a kill while it
   // trained, after its feedback was logged.
-  for (const std::string stop : {"bc", "gairl", "gairl-mid"}) {
+  // "dqnd@400": killed inside the DQND agent right after its first checkpoint at or past step 400
+  // (512: collection phases are 256 steps; checkpoints every 200), with a curve point written
+  // before it; the resumed run continues the agent from there.
+  for (const std::string stop : {"bc", "gairl", "gairl-mid", "dqnd@400"}) {
     SCOPED_TRACE(stop);
-    const fs::path d = fresh_dir("resume_" + stop);
+    const fs::path d = fresh_dir("resume_" + stop.substr(0, stop.find('@')));
     GairlRunOptions first;
     first.out_dir = d;
+    first.checkpoint_every = 200;
     first.stop_after = stop == "gairl-mid" ? "gairl" : stop;
     EXPECT_THROW(run_gairl(c, first), InvalidState);
     EXPECT_FALSE(fs::exists(d / "summary.json"));
@@ -176,6 +180,12 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
     for (size_t i = 0; i < la.events.size(); ++i)
       ASSERT_EQ(la.events[i].step_id(), lb.events[i].step_id()) << i;
     EXPECT_GE(r.summary["resumed"].size(), 2u);  // Part 1 and at least BC
+    const bool from_checkpoint = stop == "dqnd@400";
+    EXPECT_EQ(r.summary["resumed"].dump().find("dqnd (from its checkpoint at step 512") !=
+                  std::string::npos,
+              from_checkpoint)
+        << r.summary["resumed"].dump();
+    EXPECT_FALSE(fs::exists(d / "stages" / "dqnd.checkpoint.safetensors"));  // removed when done
     // The log was cut back to Part 1's events only there; the whole first log is kept aside.
     EXPECT_EQ(fs::exists(d / "stages" / "feedback-attempt-1.jsonl"), stop == "gairl-mid");
     // Other settings are refused, naming the key.

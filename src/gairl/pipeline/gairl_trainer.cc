@@ -55,16 +55,35 @@ class Curve {
     out_.open(path);
     if (!out_) throw IoError(fmt::format("{}: cannot be written", path.string()));
     out_ << "env_steps,mean,std,episodes\n";
+    bytes_ = out_.tellp();
+  }
+  // Continues a curve from an agent's checkpoint: the points written after it are cut off.
+  static Curve reopen(const fs::path& path, uint64_t bytes) {
+    std::error_code ec;
+    if (!fs::exists(path) || fs::file_size(path) < bytes)
+      throw IoError(
+          fmt::format("{}: shorter than its checkpoint says ({} bytes); remove the "
+                      "run folder to start the run afresh",
+                      path.string(), bytes));
+    fs::resize_file(path, bytes);
+    Curve c(path, false);
+    c.out_.open(path, std::ios::app);
+    if (!c.out_) throw IoError(fmt::format("{}: cannot be written", path.string()));
+    c.bytes_ = bytes;
+    return c;
   }
   void add(int64_t steps, const EvalResult& r) {
     if (!out_.is_open()) return;
     out_ << steps << ',' << fmt::format("{:.6g},{:.6g}", r.mean, r.std) << ',' << r.episodes
          << '\n';
     out_.flush();
+    bytes_ = out_.tellp();
   }
+  uint64_t bytes() const { return static_cast<uint64_t>(bytes_); }
 
  private:
   std::ofstream out_;
+  std::streamoff bytes_ = 0;
 };
 
 // What a resumed run skips: DIR/stages/<name>.json, written atomically when a stage finished —
@@ -209,6 +228,88 @@ class Part2Observer : public LoopObserver {
   const RewardModel* reward_ = nullptr;
 };
 
+// In-agent checkpoints of an agent with a fixed reward (DQND/TD3D, DQNH/TD3H): its off-policy
+// loop's whole state (networks, optimiser, replay buffer, RNGs, counters), the length of its
+// curve file and its training time so far, every `every` env steps, in one file replaced
+// atomically. A resumed run continues from it and ends with the numbers of an unbroken run.
+struct AgentCheckpoints {
+  fs::path file;           // stages/<agent>.checkpoint.safetensors
+  int64_t every = 0;       // env steps between checkpoints; 0 = none
+  int64_t stop_at = -1;    // test hook: InvalidState after the first checkpoint at or past it
+  bool from_file = false;  // continue from `file`
+};
+
+constexpr const char* kAgentCheckpointFormat = "gairl-agent-checkpoint";
+
+class CheckpointObserver : public LoopObserver {
+ public:
+  CheckpointObserver(const AgentCheckpoints& ck, const Curve& curve, double wall_before,
+                     std::chrono::steady_clock::time_point t0, int64_t next)
+      : ck_(ck), curve_(curve), wall_before_(wall_before), t0_(t0), next_(next) {}
+  void after_phase(OffPolicyLoop& loop, const PhaseEvent& e) override {
+    if (ck_.every <= 0 || e.env_steps < next_ || loop.finished()) return;
+    while (next_ <= e.env_steps) next_ += ck_.every;
+    TensorMap tensors;
+    nlohmann::json state = nlohmann::json::object();
+    loop.save_state(tensors, state);
+    state["format"] = kAgentCheckpointFormat;
+    state["stage"] = {{"curve_bytes", curve_.bytes()},
+                      {"wall_s", wall_before_ + seconds_since(t0_)},
+                      {"next_checkpoint", next_}};
+    save_tensor_file(ck_.file, tensors, {{"gairl_state", state.dump()}, {"format", "gairl"}});
+    if (ck_.stop_at >= 0 && e.env_steps >= ck_.stop_at)
+      throw InvalidState(
+          fmt::format("run stopped at step {} of an agent, after its checkpoint "
+                      "(stop_after)",
+                      e.env_steps));
+  }
+
+ private:
+  const AgentCheckpoints& ck_;
+  const Curve& curve_;
+  double wall_before_;
+  std::chrono::steady_clock::time_point t0_;
+  int64_t next_;
+};
+
+// An agent checkpoint's tensors and state, checked.
+struct LoadedAgentCheckpoint {
+  TensorMap tensors;
+  nlohmann::json state;
+  uint64_t curve_bytes = 0;
+  double wall_s = 0;
+  int64_t next_checkpoint = 0;
+};
+
+LoadedAgentCheckpoint load_agent_checkpoint(const fs::path& file) {
+  auto [tensors, meta] = load_tensor_file(file);
+  LoadedAgentCheckpoint c;
+  c.tensors = std::move(tensors);
+  auto it = meta.find("gairl_state");
+  const std::string where = file.string();
+  if (it == meta.end())
+    throw IoError(
+        fmt::format("{}: not an agent checkpoint (no gairl_state metadata); remove it "
+                    "to train the agent afresh",
+                    where));
+  c.state = nlohmann::json::parse(it->second, nullptr, false);
+  if (c.state.is_discarded() || !c.state.is_object() ||
+      c.state.value("format", "") != kAgentCheckpointFormat || !c.state.contains("stage"))
+    throw IoError(
+        fmt::format("{}: gairl_state is not an agent checkpoint's; remove it to train "
+                    "the agent afresh",
+                    where));
+  try {
+    const nlohmann::json& a = c.state.at("stage");
+    c.curve_bytes = a.at("curve_bytes").get<uint64_t>();
+    c.wall_s = a.at("wall_s").get<double>();
+    c.next_checkpoint = a.at("next_checkpoint").get<int64_t>();
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(fmt::format("{}: agent fields: {}", where, e.what()));
+  }
+  return c;
+}
+
 std::unique_ptr<OffPolicyAgent> make_agent(const GairlRunConfig& c, const Env& env, Rng& rng) {
   if (env.action_space().is_discrete())
     return std::make_unique<Dqn>(c.dqn, env.observation_space(), env.action_space(), c.env, rng);
@@ -218,6 +319,7 @@ std::unique_ptr<OffPolicyAgent> make_agent(const GairlRunConfig& c, const Env& e
 struct Part2Result {
   nlohmann::json final;
   int64_t env_steps = 0;
+  double wall_s = 0;             // training and final evaluation, over every attempt
   std::optional<Policy> policy;  // the final policy (kept for the GAIRL agent)
 };
 
@@ -225,7 +327,9 @@ Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64
                       Curve& curve, int64_t offset, FeedbackChannel* channel,
                       const std::function<void(const std::string&)>& log, const std::string& name,
                       const std::function<void(const LiveStep&)>* live = nullptr,
-                      int episode_offset = 0) {
+                      int episode_offset = 0, const AgentCheckpoints* ck = nullptr,
+                      const LoadedAgentCheckpoint* from = nullptr) {
+  const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<Env> env = make_env(c.env), eval_env = make_env(c.env);
   Rng rng(seed);
   Rng agent_rng = rng.split();
@@ -240,7 +344,16 @@ Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64
   Part2Observer obs(curve, offset, channel, log, name);
   if (live) obs.set_live(live, episode_offset, c.alpha, &reward);
   loop.add_observer(&obs);
-  loop.begin(child_seed(seed, 7));
+  std::optional<CheckpointObserver> checkpoints;
+  if (ck) {
+    checkpoints.emplace(*ck, curve, from ? from->wall_s : 0.0, t0,
+                        from ? from->next_checkpoint : ck->every);
+    loop.add_observer(&*checkpoints);
+  }
+  if (from)
+    loop.load_state(from->tensors, from->state, ck->file.string());
+  else
+    loop.begin(child_seed(seed, 7));
   loop.run();
   if (channel) channel->flush();
   OffPolicyAgent& a = *agent;
@@ -249,6 +362,7 @@ Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64
       *eval_env, [&a](const Vec& o) { return a.act(o); }, c.eval);
   r.env_steps = loop.env_steps();
   r.policy = agent->policy();
+  r.wall_s = (from ? from->wall_s : 0.0) + seconds_since(t0);
   return r;
 }
 
@@ -550,18 +664,34 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
                           {"h_params", to_json_array(h.net().params())}};
   });
   // ---- DQND/TD3D (c_gail only) and DQNH/TD3H (H as Part 1 left it, only) ----
+  // Their reward is fixed, so they checkpoint inside their training too (AgentCheckpoints): a
+  // resumed run continues such an agent from its last checkpoint.
   auto part2_baseline = [&](const RewardModel& reward, uint64_t stream, const std::string& name) {
+    AgentCheckpoints ck;
+    ck.file = stages.dir() / (name + ".checkpoint.safetensors");
+    ck.every = o.checkpoint_every;
+    const std::string stop_prefix = name + "@";
+    if (o.stop_after.rfind(stop_prefix, 0) == 0)
+      ck.stop_at = std::stoll(o.stop_after.substr(stop_prefix.size()));
     stage(name, [&] {
-      const auto t = std::chrono::steady_clock::now();
-      Curve curve(o.out_dir / "curves" / (name + ".csv"));
-      Part2Result r =
-          run_part2(c, reward, child_seed(seed, stream), curve, part1_steps, nullptr, log, name);
+      const fs::path curve_path = o.out_dir / "curves" / (name + ".csv");
+      std::optional<LoadedAgentCheckpoint> from;
+      if (resuming && fs::exists(ck.file)) {
+        from = load_agent_checkpoint(ck.file);
+        const int64_t at = from->state.at("loop").at("env_steps").get<int64_t>();
+        say(fmt::format("{}: continuing from its checkpoint at step {}", name, at));
+        resumed.push_back(fmt::format("{} (from its checkpoint at step {})", name, at));
+      }
+      Curve curve = from ? Curve::reopen(curve_path, from->curve_bytes) : Curve(curve_path);
+      Part2Result r = run_part2(c, reward, child_seed(seed, stream), curve, part1_steps, nullptr,
+                                log, name, nullptr, 0, &ck, from ? &*from : nullptr);
       nlohmann::json a = r.final;
       a["env_steps"] = part1_steps + r.env_steps;
-      a["wall_s"] = part1_wall + seconds_since(t);
+      a["wall_s"] = part1_wall + r.wall_s;
       say_return(name, a);
       return nlohmann::json{{"agent", a}};
     });
+    fs::remove(ck.file);  // the stage's record replaces it
   };
   if (!o.gairl_only) {
     part2_baseline(d_frozen, 11, rl + "d");

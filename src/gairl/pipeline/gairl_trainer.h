@@ -205,8 +205,14 @@ struct GairlRunOptions {
   // afresh. Without resume a folder holding a feedback log is refused.
   bool resume = false;
   // Ends the run with InvalidState right after this stage's record was saved ("bc", "gairl",
-  // "dqnd", "td3d", "dqnh", "td3h", "gail"): the tests' stand-in for a killed run.
+  // "dqnd", "td3d", "dqnh", "td3h", "gail"), or inside an agent right after its first checkpoint
+  // at or past env step N ("dqnd@N", "td3d@N", "dqnh@N", "td3h@N"): the tests' stand-in for a
+  // killed run.
   std::string stop_after;
+  // Env steps between the checkpoints inside the DQND/TD3D and DQNH/TD3H agents' training (their
+  // reward is fixed; the GAIRL agent's H and feedback, and GAIL's TRPO, resume by stage only);
+  // 0 = none. A resumed run continues such an agent from its last checkpoint.
+  int64_t checkpoint_every = 100'000;
 };
 
 struct GairlRunResult {
