@@ -164,6 +164,21 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
     again.out_dir = d;
     EXPECT_THROW(run_gairl(c, again), ConfigError);
     again.resume = true;
+    if (stop == "dqnd@400") {
+      // A damaged agent checkpoint is an error naming the file; the intact one then resumes.
+      const fs::path ck = d / "stages" / "dqnd.checkpoint.safetensors";
+      ASSERT_TRUE(fs::exists(ck));
+      const std::string good = file_text(ck);
+      std::ofstream(ck, std::ios::binary | std::ios::trunc) << "not a checkpoint";
+      try {
+        run_gairl(c, again);
+        ADD_FAILURE() << "a damaged checkpoint was accepted";
+      } catch (const IoError& e) {
+        EXPECT_NE(std::string(e.what()).find("dqnd.checkpoint.safetensors"), std::string::npos)
+            << e.what();
+      }
+      std::ofstream(ck, std::ios::binary | std::ios::trunc) << good;
+    }
     const GairlRunResult r = run_gairl(c, again);
     for (const char* k : {"gairl", "gail", "dqnd", "dqnh", "bc"}) {
       EXPECT_EQ(full.summary["agents"][k]["eval"], r.summary["agents"][k]["eval"]) << k;

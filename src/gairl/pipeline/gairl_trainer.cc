@@ -59,7 +59,6 @@ class Curve {
   }
   // Continues a curve from an agent's checkpoint: the points written after it are cut off.
   static Curve reopen(const fs::path& path, uint64_t bytes) {
-    std::error_code ec;
     if (!fs::exists(path) || fs::file_size(path) < bytes)
       throw IoError(
           fmt::format("{}: shorter than its checkpoint says ({} bytes); remove the "
@@ -233,10 +232,9 @@ class Part2Observer : public LoopObserver {
 // curve file and its training time so far, every `every` env steps, in one file replaced
 // atomically. A resumed run continues from it and ends with the numbers of an unbroken run.
 struct AgentCheckpoints {
-  fs::path file;           // stages/<agent>.checkpoint.safetensors
-  int64_t every = 0;       // env steps between checkpoints; 0 = none
-  int64_t stop_at = -1;    // test hook: InvalidState after the first checkpoint at or past it
-  bool from_file = false;  // continue from `file`
+  fs::path file;         // stages/<agent>.checkpoint.safetensors
+  int64_t every = 0;     // env steps between checkpoints; 0 = none
+  int64_t stop_at = -1;  // test hook: InvalidState after the first checkpoint at or past it
 };
 
 constexpr const char* kAgentCheckpointFormat = "gairl-agent-checkpoint";
