@@ -3,6 +3,7 @@
 #include <fmt/ranges.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -115,7 +116,10 @@ std::string alpha_svg(const std::vector<GroupAggregate>& groups,
   const int cols = std::min<int>(3, static_cast<int>(labels.size()));
   const int rows = (static_cast<int>(labels.size()) + cols - 1) / cols;
   const int pw = 300, ph = 210;
-  SvgFigure f(cols * (pw + 90) + 20, rows * (ph + 90) + 90);
+  // At least 760 px wide, so that with one or two panels the legend stays on one row and the
+  // caption is not cut off at the right edge.
+  const int width = std::max(cols * (pw + 90) + 20, 760);
+  SvgFigure f(width, rows * (ph + 90) + 110);
   std::set<std::string> shown;
   for (size_t k = 0; k < labels.size(); ++k) {
     std::vector<const GroupAggregate*> gs;
@@ -159,8 +163,8 @@ std::string alpha_svg(const std::vector<GroupAggregate>& groups,
     if (shown.count(a)) legend.push_back({agent_title(a), series_colour(a), ""});
   legend.push_back({"optimal = 1", series_colour("optimal"), "2 3"});
   const double y = 40.0 + rows * (ph + 90) - 20;
-  f.legend(90, y, legend, cols * (pw + 90) - 100);
-  f.text(90, y + 22,
+  f.legend(90, y, legend, width - 110);
+  f.text(90, y + 40,
          "Final mean true return per 100 episodes, normalized (R − low)/(optimal − low); "
          "bars: 95 % CI over seeds.",
          11);
