@@ -10,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <tuple>
 
 #include "gairl/core/error.h"
 #include "gairl/core/paths.h"
@@ -254,7 +255,7 @@ class CheckpointObserver : public LoopObserver {
     state["stage"] = {{"curve_bytes", curve_.bytes()},
                       {"wall_s", wall_before_ + seconds_since(t0_)},
                       {"next_checkpoint", next_}};
-    save_tensor_file(ck_.file, tensors, {{"gairl_state", state.dump()}, {"format", "gairl"}});
+    save_state_file(ck_.file, tensors, state);
     if (ck_.stop_at >= 0 && e.env_steps >= ck_.stop_at)
       throw InvalidState(
           fmt::format("run stopped at step {} of an agent, after its checkpoint "
@@ -280,19 +281,10 @@ struct LoadedAgentCheckpoint {
 };
 
 LoadedAgentCheckpoint load_agent_checkpoint(const fs::path& file) {
-  auto [tensors, meta] = load_tensor_file(file);
   LoadedAgentCheckpoint c;
-  c.tensors = std::move(tensors);
-  auto it = meta.find("gairl_state");
+  std::tie(c.tensors, c.state) = load_state_file(file);
   const std::string where = file.string();
-  if (it == meta.end())
-    throw IoError(
-        fmt::format("{}: not an agent checkpoint (no gairl_state metadata); remove it "
-                    "to train the agent afresh",
-                    where));
-  c.state = nlohmann::json::parse(it->second, nullptr, false);
-  if (c.state.is_discarded() || !c.state.is_object() ||
-      c.state.value("format", "") != kAgentCheckpointFormat || !c.state.contains("stage"))
+  if (c.state.value("format", "") != kAgentCheckpointFormat || !c.state.contains("stage"))
     throw IoError(
         fmt::format("{}: gairl_state is not an agent checkpoint's; remove it to train "
                     "the agent afresh",

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <memory>
+#include <tuple>
 
 #include "gairl/core/error.h"
 #include "gairl/core/settings.h"
@@ -143,12 +144,11 @@ class RunRecorder : public LoopObserver {
                     {"monitor_bytes", monitor_.bytes()},
                     {"monitor_t_start", monitor_.t_start()},
                     {"progress_bytes", progress_csv_.bytes()}};
-    const TensorMetadata meta = {{"gairl_state", state.dump()}, {"format", "gairl"}};
-    save_tensor_file(checkpoint_path(dir_), tensors, meta);
+    save_state_file(checkpoint_path(dir_), tensors, state);
     if (run_.keep_checkpoints) {
       ensure_dir(dir_ / "checkpoints");
-      save_tensor_file(dir_ / "checkpoints" / (step_name(loop.env_steps()) + ".safetensors"),
-                       tensors, meta);
+      save_state_file(dir_ / "checkpoints" / (step_name(loop.env_steps()) + ".safetensors"),
+                      tensors, state);
     }
   }
 
@@ -212,16 +212,7 @@ TrainResult train(const TrainRequest& req) {
                                 checkpoint_path(dir).filename().string()));
     doc = ConfigFile::load(dir / "config.toml");
     source = checkpoint_path(dir).string();
-    auto [t, meta] = load_tensor_file(checkpoint_path(dir));
-    tensors = std::move(t);
-    auto it = meta.find("gairl_state");
-    if (it == meta.end())
-      throw IoError(fmt::format("{}: not a gairl checkpoint (no gairl_state metadata)", source));
-    try {
-      state = nlohmann::json::parse(it->second);
-    } catch (const nlohmann::json::exception& e) {
-      throw IoError(fmt::format("{}: gairl_state is not JSON ({})", source, e.what()));
-    }
+    std::tie(tensors, state) = load_state_file(checkpoint_path(dir));
     if (json_field<std::string>(state, "format", source) != kCheckpointFormat ||
         json_field<int>(state, "version", source) != kCheckpointVersion)
       throw IoError(fmt::format("{}: unsupported checkpoint format/version", source));

@@ -39,4 +39,20 @@ std::pair<TensorMap, TensorMetadata> load_tensor_file(const fs::path& file) {
   return {std::move(c.tensors), std::move(c.metadata)};
 }
 
+void save_state_file(const fs::path& file, const TensorMap& tensors, const nlohmann::json& state) {
+  save_tensor_file(file, tensors, {{"gairl_state", state.dump()}, {"format", "gairl"}});
+}
+
+std::pair<TensorMap, nlohmann::json> load_state_file(const fs::path& file) {
+  auto [tensors, meta] = load_tensor_file(file);
+  auto it = meta.find("gairl_state");
+  if (it == meta.end())
+    throw IoError(
+        fmt::format("{}: not a gairl checkpoint (no gairl_state metadata)", file.string()));
+  nlohmann::json state = nlohmann::json::parse(it->second, nullptr, false);
+  if (state.is_discarded() || !state.is_object())
+    throw IoError(fmt::format("{}: gairl_state is not a JSON object", file.string()));
+  return {std::move(tensors), std::move(state)};
+}
+
 }  // namespace gairl

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <utility>
 
 #include "gairl/nn/tensor.h"
@@ -16,6 +17,14 @@ void save_tensor_file(const std::filesystem::path& file, const TensorMap& tensor
 // IoError naming the file and what is wrong (missing, truncated, bad header, unknown dtype,
 // offsets outside the data) for anything that is not a well-formed file.
 std::pair<TensorMap, TensorMetadata> load_tensor_file(const std::filesystem::path& file);
+
+// A checkpoint file: tensors plus a JSON object under the metadata key "gairl_state" (what
+// `gairl train` and the agents of `gairl run` save their loop state in), written atomically.
+void save_state_file(const std::filesystem::path& file, const TensorMap& tensors,
+                     const nlohmann::json& state);
+// IoError naming the file when it is not a tensor file, has no "gairl_state" entry, or that
+// entry is not a JSON object. The caller checks the state's own format fields.
+std::pair<TensorMap, nlohmann::json> load_state_file(const std::filesystem::path& file);
 
 // Writes `text` to `file` through a temporary file and a rename (IoError naming the file).
 void write_file_atomic(const std::filesystem::path& file, const std::string& text);
