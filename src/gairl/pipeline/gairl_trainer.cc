@@ -24,6 +24,7 @@
 #include "gairl/pipeline/demos.h"
 #include "gairl/pipeline/feedback_channel.h"
 #include "gairl/pipeline/rewards.h"
+#include "gairl/pipeline/run_stages.h"
 #include "gairl/rl/evaluate.h"
 #include "gairl/rl/policy.h"
 #include "gairl/rl/replay_buffer.h"
@@ -41,107 +42,6 @@ uint64_t child_seed(uint64_t seed, uint64_t k) {
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// A learning curve: env steps → mean ± std of the true return. With `write` false (a resumed
-// run whose stage for this curve is done) points are dropped and the file stays as it was.
-class Curve {
- public:
-  explicit Curve(fs::path path, bool write = true) {
-    if (!write) return;
-    out_.open(path);
-    if (!out_) throw IoError(fmt::format("{}: cannot be written", path.string()));
-    out_ << "env_steps,mean,std,episodes\n";
-    bytes_ = out_.tellp();
-  }
-  // Continues a curve from an agent's checkpoint: the points written after it are cut off.
-  static Curve reopen(const fs::path& path, uint64_t bytes) {
-    if (!fs::exists(path) || fs::file_size(path) < bytes)
-      throw IoError(
-          fmt::format("{}: shorter than its checkpoint says ({} bytes); remove the "
-                      "run folder to start the run afresh",
-                      path.string(), bytes));
-    fs::resize_file(path, bytes);
-    Curve c(path, false);
-    c.out_.open(path, std::ios::app);
-    if (!c.out_) throw IoError(fmt::format("{}: cannot be written", path.string()));
-    c.bytes_ = bytes;
-    return c;
-  }
-  void add(int64_t steps, const EvalResult& r) {
-    if (!out_.is_open()) return;
-    out_ << steps << ',' << fmt::format("{:.6g},{:.6g}", r.mean, r.std) << ',' << r.episodes
-         << '\n';
-    out_.flush();
-    bytes_ = out_.tellp();
-  }
-  uint64_t bytes() const { return static_cast<uint64_t>(bytes_); }
-
- private:
-  std::ofstream out_;
-  std::streamoff bytes_ = 0;
-};
-
-// What a resumed run skips: DIR/stages/<name>.json, written atomically when a stage finished —
-// config (the resolved settings), part1 (its counts and the feedback log's length after it), and
-// one per agent (its summary entry; gairl's also the run's feedback counts and H's weights).
-class Stages {
- public:
-  explicit Stages(fs::path dir) : dir_(std::move(dir)) {}
-  bool done(const std::string& name) const { return fs::exists(file(name)); }
-  nlohmann::json load(const std::string& name) const {
-    std::ifstream in(file(name));
-    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-    if (!in || j.is_discarded() || !j.is_object())
-      throw IoError(
-          fmt::format("{}: not a stage record (JSON object); remove the run folder to "
-                      "start the run afresh",
-                      file(name).string()));
-    return j;
-  }
-  void save(const std::string& name, const nlohmann::json& j) const {
-    fs::create_directories(dir_);
-    write_file_atomic(file(name), j.dump(1) + "\n");
-  }
-  const fs::path& dir() const { return dir_; }
-
- private:
-  fs::path file(const std::string& name) const { return dir_ / (name + ".json"); }
-  fs::path dir_;
-};
-
-// The first top-level key whose value differs (for the resume error).
-std::string first_difference(const nlohmann::json& a, const nlohmann::json& b) {
-  for (const auto& [k, v] : a.items())
-    if (!b.contains(k) || b[k] != v) return k;
-  for (const auto& [k, v] : b.items())
-    if (!a.contains(k)) return k;
-  return "?";
-}
-
-// Cuts the feedback log back to `bytes` (its length after Part 1). The whole log is copied to
-// stages/feedback-attempt-<k>.jsonl first: nothing a run wrote is lost.
-void truncate_log(const fs::path& log, uint64_t bytes, const fs::path& stages) {
-  std::error_code ec;
-  const uint64_t size = fs::file_size(log, ec);
-  if (ec || size < bytes)
-    throw IoError(
-        fmt::format("--resume: {} is missing or shorter ({} bytes) than after Part 1 "
-                    "({} bytes); remove the run folder to start afresh",
-                    log.string(), ec ? 0 : size, bytes));
-  if (size == bytes) return;
-  int k = 1;
-  while (fs::exists(stages / fmt::format("feedback-attempt-{}.jsonl", k))) ++k;
-  fs::copy_file(log, stages / fmt::format("feedback-attempt-{}.jsonl", k), ec);
-  if (ec)
-    throw IoError(
-        fmt::format("{}: cannot be copied before it is cut back: {}", log.string(), ec.message()));
-  fs::resize_file(log, bytes, ec);
-  if (ec) throw IoError(fmt::format("{}: cannot be cut back: {}", log.string(), ec.message()));
 }
 
 nlohmann::json to_json_array(const Vec& v) {
@@ -227,78 +127,6 @@ class Part2Observer : public LoopObserver {
   double alpha_ = 0;
   const RewardModel* reward_ = nullptr;
 };
-
-// In-agent checkpoints of an agent with a fixed reward (DQND/TD3D, DQNH/TD3H): its off-policy
-// loop's whole state (networks, optimiser, replay buffer, RNGs, counters), the length of its
-// curve file and its training time so far, every `every` env steps, in one file replaced
-// atomically. A resumed run continues from it and ends with the numbers of an unbroken run.
-struct AgentCheckpoints {
-  fs::path file;         // stages/<agent>.checkpoint.safetensors
-  int64_t every = 0;     // env steps between checkpoints; 0 = none
-  int64_t stop_at = -1;  // test hook: InvalidState after the first checkpoint at or past it
-};
-
-constexpr const char* kAgentCheckpointFormat = "gairl-agent-checkpoint";
-
-class CheckpointObserver : public LoopObserver {
- public:
-  CheckpointObserver(const AgentCheckpoints& ck, const Curve& curve, double wall_before,
-                     std::chrono::steady_clock::time_point t0, int64_t next)
-      : ck_(ck), curve_(curve), wall_before_(wall_before), t0_(t0), next_(next) {}
-  void after_phase(OffPolicyLoop& loop, const PhaseEvent& e) override {
-    if (ck_.every <= 0 || e.env_steps < next_ || loop.finished()) return;
-    while (next_ <= e.env_steps) next_ += ck_.every;
-    TensorMap tensors;
-    nlohmann::json state = nlohmann::json::object();
-    loop.save_state(tensors, state);
-    state["format"] = kAgentCheckpointFormat;
-    state["stage"] = {{"curve_bytes", curve_.bytes()},
-                      {"wall_s", wall_before_ + seconds_since(t0_)},
-                      {"next_checkpoint", next_}};
-    save_state_file(ck_.file, tensors, state);
-    if (ck_.stop_at >= 0 && e.env_steps >= ck_.stop_at)
-      throw InvalidState(
-          fmt::format("run stopped at step {} of an agent, after its checkpoint "
-                      "(stop_after)",
-                      e.env_steps));
-  }
-
- private:
-  const AgentCheckpoints& ck_;
-  const Curve& curve_;
-  double wall_before_;
-  std::chrono::steady_clock::time_point t0_;
-  int64_t next_;
-};
-
-// An agent checkpoint's tensors and state, checked.
-struct LoadedAgentCheckpoint {
-  TensorMap tensors;
-  nlohmann::json state;
-  uint64_t curve_bytes = 0;
-  double wall_s = 0;
-  int64_t next_checkpoint = 0;
-};
-
-LoadedAgentCheckpoint load_agent_checkpoint(const fs::path& file) {
-  LoadedAgentCheckpoint c;
-  std::tie(c.tensors, c.state) = load_state_file(file);
-  const std::string where = file.string();
-  if (c.state.value("format", "") != kAgentCheckpointFormat || !c.state.contains("stage"))
-    throw IoError(
-        fmt::format("{}: gairl_state is not an agent checkpoint's; remove it to train "
-                    "the agent afresh",
-                    where));
-  try {
-    const nlohmann::json& a = c.state.at("stage");
-    c.curve_bytes = a.at("curve_bytes").get<uint64_t>();
-    c.wall_s = a.at("wall_s").get<double>();
-    c.next_checkpoint = a.at("next_checkpoint").get<int64_t>();
-  } catch (const nlohmann::json::exception& e) {
-    throw IoError(fmt::format("{}: agent fields: {}", where, e.what()));
-  }
-  return c;
-}
 
 std::unique_ptr<OffPolicyAgent> make_agent(const GairlRunConfig& c, const Env& env, Rng& rng) {
   if (env.action_space().is_discrete())

@@ -56,19 +56,6 @@ uint64_t append(const fs::path& file, const std::string& text) {
   return text.size();
 }
 
-void truncate_to(const fs::path& file, uint64_t bytes) {
-  std::error_code ec;
-  const uint64_t size = fs::file_size(file, ec);
-  if (ec)
-    throw IoError(
-        fmt::format("{}: cannot resume: {} ({})", file.string(), "file is missing", ec.message()));
-  if (size < bytes)
-    throw IoError(fmt::format("{}: has {} bytes, the checkpoint expects at least {}", file.string(),
-                              size, bytes));
-  fs::resize_file(file, bytes, ec);
-  if (ec) throw IoError(fmt::format("{}: cannot truncate ({})", file.string(), ec.message()));
-}
-
 std::string fixed6(double v) {
   // SB3 rounds r and t to 6 decimals; Python prints the shortest form of the rounded value.
   const double r = std::round(v * 1e6) / 1e6;
@@ -90,7 +77,7 @@ MonitorCsv::MonitorCsv(const fs::path& file, const std::string& env_id)
 }
 
 MonitorCsv MonitorCsv::resume(const fs::path& file, uint64_t bytes, double t_start) {
-  truncate_to(file, bytes);
+  truncate_file(file, bytes, "start the run afresh in another folder");
   MonitorCsv m;
   m.file_ = file;
   m.t_start_ = t_start;
@@ -117,7 +104,7 @@ ProgressCsv::ProgressCsv(const fs::path& file, std::vector<std::string> columns)
 
 ProgressCsv ProgressCsv::resume(const fs::path& file, std::vector<std::string> columns,
                                 uint64_t bytes) {
-  truncate_to(file, bytes);
+  truncate_file(file, bytes, "start the run afresh in another folder");
   ProgressCsv p;
   p.file_ = file;
   p.columns_ = std::move(columns);

@@ -29,6 +29,22 @@ void write_file_atomic(const fs::path& file, const std::string& text) {
   }
 }
 
+void truncate_file(const fs::path& file, uint64_t bytes, const std::string& remedy) {
+  std::error_code ec;
+  const uint64_t size = fs::file_size(file, ec);
+  if (ec)
+    throw IoError(fmt::format("{}: missing ({}), though the checkpoint expects {} bytes; {}",
+                              file.string(), ec.message(), bytes, remedy));
+  if (size < bytes)
+    throw IoError(fmt::format("{}: has {} bytes, the checkpoint expects at least {}; {}",
+                              file.string(), size, bytes, remedy));
+  if (size == bytes) return;
+  fs::resize_file(file, bytes, ec);
+  if (ec)
+    throw IoError(
+        fmt::format("{}: cannot be cut back to {} bytes ({})", file.string(), bytes, ec.message()));
+}
+
 void save_tensor_file(const fs::path& file, const TensorMap& tensors,
                       const TensorMetadata& metadata) {
   write_safetensors(file, tensors, metadata);

@@ -3,8 +3,10 @@
 // written atomically: to a temporary name in the same folder, then renamed over the target.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <utility>
 
 #include "gairl/nn/tensor.h"
@@ -28,5 +30,10 @@ std::pair<TensorMap, nlohmann::json> load_state_file(const std::filesystem::path
 
 // Writes `text` to `file` through a temporary file and a rename (IoError naming the file).
 void write_file_atomic(const std::filesystem::path& file, const std::string& text);
+
+// Cuts an append-only file (a log, a curve, monitor.csv) back to `bytes`, its length when a
+// checkpoint was taken. IoError naming the file when it is missing, shorter than that, or cannot
+// be cut; `remedy` (e.g. "remove the run folder to start afresh") ends the message.
+void truncate_file(const std::filesystem::path& file, uint64_t bytes, const std::string& remedy);
 
 }  // namespace gairl

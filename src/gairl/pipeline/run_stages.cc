@@ -1,0 +1,118 @@
+// Resume bookkeeping of a `gairl run` folder (see run_stages.h).
+#include "gairl/pipeline/run_stages.h"
+
+#include <fmt/format.h>
+
+#include "gairl/core/error.h"
+#include "gairl/rl/tensor_file.h"
+
+namespace gairl {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr const char* kAgentCheckpointFormat = "gairl-agent-checkpoint";
+constexpr const char* kStartAfresh = "remove the run folder to start the run afresh";
+}  // namespace
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Curve::Curve(fs::path path, bool write) {
+  if (!write) return;
+  out_.open(path);
+  if (!out_) throw IoError(fmt::format("{}: cannot be written", path.string()));
+  out_ << "env_steps,mean,std,episodes\n";
+  bytes_ = out_.tellp();
+}
+
+Curve Curve::reopen(const fs::path& path, uint64_t bytes) {
+  truncate_file(path, bytes, kStartAfresh);
+  Curve c(path, false);
+  c.out_.open(path, std::ios::app);
+  if (!c.out_) throw IoError(fmt::format("{}: cannot be written", path.string()));
+  c.bytes_ = static_cast<std::streamoff>(bytes);
+  return c;
+}
+
+void Curve::add(int64_t steps, const EvalResult& r) {
+  if (!out_.is_open()) return;
+  out_ << steps << ',' << fmt::format("{:.6g},{:.6g}", r.mean, r.std) << ',' << r.episodes << '\n';
+  out_.flush();
+  bytes_ = out_.tellp();
+}
+
+nlohmann::json Stages::load(const std::string& name) const {
+  std::ifstream in(file(name));
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (!in || j.is_discarded() || !j.is_object())
+    throw IoError(
+        fmt::format("{}: not a stage record (JSON object); {}", file(name).string(), kStartAfresh));
+  return j;
+}
+
+void Stages::save(const std::string& name, const nlohmann::json& j) const {
+  fs::create_directories(dir_);
+  write_file_atomic(file(name), j.dump(1) + "\n");
+}
+
+std::string first_difference(const nlohmann::json& a, const nlohmann::json& b) {
+  for (const auto& [k, v] : a.items())
+    if (!b.contains(k) || b[k] != v) return k;
+  for (const auto& [k, v] : b.items())
+    if (!a.contains(k)) return k;
+  return "?";
+}
+
+void truncate_log(const fs::path& log, uint64_t bytes, const fs::path& stages) {
+  std::error_code ec;
+  const uint64_t size = fs::file_size(log, ec);
+  if (!ec && size > bytes) {
+    int k = 1;
+    while (fs::exists(stages / fmt::format("feedback-attempt-{}.jsonl", k))) ++k;
+    fs::copy_file(log, stages / fmt::format("feedback-attempt-{}.jsonl", k), ec);
+    if (ec)
+      throw IoError(fmt::format("{}: cannot be copied before it is cut back: {}", log.string(),
+                                ec.message()));
+  }
+  truncate_file(log, bytes, std::string("--resume needs it as Part 1 left it; ") + kStartAfresh);
+}
+
+void CheckpointObserver::after_phase(OffPolicyLoop& loop, const PhaseEvent& e) {
+  if (ck_.every <= 0 || e.env_steps < next_ || loop.finished()) return;
+  while (next_ <= e.env_steps) next_ += ck_.every;
+  TensorMap tensors;
+  nlohmann::json state = nlohmann::json::object();
+  loop.save_state(tensors, state);
+  state["format"] = kAgentCheckpointFormat;
+  state["stage"] = {{"curve_bytes", curve_.bytes()},
+                    {"wall_s", wall_before_ + seconds_since(t0_)},
+                    {"next_checkpoint", next_}};
+  save_state_file(ck_.file, tensors, state);
+  if (ck_.stop_at >= 0 && e.env_steps >= ck_.stop_at)
+    throw InvalidState(fmt::format(
+        "run stopped at step {} of an agent, after its checkpoint (stop_after)", e.env_steps));
+}
+
+LoadedAgentCheckpoint load_agent_checkpoint(const fs::path& file) {
+  LoadedAgentCheckpoint c;
+  std::tie(c.tensors, c.state) = load_state_file(file);
+  const std::string where = file.string();
+  if (c.state.value("format", "") != kAgentCheckpointFormat || !c.state.contains("stage"))
+    throw IoError(
+        fmt::format("{}: gairl_state is not an agent checkpoint's; remove it to train "
+                    "the agent afresh",
+                    where));
+  try {
+    const nlohmann::json& a = c.state.at("stage");
+    c.curve_bytes = a.at("curve_bytes").get<uint64_t>();
+    c.wall_s = a.at("wall_s").get<double>();
+    c.next_checkpoint = a.at("next_checkpoint").get<int64_t>();
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(fmt::format("{}: agent fields: {}", where, e.what()));
+  }
+  return c;
+}
+
+}  // namespace gairl

@@ -1,0 +1,100 @@
+// The bookkeeping of a `gairl run` folder that lets a killed run resume: learning-curve files,
+// stage records (DIR/stages/<name>.json), the feedback log's cut-back, and the in-agent
+// checkpoints of the agents with a fixed reward (DQND/TD3D, DQNH/TD3H).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "gairl/nn/tensor.h"
+#include "gairl/rl/evaluate.h"
+#include "gairl/rl/off_policy.h"
+
+namespace gairl {
+
+double seconds_since(std::chrono::steady_clock::time_point t0);
+
+// A learning curve: env steps → mean ± std of the true return, as CSV
+// (env_steps,mean,std,episodes). With `write` false (a resumed run whose stage for this curve is
+// done) points are dropped and the file stays as it was.
+class Curve {
+ public:
+  explicit Curve(std::filesystem::path path, bool write = true);
+  // Continues a curve from an agent's checkpoint: the points written after it are cut off.
+  static Curve reopen(const std::filesystem::path& path, uint64_t bytes);
+  void add(int64_t steps, const EvalResult& r);
+  uint64_t bytes() const { return static_cast<uint64_t>(bytes_); }
+
+ private:
+  std::ofstream out_;
+  std::streamoff bytes_ = 0;
+};
+
+// What a resumed run skips: DIR/stages/<name>.json, written atomically when a stage finished —
+// config (the resolved settings), part1 (its counts and the feedback log's length after it), and
+// one per agent (its summary entry; gairl's also the run's feedback counts and H's weights).
+class Stages {
+ public:
+  explicit Stages(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  bool done(const std::string& name) const { return std::filesystem::exists(file(name)); }
+  // IoError naming the file when it is not a JSON object.
+  nlohmann::json load(const std::string& name) const;
+  void save(const std::string& name, const nlohmann::json& j) const;
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  std::filesystem::path file(const std::string& name) const { return dir_ / (name + ".json"); }
+  std::filesystem::path dir_;
+};
+
+// The first top-level key whose value differs ("?" when none does), for the resume error.
+std::string first_difference(const nlohmann::json& a, const nlohmann::json& b);
+
+// Cuts the feedback log back to `bytes` (its length after Part 1). The whole log is copied to
+// STAGES/feedback-attempt-<k>.jsonl first: nothing a run wrote is lost.
+void truncate_log(const std::filesystem::path& log, uint64_t bytes,
+                  const std::filesystem::path& stages);
+
+// In-agent checkpoints of an agent with a fixed reward (DQND/TD3D, DQNH/TD3H): its off-policy
+// loop's whole state (networks, optimiser, replay buffer, RNGs, counters), the length of its
+// curve file and its training time so far, every `every` env steps, in one file replaced
+// atomically. A resumed run continues from it and ends with the numbers of an unbroken run.
+struct AgentCheckpoints {
+  std::filesystem::path file;  // stages/<agent>.checkpoint.safetensors
+  int64_t every = 0;           // env steps between checkpoints; 0 = none
+  int64_t stop_at = -1;        // test hook: InvalidState after the first checkpoint at or past it
+};
+
+// Writes the checkpoints of AgentCheckpoints after the loop's phases.
+class CheckpointObserver : public LoopObserver {
+ public:
+  // `wall_before`: training time of earlier attempts; `next`: the step of the first checkpoint.
+  CheckpointObserver(const AgentCheckpoints& ck, const Curve& curve, double wall_before,
+                     std::chrono::steady_clock::time_point t0, int64_t next)
+      : ck_(ck), curve_(curve), wall_before_(wall_before), t0_(t0), next_(next) {}
+  void after_phase(OffPolicyLoop& loop, const PhaseEvent& e) override;
+
+ private:
+  const AgentCheckpoints& ck_;
+  const Curve& curve_;
+  double wall_before_;
+  std::chrono::steady_clock::time_point t0_;
+  int64_t next_;
+};
+
+// An agent checkpoint's tensors and state, checked.
+struct LoadedAgentCheckpoint {
+  TensorMap tensors;
+  nlohmann::json state;
+  uint64_t curve_bytes = 0;
+  double wall_s = 0;
+  int64_t next_checkpoint = 0;
+};
+// IoError naming the file when it is not an agent checkpoint or its fields are missing.
+LoadedAgentCheckpoint load_agent_checkpoint(const std::filesystem::path& file);
+
+}  // namespace gairl
