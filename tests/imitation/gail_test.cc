@@ -132,6 +132,54 @@ TEST(Discriminator, LearnsTheLabelConventionAndCgailFollowsFromIt) {
   EXPECT_DOUBLE_EQ(acc.generator, (dg.array() < 0).cast<double>().mean());
 }
 
+TEST(Discriminator, TheRewardSettingPicksTheFormOfCgail) {
+  auto env = make_env("CartPole-v1");
+  const ExpertData x = expert_data(cartpole_demos(2, 0), *env, "demos");
+  const Pairs e = expert_pairs(x, 0, 256, false), g = expert_pairs(x, 0, 256, true);
+  // Three discriminators with the same seed and updates have the same logits; only the
+  // reward they define differs.
+  auto trained = [&](const std::string& form) {
+    Rng rng(3);
+    DiscriminatorConfig c;
+    c.lr = 1e-3;
+    c.reward = form;
+    Discriminator d(env->observation_space(), env->action_space(), c, rng);
+    d.update_obs_stats(x.obs);
+    for (int i = 0; i < 100; ++i) d.update(g.obs, g.act, e.obs, e.act);
+    return d;
+  };
+  const Discriminator paper = trained("paper"), logit = trained("logit"),
+                      negative = trained("negative");
+  RowVec d;
+  paper.logits(x.obs, x.actions, d);
+  Vec cp, cl, cn;
+  paper.c_gail(x.obs, x.actions, cp);
+  logit.c_gail(x.obs, x.actions, cl);
+  negative.c_gail(x.obs, x.actions, cn);
+  int pos = 0, neg = 0;
+  for (Eigen::Index j = 0; j < d.size(); ++j) {
+    const double z = d[j];
+    EXPECT_NEAR(cp[j], -std::log(1 / (1 + std::exp(z)) + 1e-8), 1e-4 * (1 + cp[j]));
+    EXPECT_NEAR(cl[j], z, 1e-6 * (1 + std::abs(z)));
+    EXPECT_NEAR(cn[j], std::log(1 / (1 + std::exp(-z)) + 1e-8), 1e-4 * (1 - cn[j]));
+    // logit = paper + negative: log σ(z) − log σ(−z) = z.
+    EXPECT_NEAR(cl[j], cp[j] + cn[j], 1e-4 * (1 + std::abs(z)));
+    EXPECT_GE(cp[j], 0);
+    EXPECT_LE(cn[j], 0);
+    (z > 0 ? pos : neg) += 1;
+  }
+  EXPECT_GT(pos, 0);  // the signed form takes both signs here
+  EXPECT_GT(neg, 0);
+  DiscriminatorConfig bad;
+  bad.reward = "gail";
+  Rng rng(1);
+  const std::string m =
+      message_of([&] { Discriminator(env->observation_space(), env->action_space(), bad, rng); });
+  EXPECT_NE(m.find("reward"), std::string::npos) << m;
+  EXPECT_NE(m.find("\"logit\""), std::string::npos) << m;
+  EXPECT_NE(m.find("gail"), std::string::npos) << m;
+}
+
 TEST(Discriminator, EntropyBonusKeepsLogitsSmaller) {
   auto env = make_env("CartPole-v1");
   const ExpertData x = expert_data(cartpole_demos(2, 0), *env, "demos");

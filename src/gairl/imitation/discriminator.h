@@ -8,7 +8,8 @@
 // probability that the pair came from the EXPERT; expert pairs have label 1, generator pairs
 // label 0. The paper's D ∈ (0, 1) in Eq. (5) is the probability of "agent", i.e. σ(−D(s, a)), so
 // its loss −(E_τi[log D] + E_τE[log(1 − D)]) is exactly this binary cross-entropy, and its cost
-//   c_gail(s, a) = −log(σ(−D(s, a)) + 1e−8)        (paper, Eq. 7)
+//   c_gail(s, a) = −log(σ(−D(s, a)) + 1e−8)        (paper, Eq. 7; DiscriminatorConfig::reward
+//                                                   offers two other forms)
 // is large where D believes the pair is expert-like (σ(−D) → 0) and near 0 where it is sure the
 // pair is the generator's. Expert accuracy: share of expert pairs with σ(D) > ½; generator
 // accuracy: share of generator pairs with σ(D) < ½ (as OpenAI baselines' GAIL logs them).
@@ -38,6 +39,10 @@ struct DiscriminatorConfig {
                                // 0 = off
   bool normalize_obs = true;   // running mean/std of the observations of both sources before the
                                // net (baselines' GAIL); actions are used as encoded
+  std::string reward = "paper";  // the reward c_gail D defines (docs/gairl.md, "GAIL's reward"):
+                                 // "paper"  −log(σ(−D) + 1e−8) ≥ 0, Eq. 7 (a survival bonus);
+                                 // "logit"  D = log σ(D) − log σ(−D), signed (AIRL's form);
+                                 // "negative"  log(σ(D) + 1e−8) ≤ 0 (a survival penalty)
 
   template <class V>
   void visit(V& v) {
@@ -45,6 +50,7 @@ struct DiscriminatorConfig {
     v("lr", lr);
     v("entropy_coef", entropy_coef);
     v("normalize_obs", normalize_obs);
+    v("reward", reward);
   }
   void validate(const SettingsContext& c) const;
 };
@@ -88,7 +94,8 @@ class Discriminator {
 
   // D(s, a) per column.
   void logits(const Mat& obs, const Mat& actions, RowVec& out) const;
-  // c_gail(s, a) = −log(σ(−D(s, a)) + 1e−8) per column.
+  // c_gail(s, a) per column: −log(σ(−D(s, a)) + 1e−8) (the paper's), or the form that
+  // DiscriminatorConfig::reward names.
   void c_gail(const Mat& obs, const Mat& actions, Vec& out) const;
   DiscriminatorAccuracy accuracy(const Mat& gen_obs, const Mat& gen_actions, const Mat& exp_obs,
                                  const Mat& exp_actions) const;
