@@ -25,12 +25,23 @@ std::string algo_of_run(const std::filesystem::path& dir) {
   throw ConfigError((dir / "config.toml").string() + ": has no `algo`; give --algo");
 }
 
+// --config FILE without --algo: the file's top-level `algo`, when it has one.
+std::string algo_of_config(const std::filesystem::path& file) {
+  const toml::table t = parse_toml_file(file);
+  if (auto a = t["algo"].value<std::string>()) return *a;
+  throw ConfigError(file.string() + ": has no top-level `algo`; give --algo");
+}
+
 void run_train(TrainArgs& a) {
   if (a.seed >= 0) a.req.seed = static_cast<uint64_t>(a.seed);
   a.req.progress = !a.quiet;
   if (a.req.algo.empty()) {
-    if (a.req.resume.empty()) throw ConfigError("--algo is required (or --resume DIR)");
-    a.req.algo = algo_of_run(a.req.resume);
+    if (!a.req.resume.empty())
+      a.req.algo = algo_of_run(a.req.resume);
+    else if (!a.req.config.empty())
+      a.req.algo = algo_of_config(a.req.config);
+    else
+      throw ConfigError("--algo is required (or --config FILE with `algo`, or --resume DIR)");
   }
   const TrainResult r = run_training(a.req);
   nlohmann::json line = {{"run_dir", r.run_dir.string()}};
@@ -53,7 +64,8 @@ const CommandRegistrar kTrain(30, [](CLI::App& root) {
       root.add_subcommand("train",
                           "train an agent on the true reward; writes a run folder (summary.json, "
                           "monitor.csv, progress.csv, policy/, checkpoint.safetensors)");
-  cmd->add_option("--algo", args->req.algo, "algorithm: " + algos);
+  cmd->add_option("--algo", args->req.algo,
+                  "algorithm: " + algos + " (default: the --config file's `algo`)");
   cmd->add_option("--env", args->req.env_id,
                   "environment id, e.g. CartPole-v1 (default: the "
                   "config file's env)");
