@@ -26,6 +26,18 @@ void report_command(const ReportArgs& a) {
   for (const std::string& s : results.skipped)
     std::fprintf(stderr, "report: %s: unfinished (no complete summary.json), left out\n",
                  s.c_str());
+  int borrowing = 0;
+  for (const RunResult& r : results.runs) borrowing += r.borrowed.empty() ? 0 : 1;
+  if (borrowing > 0)
+    std::fprintf(stderr,
+                 "report: %d GAIRL-only runs show the other agents of the run of the same task, "
+                 "quality and seed at another α (those agents do not depend on α)\n",
+                 borrowing);
+  for (const std::string& s : results.incomplete)
+    std::fprintf(stderr,
+                 "report: %s: trained GAIRL only (--gairl-only) and no run of the same task, "
+                 "quality and seed has the other agents; it shows GAIRL only\n",
+                 s.c_str());
   const std::vector<GroupAggregate> groups = aggregate(results);
   const fs::path out = a.out.empty() ? dirs.front() / "report" : fs::path(a.out);
   const ReportFiles files = write_report(groups, out);

@@ -23,6 +23,7 @@ struct RunArgs {
   std::string out;
   bool quiet = false;
   bool resume = false;
+  bool gairl_only = false;
   int64_t checkpoint_every = 100'000;
 };
 
@@ -52,6 +53,7 @@ void run_gairl_command(const RunArgs& a) {
   opt.progress = !a.quiet;
   opt.resume = a.resume;
   opt.checkpoint_every = a.checkpoint_every;
+  opt.gairl_only = a.gairl_only;
   const GairlRunResult r = run_gairl(cfg, opt);
   std::printf("%s", format_gairl_table(r.summary).c_str());
   std::printf("feedback events %lld (+%lld / -%lld); run folder %s\n",
@@ -79,6 +81,9 @@ const CommandRegistrar kRun(20, [](CLI::App& root) {
                 "continue the run in --out DIR if it was killed (finished agents are kept, the "
                 "DQND/TD3D and DQNH/TD3H agents continue from their last checkpoint; Part 1 is "
                 "computed again); starts it if DIR holds none");
+  cmd->add_flag("--gairl-only", args->gairl_only,
+                "train Part 1 and the GAIRL agent only (no BC, GAIL, DQND/TD3D, DQNH/TD3H): "
+                "what an α sweep needs at the α values whose other agents ran already");
   cmd->add_option("--checkpoint-every", args->checkpoint_every,
                   "env steps between checkpoints inside the DQND/TD3D and DQNH/TD3H agents' "
                   "training (default 100000; 0 = none)")

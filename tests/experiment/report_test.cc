@@ -118,6 +118,52 @@ TEST_F(ReportTest, AggregatesSeedsWithStudentT) {
   EXPECT_FALSE(group(gs, "CS", 0.5).paper_alpha);
 }
 
+// A GAIRL-only run (an α sweep's baselines_once) shows the other agents of the run of the same
+// label, quality and seed; with no such run it shows GAIRL only and is listed as incomplete.
+TEST_F(ReportTest, GairlOnlyRunsTakeTheOtherAgentsOfTheirSeedsFullRun) {
+  for (int s = 0; s < 3; ++s) {
+    const fs::path d = dir_ / "runs" / ("CS__a2__s" + std::to_string(s));
+    fake_run(d, "suboptimal", 2.0, s, 300 + s, 0, 100, {{1000, 5}});
+    nlohmann::json j = nlohmann::json::parse(read_file(d / "summary.json"));
+    j["agents"] = {{"gairl", j["agents"]["gairl"]}};
+    write_file(d / "summary.json", j.dump());
+    fs::remove(d / "curves" / "gail.csv");
+  }
+  const fs::path lone = dir_ / "runs" / "MC__a2__s0";
+  fake_run(lone, "suboptimal", 2.0, 0, -150, 0, -170, {{1000, -200}});
+  nlohmann::json j = nlohmann::json::parse(read_file(lone / "summary.json"));
+  j["env"] = "MountainCar-v0";
+  j["agents"] = {{"gairl", j["agents"]["gairl"]}};
+  write_file(lone / "summary.json", j.dump());
+
+  const LoadedResults r = load_results({dir_ / "runs"});
+  ASSERT_EQ(r.incomplete.size(), 1u);
+  EXPECT_EQ(fs::path(r.incomplete[0]).filename(), "MC__a2__s0");
+  const std::vector<GroupAggregate> gs = aggregate(r);
+  const GroupAggregate& g = group(gs, "CS", 2.0);
+  EXPECT_DOUBLE_EQ(g.agents.at("gairl").ret.mean, 301);  // its own
+  for (const char* a : {"gail", "dqnd", "dqnh", "bc"}) {
+    ASSERT_TRUE(g.agents.count(a)) << a;
+    EXPECT_DOUBLE_EQ(g.agents.at(a).ret.mean, 101) << a;  // the full runs' 100 + seed
+  }
+  EXPECT_EQ(g.agents.at("gail").curve.x.back(), 2000);  // the full run's curve too
+  for (const RunResult& run : r.runs) {
+    const std::string n = run.dir.filename().string();
+    if (n.rfind("CS__a2__", 0) == 0) {
+      ASSERT_EQ(run.borrowed.size(), 4u) << n;
+      // From a full run of its seed (α 1 or 0.5), not from another GAIRL-only run.
+      const std::string from = run.borrowed.at("dqnd").filename().string();
+      EXPECT_TRUE(from == "CS__a1__s" + n.substr(n.size() - 1) ||
+                  from == "CS__a05__s" + n.substr(n.size() - 1))
+          << from;
+    } else {
+      EXPECT_TRUE(run.borrowed.empty()) << n;
+    }
+  }
+  const GroupAggregate& mc = group(gs, "MC", 2.0);
+  EXPECT_EQ(mc.agents.size(), 1u);
+}
+
 TEST_F(ReportTest, WritesFiguresHtmlAndJson) {
   const std::vector<GroupAggregate> gs = aggregate(load_results({dir_ / "runs"}));
   const ReportFiles f = write_report(gs, dir_ / "report");

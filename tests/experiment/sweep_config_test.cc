@@ -93,6 +93,40 @@ TEST_F(SweepConfigTest, OverridesAreSweepThenTaskThenGrid) {
   EXPECT_EQ(args.back(), "--resume");  // a killed run continues where it was
 }
 
+TEST_F(SweepConfigTest, BaselinesOnceTrainsTheOtherAgentsAtThePaperAlphaOnly) {
+  // C sweeps α 0.5 and 1 (CartPole's paper α); with baselines_once the α = 0.5 runs train GAIRL
+  // only. M has the paper's α alone: every run is full.
+  const SweepGrid plain = expand_sweep(parse(kSweep));
+  for (const RunSpec& r : plain.runs) EXPECT_FALSE(r.gairl_only) << r.name;
+  const SweepGrid g = expand_sweep(parse("baselines_once = true\n" + std::string(kSweep)));
+  ASSERT_EQ(g.runs.size(), plain.runs.size());
+  for (size_t i = 0; i < g.runs.size(); ++i) {
+    const RunSpec& r = g.runs[i];
+    EXPECT_EQ(r.name, plain.runs[i].name);  // the same run folders
+    EXPECT_EQ(r.gairl_only, r.alpha == 0.5) << r.name;
+    const std::vector<std::string> args = r.args();
+    EXPECT_EQ(std::find(args.begin(), args.end(), "--gairl-only") != args.end(), r.gairl_only)
+        << r.name;
+    EXPECT_EQ(args.back(), "--resume");
+    EXPECT_EQ(r.to_json()["gairl_only"], r.gairl_only);
+  }
+  EXPECT_EQ(g.meta["baselines_once"], true);
+  // Without the paper's α in the list, the first α trains every agent.
+  const std::string no_paper = R"(
+name = "x"
+baselines_once = true
+alphas = [0.25, 2.0]
+[[tasks]]
+label = "C"
+config = "base.toml"
+)";
+  const SweepGrid h = expand_sweep(parse(no_paper));
+  ASSERT_EQ(h.runs.size(), 6u);
+  for (const RunSpec& r : h.runs) EXPECT_EQ(r.gairl_only, r.alpha == 2.0) << r.name;
+  EXPECT_NE(error_of("baselines_once = 1\n" + std::string(kSweep)).find("baselines_once"),
+            std::string::npos);
+}
+
 TEST_F(SweepConfigTest, NamesAreStableAcrossExpansions) {
   const SweepGrid a = expand_sweep(parse(kSweep)), b = expand_sweep(parse(kSweep));
   for (size_t i = 0; i < a.runs.size(); ++i) EXPECT_EQ(a.runs[i].name, b.runs[i].name);

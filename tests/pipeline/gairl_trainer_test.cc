@@ -75,6 +75,36 @@ TEST(GairlTrainer, ReplayFromTheFeedbackLogGivesTheSameHAndNumbers) {
   fs::remove_all(b);
 }
 
+// What a sweep's baselines_once rests on: only the GAIRL agent depends on α. Two runs that
+// differ in α alone give BC, GAIL, DQND and DQNH the same numbers; a --gairl-only run trains
+// GAIRL to the same numbers as the full run of its α, and nothing else.
+TEST(GairlTrainer, OnlyTheGairlAgentDependsOnAlpha) {
+  const fs::path a = fresh_dir("alpha_a"), b = fresh_dir("alpha_b"), c = fresh_dir("alpha_c");
+  std::vector<std::string> one = tiny(), two = tiny();
+  one.push_back("alpha=1");
+  two.push_back("alpha=0.1");
+  GairlRunOptions oa, ob, oc;
+  oa.out_dir = a;
+  ob.out_dir = b;
+  oc.out_dir = c;
+  oc.gairl_only = true;
+  const GairlRunResult ra = run_gairl(load_gairl_config({}, one), oa);
+  const GairlRunResult rb = run_gairl(load_gairl_config({}, two), ob);
+  const GairlRunResult rc = run_gairl(load_gairl_config({}, two), oc);
+  for (const char* k : {"gail", "dqnd", "dqnh", "bc"}) {
+    EXPECT_EQ(ra.summary["agents"][k]["eval"], rb.summary["agents"][k]["eval"]) << k;
+    EXPECT_EQ(ra.summary["agents"][k]["test_runs"], rb.summary["agents"][k]["test_runs"]) << k;
+  }
+  // α matters to GAIRL: its reward differs from the first Part 2 step on.
+  EXPECT_NE(ra.summary["agents"]["gairl"]["eval"], rb.summary["agents"]["gairl"]["eval"]);
+  ASSERT_EQ(rc.summary["agents"].size(), 1u);
+  EXPECT_EQ(rc.summary["agents"]["gairl"]["eval"], rb.summary["agents"]["gairl"]["eval"]);
+  EXPECT_FALSE(fs::exists(c / "curves" / "dqnd.csv"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+  fs::remove_all(c);
+}
+
 // The live page's hooks: every shown step carries a finite GAIRL reward, H's loss and D's
 // accuracies are reported, and watching changes none of the run's numbers.
 TEST(GairlTrainer, LiveHooksReportRewardsAndMetricsWithoutChangingTheRun) {

@@ -36,6 +36,9 @@ struct RunResult {
   int seed = 0;
   nlohmann::json summary;
   std::map<std::string, CurveXY> curves;  // agent → learning curve (curves/<agent>.csv)
+  // Agents this run did not train (`gairl run --gairl-only`, a sweep's baselines_once) taken
+  // from the run of the same label, quality and seed at another α that did: agent → its folder.
+  std::map<std::string, std::filesystem::path> borrowed;
 };
 
 // Every finished run at or below `dirs` (folders holding summary.json). References come from
@@ -45,6 +48,8 @@ struct LoadedResults {
   std::vector<RunResult> runs;
   std::map<std::string, TaskReference> references;  // by label
   std::vector<std::string> skipped;                 // folders without a complete summary.json
+  // Runs with GAIRL only whose other agents no run of the same label, quality and seed has.
+  std::vector<std::string> incomplete;
 };
 LoadedResults load_results(const std::vector<std::filesystem::path>& dirs);
 

@@ -158,6 +158,33 @@ void read_sweep_meta(const fs::path& p, LoadedResults& out) {
   }
 }
 
+// The agents other than GAIRL do not depend on α (Part 1 uses alpha1; their streams are the
+// seed's): a GAIRL-only run of an α sweep takes them from the run of the same label, quality and
+// seed that trained them (the one with the most agents, then the first found).
+void borrow_alpha_free_agents(LoadedResults& out) {
+  for (RunResult& r : out.runs) {
+    const nlohmann::json& mine = r.summary["agents"];
+    if (mine.size() != 1 || !mine.contains("gairl")) continue;
+    const RunResult* from = nullptr;
+    for (const RunResult& o : out.runs)
+      if (&o != &r && o.label == r.label && o.quality == r.quality && o.seed == r.seed &&
+          o.env == r.env && o.borrowed.empty() && o.summary["agents"].size() > 1 &&
+          (!from || o.summary["agents"].size() > from->summary["agents"].size()))
+        from = &o;
+    if (!from) {
+      out.incomplete.push_back(r.dir.string());
+      continue;
+    }
+    for (const auto& [agent, entry] : from->summary["agents"].items()) {
+      if (agent == "gairl") continue;
+      r.summary["agents"][agent] = entry;
+      r.borrowed[agent] = from->dir;
+      auto c = from->curves.find(agent);
+      if (c != from->curves.end()) r.curves[agent] = c->second;
+    }
+  }
+}
+
 }  // namespace
 
 LoadedResults load_results(const std::vector<fs::path>& dirs) {
@@ -178,6 +205,7 @@ LoadedResults load_results(const std::vector<fs::path>& dirs) {
     found.erase(std::unique(found.begin(), found.end()), found.end());
     for (const fs::path& run : found) add_run(run, out);
   }
+  borrow_alpha_free_agents(out);
   if (out.runs.empty())
     throw ConfigError(
         "report: no finished run (a folder with summary.json) under the given "

@@ -166,6 +166,7 @@ std::vector<std::string> RunSpec::args() const {
   }
   a.push_back("--out");
   a.push_back(dir.string());
+  if (gairl_only) a.push_back("--gairl-only");
   a.push_back("--resume");  // a killed run continues; a fresh folder starts
   return a;
 }
@@ -177,6 +178,7 @@ nlohmann::json RunSpec::to_json() const {
           {"quality", quality},
           {"alpha", alpha},
           {"seed", seed},
+          {"gairl_only", gairl_only},
           {"config", config.string()},
           {"overrides", overrides},
           {"args", args()}};
@@ -226,6 +228,14 @@ SweepGrid expand_sweep(const SweepConfig& sweep, const std::string& profile) {
     }
     const std::vector<std::string> qualities =
         t.qualities.empty() ? std::vector<std::string>{rc.demo_quality} : t.qualities;
+    // baselines_once: the α whose runs train every agent.
+    double full_alpha = alphas.front();
+    try {
+      const double paper = rc.alpha >= 0 ? rc.alpha : default_alpha(rc.env);
+      for (double a : alphas)
+        if (std::abs(a - paper) < 1e-12) full_alpha = a;
+    } catch (const ConfigError&) {
+    }
     for (const std::string& q : qualities) {
       for (double a : alphas) {
         for (int seed : seeds) {
@@ -235,6 +245,7 @@ SweepGrid expand_sweep(const SweepConfig& sweep, const std::string& profile) {
           r.quality = q;
           r.alpha = a;
           r.seed = seed;
+          r.gairl_only = s.baselines_once && a != full_alpha;
           r.name = run_name(t.label, rc.env, q, a, seed);
           r.dir = g.out / r.name;
           r.config = base;
@@ -262,13 +273,10 @@ SweepGrid expand_sweep(const SweepConfig& sweep, const std::string& profile) {
   }
   nlohmann::json run_names = nlohmann::json::array();
   for (const RunSpec& r : g.runs) run_names.push_back(r.name);
-  g.meta = {{"name", s.name},
-            {"profile", profile.empty() ? "full" : profile},
-            {"figure", s.figure},
-            {"agents", s.agents},
-            {"tasks", task_refs},
-            {"runs", run_names},
-            {"config", sweep.file.string()}};
+  g.meta = {{"name", s.name},     {"profile", profile.empty() ? "full" : profile},
+            {"figure", s.figure}, {"baselines_once", s.baselines_once},
+            {"agents", s.agents}, {"tasks", task_refs},
+            {"runs", run_names},  {"config", sweep.file.string()}};
   return g;
 }
 

@@ -104,6 +104,12 @@ struct SweepSettings {
   std::vector<int> seeds = {0, 1, 2};  // the paper's three seeds
   std::vector<double> alphas;          // [] = per task
   std::vector<std::string> set;        // overrides of every run
+  // An α sweep whose agents other than GAIRL run once: BC, GAIL, DQND/TD3D and DQNH/TD3H do not
+  // depend on α (Part 1 uses alpha1, and their random streams are the seed's), so they run only
+  // at the task's paper α when the list has it (else its first α), and the runs of the other α
+  // values train Part 1 and GAIRL only (`gairl run --gairl-only`); `gairl report` takes their
+  // other agents from that run of the same task, quality and seed.
+  bool baselines_once = false;
   SweepProfile fast;
   SlurmSettings slurm;
   template <class V>
@@ -115,6 +121,7 @@ struct SweepSettings {
     v("seeds", seeds);
     v("alphas", alphas);
     v("set", set);
+    v("baselines_once", baselines_once);
     v("fast", fast);
     v("slurm", slurm);
   }
@@ -142,7 +149,8 @@ struct RunSpec {
   std::string label, env, quality;
   double alpha = 0;
   int seed = 0;
-  // `gairl` arguments: run CONFIG --set … --out DIR
+  bool gairl_only = false;  // `--gairl-only` (SweepSettings::baselines_once)
+  // `gairl` arguments: run CONFIG --set … --out DIR [--gairl-only] --resume
   std::vector<std::string> args() const;
   nlohmann::json to_json() const;  // what run.json holds
 };
