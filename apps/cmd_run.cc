@@ -35,6 +35,7 @@ void run_gairl_command(const RunArgs& a) {
                     : std::filesystem::path(a.out);
   if (a.resume && a.out.empty())
     throw ConfigError("--resume needs --out DIR, the folder of the run to continue");
+  const RunFolderLock lock(dir);  // one process per run folder (two sweeps over one folder)
   if (!a.resume && std::filesystem::exists(dir / "feedback.jsonl"))
     throw ConfigError("--out " + dir.string() +
                       ": already holds a run (feedback.jsonl); --resume continues it");

@@ -24,6 +24,7 @@ struct SweepArgs {
   std::string profile;
   std::string slurm;
   std::string out;
+  std::vector<std::string> tasks;
   bool dry_run = false;
 };
 
@@ -53,6 +54,7 @@ void dry_run(const SweepGrid& g) {
 void sweep_command(const SweepArgs& a) {
   const SweepConfig cfg = load_sweep_config(a.config);
   SweepGrid grid = expand_sweep(cfg, a.profile);
+  if (!a.tasks.empty()) select_tasks(grid, a.tasks);
   if (!a.out.empty()) {
     grid.out = a.out;
     for (RunSpec& r : grid.runs) r.dir = grid.out / r.name;
@@ -103,6 +105,9 @@ const CommandRegistrar kSweep(22, [](CLI::App& root) {
   cmd->add_option("--slurm", args->slurm,
                   "write a Slurm job-array script to this file instead of running");
   cmd->add_option("--out", args->out, "folder of the run folders (default: the config's out)");
+  cmd->add_option("--tasks", args->tasks,
+                  "only the tasks with these labels, e.g. --tasks CO,MC (default: all)")
+      ->delimiter(',');
   cmd->add_flag("--dry-run", args->dry_run,
                 "list the runs, their state and whether their config loads; run nothing");
   cmd->callback([args] { sweep_command(*args); });

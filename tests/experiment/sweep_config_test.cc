@@ -127,6 +127,23 @@ config = "base.toml"
             std::string::npos);
 }
 
+TEST_F(SweepConfigTest, TasksCanBeSelectedByLabel) {
+  SweepGrid g = expand_sweep(parse(kSweep));
+  select_tasks(g, {"M"});
+  ASSERT_EQ(g.runs.size(), 2u);
+  for (const RunSpec& r : g.runs) EXPECT_EQ(r.label, "M");
+  SweepGrid h = expand_sweep(parse(kSweep));
+  try {
+    select_tasks(h, {"C", "X"});
+    ADD_FAILURE() << "unknown label accepted";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("\"X\""), std::string::npos) << m;
+    EXPECT_NE(m.find("C, M"), std::string::npos) << m;
+  }
+  EXPECT_EQ(h.runs.size(), 10u);  // unchanged by the refused selection
+}
+
 TEST_F(SweepConfigTest, NamesAreStableAcrossExpansions) {
   const SweepGrid a = expand_sweep(parse(kSweep)), b = expand_sweep(parse(kSweep));
   for (size_t i = 0; i < a.runs.size(); ++i) EXPECT_EQ(a.runs[i].name, b.runs[i].name);

@@ -4,6 +4,7 @@
 #include "gairl/rl/run_output.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <regex>
@@ -66,6 +67,28 @@ TEST(RunOutput, ResumeTruncatesToTheCheckpointedSize) {
   EXPECT_THROW(MonitorCsv::resume(d / "monitor.csv", 1 << 20, t0), IoError);
   EXPECT_THROW(MonitorCsv::resume(d / "missing.csv", 0, t0), IoError);
   fs::remove_all(d);
+}
+
+TEST(RunOutput, ARunFolderIsHeldByOneLockAtATime) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("gairl_lock_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  {
+    const RunFolderLock held(dir);  // creates the folder
+    EXPECT_TRUE(fs::exists(dir / "run.lock"));
+    // A second hold (its own open file, as another process would have) is refused, naming the
+    // folder.
+    try {
+      RunFolderLock second(dir);
+      ADD_FAILURE() << "a second lock was granted";
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find(dir.string()), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("another gairl process"), std::string::npos) << e.what();
+    }
+  }
+  // Released with the first: the folder can be held again.
+  EXPECT_NO_THROW(RunFolderLock again(dir));
+  fs::remove_all(dir);
 }
 
 TEST(RunOutput, ProgressCsvWritesHeaderRowsAndEmptyCellsForNaN) {

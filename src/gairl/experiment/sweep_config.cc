@@ -2,7 +2,9 @@
 #include "gairl/experiment/sweep_config.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <set>
@@ -278,6 +280,19 @@ SweepGrid expand_sweep(const SweepConfig& sweep, const std::string& profile) {
             {"agents", s.agents}, {"tasks", task_refs},
             {"runs", run_names},  {"config", sweep.file.string()}};
   return g;
+}
+
+void select_tasks(SweepGrid& grid, const std::vector<std::string>& labels) {
+  std::vector<std::string> known;
+  for (const RunSpec& r : grid.runs)
+    if (std::find(known.begin(), known.end(), r.label) == known.end()) known.push_back(r.label);
+  for (const std::string& l : labels)
+    if (std::find(known.begin(), known.end(), l) == known.end())
+      throw ConfigError(fmt::format("--tasks: sweep {} has no task labelled \"{}\" (its tasks: {})",
+                                    grid.name, l, fmt::join(known, ", ")));
+  std::erase_if(grid.runs, [&](const RunSpec& r) {
+    return std::find(labels.begin(), labels.end(), r.label) == labels.end();
+  });
 }
 
 }  // namespace gairl

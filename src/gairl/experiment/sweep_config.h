@@ -167,6 +167,10 @@ struct SweepGrid {
 // the paper's α for it.
 SweepGrid expand_sweep(const SweepConfig& sweep, const std::string& profile = "");
 
+// Keeps the runs of the tasks with these labels (`gairl sweep --tasks CO,MC`), in grid order.
+// ConfigError naming an unknown label and the sweep's labels.
+void select_tasks(SweepGrid& grid, const std::vector<std::string>& labels);
+
 // The stable name of a run.
 std::string run_name(const std::string& label, const std::string& env, const std::string& quality,
                      double alpha, int seed);

@@ -1,11 +1,15 @@
 // Run folder files: summary.json, monitor.csv, progress.csv, and the progress line.
 #include "gairl/rl/run_output.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 
 #include "gairl/core/error.h"
@@ -31,6 +35,29 @@ void ensure_dir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw IoError(fmt::format("{}: cannot create folder ({})", dir.string(), ec.message()));
+}
+
+RunFolderLock::RunFolderLock(const fs::path& dir) {
+  ensure_dir(dir);
+  const fs::path file = dir / "run.lock";
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw IoError(fmt::format("{}: cannot be created ({})", file.string(), std::strerror(errno)));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK)
+      throw IoError(fmt::format(
+          "{}: another gairl process is training this run folder ({} is locked); wait for it "
+          "to end, or use another folder",
+          dir.string(), file.string()));
+    throw IoError(fmt::format("{}: cannot be locked ({})", file.string(), std::strerror(err)));
+  }
+}
+
+RunFolderLock::~RunFolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the only descriptor releases the flock
 }
 
 nlohmann::json RunSummary::to_json() const {

@@ -27,6 +27,21 @@ std::filesystem::path default_run_dir(const std::string& env_id, const std::stri
 // Creates `dir` (and parents); IoError naming it when that fails.
 void ensure_dir(const std::filesystem::path& dir);
 
+// An exclusive hold on a run folder for as long as the object lives (an flock on DIR/run.lock,
+// released by the kernel when the process dies), so that two processes — two sweeps, a sweep and
+// a hand-started run — never train the same folder at once. Creates DIR. IoError naming the
+// folder when another process holds it, or when the lock file cannot be made.
+class RunFolderLock {
+ public:
+  explicit RunFolderLock(const std::filesystem::path& dir);
+  ~RunFolderLock();
+  RunFolderLock(const RunFolderLock&) = delete;
+  RunFolderLock& operator=(const RunFolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // summary.json. `extra` entries are merged in at the top level.
 struct RunSummary {
   std::string algo;
