@@ -5,9 +5,11 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <vector>
 
 #include "apps/command.h"
 #include "gairl/core/error.h"
@@ -21,6 +23,7 @@ namespace fs = std::filesystem;
 struct BenchArgs {
   std::string which = "all";
   int64_t td3_steps = 12'000;
+  int dqn_seeds = 5;
   bool keep = false;
 };
 
@@ -28,28 +31,53 @@ fs::path scratch_dir(const std::string& name) {
   return fs::temp_directory_path() / fmt::format("gairl-bench-{}-{}", name, ::getpid());
 }
 
+// The workload once per seed 0 … n−1 (its final evaluation depends on the seed: DQN with the
+// zoo's setting oscillates once it has learnt), then a line with the median wall time and the
+// seeds whose final evaluation reaches 475.
 void dqn_cartpole(const BenchArgs& a) {
-  TrainRequest req;
-  req.algo = "dqn";
-  req.config = find_data("configs/bench/sb3-zoo-dqn-cartpole.toml");
-  req.out_dir = scratch_dir("dqn");
-  req.progress = false;
-  const TrainResult r = run_training(req);
-  const auto& s = r.summary;
-  const double wall = s["wall_s"].get<double>();
-  const nlohmann::json line = {{"bench", "rl/dqn_cartpole_sb3_zoo"},
-                               {"wall_s", wall},
-                               {"env_steps", s["env_steps"]},
-                               {"gradient_steps", s["updates"]},
-                               {"env_steps_per_s", s["env_steps"].get<double>() / wall},
-                               {"eval_mean", s["eval"]["mean"]},
-                               {"eval_std", s["eval"]["std"]},
-                               {"eval_episodes", s["eval"]["episodes"]},
-                               {"sb3_2_2_1_wall_s", "159-179"},
-                               {"speedup_vs_sb3", 159.0 / wall}};
-  std::printf("%s\n", line.dump().c_str());
+  std::vector<double> walls;
+  nlohmann::json evals = nlohmann::json::array();
+  int reached = 0;
+  for (int seed = 0; seed < a.dqn_seeds; ++seed) {
+    TrainRequest req;
+    req.algo = "dqn";
+    req.config = find_data("configs/bench/sb3-zoo-dqn-cartpole.toml");
+    req.out_dir = scratch_dir(fmt::format("dqn-{}", seed));
+    req.seed = static_cast<uint64_t>(seed);
+    req.progress = false;
+    const TrainResult r = run_training(req);
+    const auto& s = r.summary;
+    const double wall = s["wall_s"].get<double>();
+    const double mean = s["eval"]["mean"].get<double>();
+    walls.push_back(wall);
+    evals.push_back(mean);
+    reached += mean >= 475 ? 1 : 0;
+    const nlohmann::json line = {{"bench", "rl/dqn_cartpole_sb3_zoo"},
+                                 {"seed", seed},
+                                 {"wall_s", wall},
+                                 {"env_steps", s["env_steps"]},
+                                 {"gradient_steps", s["updates"]},
+                                 {"env_steps_per_s", s["env_steps"].get<double>() / wall},
+                                 {"eval_mean", mean},
+                                 {"eval_std", s["eval"]["std"]},
+                                 {"eval_episodes", s["eval"]["episodes"]},
+                                 {"sb3_2_2_1_wall_s", "159-179"},
+                                 {"speedup_vs_sb3", 159.0 / wall}};
+    std::printf("%s\n", line.dump().c_str());
+    std::fflush(stdout);
+    if (!a.keep) fs::remove_all(req.out_dir);
+  }
+  std::sort(walls.begin(), walls.end());
+  const size_t n = walls.size();
+  const double median = n % 2 ? walls[n / 2] : (walls[n / 2 - 1] + walls[n / 2]) / 2;
+  const nlohmann::json summary = {{"bench", "rl/dqn_cartpole_sb3_zoo/summary"},
+                                  {"seeds", static_cast<int>(n)},
+                                  {"median_wall_s", median},
+                                  {"speedup_vs_sb3", 159.0 / median},
+                                  {"final_evals", evals},
+                                  {"seeds_reaching_475", reached}};
+  std::printf("%s\n", summary.dump().c_str());
   std::fflush(stdout);
-  if (!a.keep) fs::remove_all(req.out_dir);
 }
 
 void td3_hopper(const BenchArgs& a) {
@@ -83,6 +111,9 @@ const CommandRegistrar kBenchRl(90, [](CLI::App& root) {
   CLI::App* cmd = bench.add_subcommand("rl", "time the off-policy learners end to end");
   cmd->add_option("--case", a->which, "dqn-cartpole, td3-hopper or all (default)")
       ->check(CLI::IsMember({"dqn-cartpole", "td3-hopper", "all"}));
+  cmd->add_option("--dqn-seeds", a->dqn_seeds,
+                  "seeds 0 … N−1 of the DQN workload, one run each (default 5)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--td3-steps", a->td3_steps, "environment steps of the TD3 run (default 12000)");
   cmd->add_flag("--keep", a->keep, "keep the run folders (printed paths under the temp dir)");
   cmd->callback([a] {
