@@ -160,8 +160,16 @@ TEST_F(ReportTest, GairlOnlyRunsTakeTheOtherAgentsOfTheirSeedsFullRun) {
       EXPECT_TRUE(run.borrowed.empty()) << n;
     }
   }
+  EXPECT_EQ(g.agents.at("dqnd").from_alpha.size(), 1u);  // every seed from a full run at one α
+  EXPECT_TRUE(g.agents.at("gairl").from_alpha.empty());
+  EXPECT_TRUE(group(gs, "CS", 1.0).agents.at("dqnd").from_alpha.empty());
   const GroupAggregate& mc = group(gs, "MC", 2.0);
   EXPECT_EQ(mc.agents.size(), 1u);
+  // The HTML table marks the borrowed agents and says where they come from.
+  write_report(gs, dir_ / "out");
+  const std::string html = read_file(dir_ / "out" / "index.html");
+  EXPECT_NE(html.find("DQND †"), std::string::npos);
+  EXPECT_NE(html.find("trained GAIRL only"), std::string::npos);
 }
 
 TEST_F(ReportTest, WritesFiguresHtmlAndJson) {

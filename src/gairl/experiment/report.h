@@ -60,6 +60,9 @@ struct AgentAggregate {
   MeanCi variance;    // variance over the final policy's test runs (stability analysis)
   MeanCi env_steps, wall_s, feedback;  // env steps, wall time (s), feedback events used
   AlignedCurve curve;                  // learning curve, mean and CI per env step
+  // α of the runs this agent's numbers come from, when they are not the group's own
+  // (RunResult::borrowed); empty otherwise.
+  std::vector<double> from_alpha;
 };
 
 // The runs of one task at one α.

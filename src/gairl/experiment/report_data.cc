@@ -266,7 +266,7 @@ std::vector<GroupAggregate> aggregate(const LoadedResults& results) {
     g.demos_variance = mean_ci(dv);
     const double span = g.reference.optimal - g.reference.low;
     for (const std::string& a : agent_order()) {
-      std::vector<double> ret, norm, var, steps, wall, fb;
+      std::vector<double> ret, norm, var, steps, wall, fb, from_alpha;
       std::vector<CurveXY> curves;
       for (const RunResult* r : runs) {
         const auto& agents = r->summary["agents"];
@@ -283,6 +283,12 @@ std::vector<GroupAggregate> aggregate(const LoadedResults& results) {
                                     : json_number(f.value("part1_events", nlohmann::json()), 0));
         auto c = r->curves.find(a);
         if (c != r->curves.end()) curves.push_back(c->second);
+        auto b = r->borrowed.find(a);
+        if (b != r->borrowed.end())
+          for (const RunResult& o : results.runs)
+            if (o.dir == b->second &&
+                std::find(from_alpha.begin(), from_alpha.end(), o.alpha) == from_alpha.end())
+              from_alpha.push_back(o.alpha);
       }
       if (ret.empty()) continue;
       AgentAggregate& ag = g.agents[a];
@@ -293,6 +299,7 @@ std::vector<GroupAggregate> aggregate(const LoadedResults& results) {
       ag.wall_s = mean_ci(wall);
       ag.feedback = mean_ci(fb);
       ag.curve = align_curves(curves);
+      ag.from_alpha = from_alpha;
     }
     std::sort(g.seeds.begin(), g.seeds.end());
     groups.push_back(std::move(g));

@@ -251,21 +251,32 @@ std::string html_table(const GroupAggregate& g) {
       "<tr><td>demonstrations</td><td>{}</td><td>{}</td><td>{}</td><td>–</td><td>–</td>"
       "<td>–</td></tr>\n",
       ci_text(g.demos), ci_text(dn, 3), ci_text(g.demos_variance));
+  std::vector<double> borrowed_alphas;
   for (const std::string& a : agent_order()) {
     auto it = g.agents.find(a);
     if (it == g.agents.end()) continue;
     const AgentAggregate& ag = it->second;
+    for (double x : ag.from_alpha)
+      if (std::find(borrowed_alphas.begin(), borrowed_alphas.end(), x) == borrowed_alphas.end())
+        borrowed_alphas.push_back(x);
     t += fmt::format(
-        "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0f}</td><td>{:.1f}</td>"
+        "<tr><td>{}{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0f}</td><td>{:.1f}</td>"
         "<td>{:.0f}</td></tr>\n",
-        agent_title(a), ci_text(ag.ret), ci_text(ag.normalized, 3), ci_text(ag.variance),
-        ag.env_steps.mean, ag.wall_s.mean, ag.feedback.mean);
+        agent_title(a), ag.from_alpha.empty() ? "" : " †", ci_text(ag.ret),
+        ci_text(ag.normalized, 3), ci_text(ag.variance), ag.env_steps.mean, ag.wall_s.mean,
+        ag.feedback.mean);
   }
+  std::string borrowed_note;
+  if (!borrowed_alphas.empty())
+    borrowed_note = fmt::format(
+        "<p class=\"note\">† from the runs of the same seeds at α = {}: these agents do not "
+        "depend on α, and the runs at α = {} trained GAIRL only.</p>\n",
+        fmt::join(borrowed_alphas, ", "), g.alpha);
   t += fmt::format(
       "</table>\n<p class=\"note\">Optimal = {} (normalized 1), low = {} "
       "(normalized 0): {}.</p>\n",
       g.reference.optimal, g.reference.low, xml_escape(g.reference.source));
-  return t;
+  return t + borrowed_note;
 }
 
 bool have_program(const std::string& name) {
