@@ -338,8 +338,12 @@ TEST_F(HttpServerTest, TwentyWatchersSeeTheSameFrames) {
   auto extra = client().Get(("/api/events?token=" + kToken).c_str());
   ASSERT_TRUE(extra);
   EXPECT_EQ(extra->status, 503);
-  // Feedback still gets through with every stream open.
+  // Feedback still gets through with every stream open (on a shown step: on a loaded machine
+  // the watchers can all be connected before the driver has shown the first frame).
+  for (int i = 0; i < 400 && session_->state()["frames"].get<int64_t>() < 1; ++i)
+    std::this_thread::sleep_for(5ms);
   const int64_t f = session_->state()["frames"].get<int64_t>() - 1;
+  ASSERT_GE(f, 0) << "no frame shown in 2 s";
   auto r = post("/api/feedback",
                 R"({"value":1,"step_id":)" + std::to_string(f) + R"(,"client_time":1.0})");
   ASSERT_TRUE(r);
