@@ -179,7 +179,10 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
   // "dqnd@400": killed inside the DQND agent right after its first checkpoint at or past step 400
   // (512: collection phases are 256 steps; checkpoints every 200), with a curve point written
   // before it; the resumed run continues the agent from there.
-  for (const std::string stop : {"bc", "gairl", "gairl-mid", "dqnd@400"}) {
+  // "gairl@400": the same inside the GAIRL agent, whose checkpoint also holds H, B2, the feedback
+  // channel, the simulated trainer and the log's length: the resumed run's H, log and curves are
+  // those of the unbroken run.
+  for (const std::string stop : {"bc", "gairl", "gairl-mid", "dqnd@400", "gairl@400"}) {
     SCOPED_TRACE(stop);
     const fs::path d = fresh_dir("resume_" + stop.substr(0, stop.find('@')));
     GairlRunOptions first;
@@ -188,7 +191,10 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
     first.stop_after = stop == "gairl-mid" ? "gairl" : stop;
     EXPECT_THROW(run_gairl(c, first), InvalidState);
     EXPECT_FALSE(fs::exists(d / "summary.json"));
-    if (stop == "gairl-mid") fs::remove(d / "stages" / "gairl.json");
+    if (stop == "gairl-mid") {  // killed inside GAIRL before any checkpoint of it
+      fs::remove(d / "stages" / "gairl.json");
+      fs::remove(d / "stages" / "gairl.checkpoint.safetensors");
+    }
     // Without --resume the folder is refused; with it the run goes on.
     GairlRunOptions again;
     again.out_dir = d;
@@ -225,12 +231,15 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
     for (size_t i = 0; i < la.events.size(); ++i)
       ASSERT_EQ(la.events[i].step_id(), lb.events[i].step_id()) << i;
     EXPECT_GE(r.summary["resumed"].size(), 2u);  // Part 1 and at least BC
-    const bool from_checkpoint = stop == "dqnd@400";
-    EXPECT_EQ(r.summary["resumed"].dump().find("dqnd (from its checkpoint at step 512") !=
-                  std::string::npos,
-              from_checkpoint)
-        << r.summary["resumed"].dump();
-    EXPECT_FALSE(fs::exists(d / "stages" / "dqnd.checkpoint.safetensors"));  // removed when done
+    for (const std::string agent : {"dqnd", "gairl"}) {
+      const bool from_checkpoint = stop == agent + "@400";
+      EXPECT_EQ(r.summary["resumed"].dump().find(agent + " (from its checkpoint at step 512") !=
+                    std::string::npos,
+                from_checkpoint)
+          << r.summary["resumed"].dump();
+      // Removed when the agent is done.
+      EXPECT_FALSE(fs::exists(d / "stages" / (agent + ".checkpoint.safetensors")));
+    }
     // The log was cut back to Part 1's events only there; the whole first log is kept aside.
     EXPECT_EQ(fs::exists(d / "stages" / "feedback-attempt-1.jsonl"), stop == "gairl-mid");
     // Other settings are refused, naming the key.

@@ -37,6 +37,13 @@ class FeedbackSource {
   virtual ~FeedbackSource() = default;
   virtual void observe(const ShownStep& step) = 0;         // a step as it was shown
   virtual std::vector<FeedbackEvent> take_feedback() = 0;  // what arrived since the last call
+  // A checkpoint of the source's whole state (JSON), for an agent that resumes mid-training.
+  // Sources that cannot be resumed (a person) say so: checkpointable() false, and save_state /
+  // load_state throw InvalidState.
+  virtual bool checkpointable() const { return false; }
+  virtual nlohmann::json save_state() const;
+  // IoError naming `source` for a state this source did not write.
+  virtual void load_state(const nlohmann::json& state, const std::string& source);
 };
 
 }  // namespace gairl

@@ -193,4 +193,68 @@ HumanRewardTrainStats HumanRewardNet::train(const LabelledPairs& pairs, int upda
   return stats;
 }
 
+namespace {
+const Tensor& tensor_at(const TensorMap& t, const std::string& name, const std::string& source) {
+  auto it = t.find(name);
+  if (it == t.end()) throw IoError(fmt::format("{}: tensor '{}' is missing", source, name));
+  return it->second;
+}
+}  // namespace
+
+void LabelledPairs::save_state(TensorMap& tensors, nlohmann::json& state,
+                               const std::string& prefix) const {
+  tensors[prefix + "obs"] = Tensor::from_matrix(fb_obs_.leftCols(feedback_size_));
+  tensors[prefix + "act"] = Tensor::from_matrix(fb_act_.leftCols(feedback_size_));
+  tensors[prefix + "label"] = Tensor::from_vec(Vec(fb_label_.head(feedback_size_)));
+  tensors[prefix + "weight"] = Tensor::from_vec(Vec(fb_weight_.head(feedback_size_)));
+  state = {{"feedback", feedback_size_}, {"next", next_}, {"capacity", capacity_}};
+}
+
+void LabelledPairs::load_state(const TensorMap& tensors, const nlohmann::json& state,
+                               const std::string& prefix, const std::string& source) {
+  try {
+    const int n = state.at("feedback").get<int>(), next = state.at("next").get<int>();
+    if (state.at("capacity").get<int>() != capacity_ || n < 0 || n > capacity_ || next < 0 ||
+        next >= capacity_)
+      throw IoError(
+          fmt::format("{}: {}: a buffer of capacity {} with {} pairs, expected capacity {}", source,
+                      prefix, state.at("capacity").get<int>(), n, capacity_));
+    const std::string w = source + ": " + prefix;
+    tensor_at(tensors, prefix + "obs", source).expect(DType::kF32, {obs_dim_, n}, w + "obs");
+    tensor_at(tensors, prefix + "act", source).expect(DType::kF32, {act_dim_, n}, w + "act");
+    tensor_at(tensors, prefix + "label", source).expect(DType::kF32, {n}, w + "label");
+    tensor_at(tensors, prefix + "weight", source).expect(DType::kF32, {n}, w + "weight");
+    fb_obs_.leftCols(n) = tensor_at(tensors, prefix + "obs", source).to_matrix(w + "obs");
+    fb_act_.leftCols(n) = tensor_at(tensors, prefix + "act", source).to_matrix(w + "act");
+    fb_label_.head(n) = tensor_at(tensors, prefix + "label", source).to_vec(w + "label");
+    fb_weight_.head(n) = tensor_at(tensors, prefix + "weight", source).to_vec(w + "weight");
+    feedback_size_ = n;
+    next_ = next;
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(fmt::format("{}: malformed {} state ({})", source, prefix, e.what()));
+  }
+}
+
+void HumanRewardNet::save_state(TensorMap& tensors, nlohmann::json& state,
+                                const std::string& prefix) const {
+  tensors[prefix + "params"] = Tensor::from_vec(Vec(net_.params()));
+  opt_.save_state(tensors, prefix + "rmsprop/");
+  state = {{"rng_state", rng_.state()}, {"updates", updates_}};
+}
+
+void HumanRewardNet::load_state(const TensorMap& tensors, const nlohmann::json& state,
+                                const std::string& prefix, const std::string& source) {
+  try {
+    const Tensor& p = tensor_at(tensors, prefix + "params", source);
+    p.expect(DType::kF32, {static_cast<int64_t>(net_.num_params())},
+             source + ": " + prefix + "params");
+    net_.set_params(p.to_vec(source + ": " + prefix + "params"));
+    opt_.load_state(tensors, prefix + "rmsprop/", source);
+    rng_.set_state(state.at("rng_state").get<std::string>());
+    updates_ = state.at("updates").get<int64_t>();
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(fmt::format("{}: malformed {} state ({})", source, prefix, e.what()));
+  }
+}
+
 }  // namespace gairl

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "gairl/core/types.h"
 #include "gairl/nn/mlp.h"
 #include "gairl/nn/optim.h"
+#include "gairl/nn/tensor.h"
 #include "gairl/rl/reward_model.h"
 
 namespace gairl {
@@ -60,6 +62,13 @@ class LabelledPairs {
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }
 
+  // The feedback pairs (not the demonstrations, which a resumed run adds again) as tensors
+  // PREFIX{obs,act,label,weight} plus the ring position, for a checkpoint; load_state restores
+  // them into a buffer of the same dimensions and capacity (IoError naming `source` otherwise).
+  void save_state(TensorMap& tensors, nlohmann::json& state, const std::string& prefix) const;
+  void load_state(const TensorMap& tensors, const nlohmann::json& state, const std::string& prefix,
+                  const std::string& source);
+
  private:
   int obs_dim_, act_dim_, capacity_;
   int demos_ = 0;
@@ -98,6 +107,12 @@ class HumanRewardNet {
   int scale() const { return scale_; }
   int64_t updates() const { return updates_; }
   const HumanRewardNetConfig& config() const { return config_; }
+
+  // Weights, RMSprop state, minibatch RNG and update count, for a checkpoint (tensors under
+  // PREFIX); load_state restores them into a net of the same shape (IoError naming `source`).
+  void save_state(TensorMap& tensors, nlohmann::json& state, const std::string& prefix) const;
+  void load_state(const TensorMap& tensors, const nlohmann::json& state, const std::string& prefix,
+                  const std::string& source);
 
  private:
   void check(const Mat& obs, const Mat& actions, const char* what) const;

@@ -164,4 +164,58 @@ std::vector<FeedbackEvent> SimulatedTrainer::take_feedback() {
   return out;
 }
 
+nlohmann::json FeedbackSource::save_state() const {
+  throw InvalidState("this feedback source cannot be checkpointed (a person's feedback)");
+}
+
+void FeedbackSource::load_state(const nlohmann::json&, const std::string& source) {
+  throw InvalidState(fmt::format("{}: this feedback source cannot be resumed", source));
+}
+
+nlohmann::json SimulatedTrainer::save_state() const {
+  nlohmann::json presses = nlohmann::json::array(), ready = nlohmann::json::array(),
+                 shown = nlohmann::json::array();
+  for (const Press& p : pending_)
+    presses.push_back({p.index, p.value, p.judged.episode, p.judged.step, p.time});
+  for (const FeedbackEvent& e : ready_) ready.push_back(to_json(e));
+  for (const ShownTime& t : shown_) shown.push_back({t.id.episode, t.id.step, t.time});
+  const SimulatedTrainerStats& c = stats_;
+  return {{"format", "simulated-trainer"},
+          {"env", env_id_},
+          {"rng_state", rng_.state()},
+          {"stats",
+           {c.observed, c.presses, c.delivered, c.events, c.positive, c.negative, c.goals,
+            c.failures, c.mistakes, c.dropped}},
+          {"pending", presses},
+          {"ready", ready},
+          {"shown", shown},
+          {"last_time", last_time_}};
+}
+
+void SimulatedTrainer::load_state(const nlohmann::json& j, const std::string& source) {
+  try {
+    if (j.value("format", "") != "simulated-trainer" || j.at("env").get<std::string>() != env_id_)
+      throw IoError(fmt::format("{}: not a simulated trainer's state for {}", source, env_id_));
+    rng_.set_state(j.at("rng_state").get<std::string>());
+    const auto c = j.at("stats").get<std::vector<int64_t>>();
+    if (c.size() != 10)
+      throw IoError(fmt::format("{}: simulated trainer stats: 10 counts", source));
+    stats_ = {c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9]};
+    pending_.clear();
+    for (const auto& p : j.at("pending"))
+      pending_.push_back(Press{p.at(0).get<int64_t>(), p.at(1).get<double>(),
+                               StepId{p.at(2).get<int>(), p.at(3).get<int>()},
+                               p.at(4).get<double>()});
+    ready_.clear();
+    for (const auto& e : j.at("ready")) ready_.push_back(feedback_event_from_json(e, source));
+    shown_.clear();
+    for (const auto& t : j.at("shown"))
+      shown_.push_back(
+          ShownTime{StepId{t.at(0).get<int>(), t.at(1).get<int>()}, t.at(2).get<double>()});
+    last_time_ = j.at("last_time").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(fmt::format("{}: malformed simulated trainer state ({})", source, e.what()));
+  }
+}
+
 }  // namespace gairl

@@ -73,6 +73,9 @@ class SimulatedTrainer : public FeedbackSource {
   // shown times go backwards.
   void observe(const ShownStep& step) override;
   std::vector<FeedbackEvent> take_feedback() override;
+  bool checkpointable() const override { return true; }
+  nlohmann::json save_state() const override;  // RNG, counts, presses not yet due, …
+  void load_state(const nlohmann::json& state, const std::string& source) override;
 
   int64_t events_used() const { return stats_.presses; }  // counted against the budget
   int64_t pending() const { return static_cast<int64_t>(pending_.size()); }  // pressed, not due

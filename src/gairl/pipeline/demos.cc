@@ -35,13 +35,14 @@ Dataset builtin_demos(const std::string& env_id, const std::string& quality, int
   d.info.dataset_id = "gairl/CartPole-v1/controller-suboptimal-v0";
   d.info.algorithm_name = "linear state feedback with 40% random actions (hand-written)";
   Rng rng(seed ^ 0x5bd1e995ULL);
-  record_discrete_episodes(*env, episodes, seed,
-                           [&rng](const Vec& obs) {
-                             int a = cartpole_controller_action(obs);
-                             if (rng.bernoulli(kSuboptimalRandomShare)) a = rng.integer(2);
-                             return a;
-                           },
-                           d);
+  record_discrete_episodes(
+      *env, episodes, seed,
+      [&rng](const Vec& obs) {
+        int a = cartpole_controller_action(obs);
+        if (rng.bernoulli(kSuboptimalRandomShare)) a = rng.integer(2);
+        return a;
+      },
+      d);
   return d;
 }
 

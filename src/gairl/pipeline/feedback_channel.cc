@@ -96,4 +96,63 @@ void FeedbackChannel::flush() {
   if (on_train_) on_train_(st);
 }
 
+void FeedbackChannel::save_state(TensorMap& tensors, nlohmann::json& state,
+                                 const std::string& prefix) const {
+  const int n = static_cast<int>(order_.size());
+  Mat obs(n > 0 ? history_.at(order_.front()).obs.size() : 0, n);
+  Mat act(act_space_.flat_dim(), n);
+  nlohmann::json ids = nlohmann::json::array(), pending = nlohmann::json::array();
+  for (int k = 0; k < n; ++k) {
+    const Pair& p = history_.at(order_[k]);
+    obs.col(k) = p.obs;
+    act.col(k) = p.action;
+    ids.push_back({order_[k].episode, order_[k].step});
+  }
+  for (const FeedbackEvent& e : pending_) pending.push_back(to_json(e));
+  tensors[prefix + "history_obs"] = Tensor::from_matrix(obs);
+  tensors[prefix + "history_act"] = Tensor::from_matrix(act);
+  state = {{"offset", offset_},  {"max_episode", max_episode_},
+           {"shown", shown_},    {"last_press", last_press_},
+           {"counts", counts_},  {"history", ids},
+           {"pending", pending}, {"source", source_.save_state()}};
+}
+
+void FeedbackChannel::load_state(const TensorMap& tensors, const nlohmann::json& state,
+                                 const std::string& prefix, const std::string& source) {
+  try {
+    offset_ = state.at("offset").get<int>();
+    max_episode_ = state.at("max_episode").get<int>();
+    shown_ = state.at("shown").get<int64_t>();
+    last_press_ = state.at("last_press").get<int64_t>();
+    counts_ = state.at("counts").get<FeedbackCounts>();
+    const nlohmann::json& ids = state.at("history");
+    auto find = [&](const std::string& name) -> const Tensor& {
+      auto it = tensors.find(prefix + name);
+      if (it == tensors.end())
+        throw IoError(fmt::format("{}: tensor '{}{}' is missing", source, prefix, name));
+      return it->second;
+    };
+    const Mat obs = find("history_obs").to_matrix(source + ": " + prefix + "history_obs");
+    const Mat act = find("history_act").to_matrix(source + ": " + prefix + "history_act");
+    if (obs.cols() != static_cast<Eigen::Index>(ids.size()) || act.cols() != obs.cols() ||
+        act.rows() != act_space_.flat_dim())
+      throw IoError(fmt::format("{}: {}history: {} steps, {} observations, {} actions of {}",
+                                source, prefix, ids.size(), obs.cols(), act.cols(), act.rows()));
+    history_.clear();
+    order_.clear();
+    for (size_t k = 0; k < ids.size(); ++k) {
+      const StepId id{ids[k].at(0).get<int>(), ids[k].at(1).get<int>()};
+      history_[id] =
+          Pair{obs.col(static_cast<Eigen::Index>(k)), act.col(static_cast<Eigen::Index>(k))};
+      order_.push_back(id);
+    }
+    pending_.clear();
+    for (const auto& e : state.at("pending"))
+      pending_.push_back(feedback_event_from_json(e, source));
+    source_.load_state(state.at("source"), source);
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(fmt::format("{}: malformed feedback channel state ({})", source, e.what()));
+  }
+}
+
 }  // namespace gairl

@@ -19,6 +19,7 @@
 #include "gairl/feedback/feedback_log.h"
 #include "gairl/feedback/feedback_source.h"
 #include "gairl/feedback/human_reward_net.h"
+#include "gairl/nn/tensor.h"
 
 namespace gairl {
 
@@ -57,6 +58,13 @@ class FeedbackChannel {
   void flush();
 
   const FeedbackCounts& counts() const { return counts_; }
+
+  // The channel's state for a checkpoint inside Part 2 (display clock, step history, feedback not
+  // yet stored, counts; the source's state under "source"); load_state restores it. H and the
+  // buffers are saved by their owners.
+  void save_state(TensorMap& tensors, nlohmann::json& state, const std::string& prefix) const;
+  void load_state(const TensorMap& tensors, const nlohmann::json& state, const std::string& prefix,
+                  const std::string& source);
   // Called after each round of H updates with its stats (the live page's loss).
   void set_on_train(std::function<void(const HumanRewardTrainStats&)> f) {
     on_train_ = std::move(f);

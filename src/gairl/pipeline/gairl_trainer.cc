@@ -318,14 +318,30 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   header.meta = {{"seed", c.seed}, {"source", c.feedback.source}};
   std::unique_ptr<FeedbackLog> flog;
   nlohmann::json part1_record;
+  // The GAIRL agent checkpoints inside Part 2 too when its feedback source can be saved (the
+  // simulated trainer; not a person): with the loop's state go H, B2, the channel and the
+  // source, and the feedback log's length.
+  const AgentCheckpoints gairl_ck = agent_checkpoints(
+      stages.dir(), "gairl", source.checkpointable() ? o.checkpoint_every : 0, o.stop_after);
+  std::optional<LoadedAgentCheckpoint> gairl_from;
   if (!resuming) {
     flog = FeedbackLog::create(log_path, header);
   } else {
     part1_record = stages.load("part1");
     if (!stage_done("gairl")) {
-      // The GAIRL agent's Part 2 runs again: the log goes back to its length after Part 1 (the
-      // deterministic source gives the same events again).
-      truncate_log(log_path, part1_record.at("log_bytes").get<uint64_t>(), stages.dir());
+      // The GAIRL agent's Part 2 runs again, from its checkpoint if it has one: the log goes
+      // back to its length then, or after Part 1 (the deterministic source gives the same
+      // events again).
+      uint64_t log_bytes = part1_record.at("log_bytes").get<uint64_t>();
+      if (gairl_ck.every > 0 && fs::exists(gairl_ck.file)) {
+        gairl_from = load_agent_checkpoint(gairl_ck.file);
+        try {
+          log_bytes = gairl_from->state.at("gairl").at("log_bytes").get<uint64_t>();
+        } catch (const nlohmann::json::exception& e) {
+          throw IoError(fmt::format("{}: GAIRL fields: {}", gairl_ck.file.string(), e.what()));
+        }
+      }
+      truncate_log(log_path, log_bytes, stages.dir());
       flog = FeedbackLog::reopen(log_path);
     }
   }
@@ -358,7 +374,8 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
                                      s.result.obs, s.result.reward)});
   });
   std::unique_ptr<Env> eval_env = make_env(c.env);
-  Curve gairl_curve(o.out_dir / "curves" / "gairl.csv", !stage_done("gairl"));
+  // From a GAIRL checkpoint the curve file already holds Part 1's points and Part 2's up to it.
+  Curve gairl_curve(o.out_dir / "curves" / "gairl.csv", !stage_done("gairl") && !gairl_from);
   Curve gail_curve(o.out_dir / "curves" / "gail.csv", !stage_done("gail"));
   int64_t next_curve = c.eval.curve_freq;
   auto curve_point = [&](Curve& a, Curve* b, const char* name) {
@@ -455,18 +472,44 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
 
   // ---- Part 2: GAIRL ----
   const nlohmann::json gairl_record = stage("gairl", [&] {
-    const auto t = std::chrono::steady_clock::now();
     channel.set_buffer(&b2);
     channel.start_part(channel.next_episode());
     phase = "part2";
     GairlReward reward(d_frozen, h_live, c.alpha);
     FeedbackChannel* ch = c.feedback.part2 ? &channel : nullptr;
     const int episode_offset = channel.next_episode();
-    Part2Result r = run_part2(c, reward, child_seed(seed, 10), gairl_curve, part1_steps, ch, log,
-                              "gairl", &o.on_step, episode_offset);
+    AgentCheckpoints ck = gairl_ck;
+    ck.extra = [&](TensorMap& tensors, nlohmann::json& state) {
+      nlohmann::json hs, bs, cs;
+      h.save_state(tensors, hs, "gairl/h/");
+      b2.save_state(tensors, bs, "gairl/b2/");
+      channel.save_state(tensors, cs, "gairl/channel/");
+      state["gairl"] = {{"h", hs},
+                        {"b2", bs},
+                        {"channel", cs},
+                        {"log_bytes", static_cast<uint64_t>(fs::file_size(log_path))}};
+    };
+    if (gairl_from) {
+      const std::string where = gairl_ck.file.string();
+      const int64_t at = gairl_from->state.at("loop").at("env_steps").get<int64_t>();
+      try {
+        const nlohmann::json& g = gairl_from->state.at("gairl");
+        h.load_state(gairl_from->tensors, g.at("h"), "gairl/h/", where);
+        b2.load_state(gairl_from->tensors, g.at("b2"), "gairl/b2/", where);
+        channel.load_state(gairl_from->tensors, g.at("channel"), "gairl/channel/", where);
+      } catch (const nlohmann::json::exception& e) {
+        throw IoError(fmt::format("{}: GAIRL fields: {}", where, e.what()));
+      }
+      gairl_curve = Curve::reopen(o.out_dir / "curves" / "gairl.csv", gairl_from->curve_bytes);
+      say(fmt::format("gairl: continuing from its checkpoint at step {}", at));
+      resumed.push_back(fmt::format("gairl (from its checkpoint at step {})", at));
+    }
+    Part2Result r =
+        run_part2(c, reward, child_seed(seed, 10), gairl_curve, part1_steps, ch, log, "gairl",
+                  &o.on_step, episode_offset, &ck, gairl_from ? &*gairl_from : nullptr);
     nlohmann::json a = r.final;
     a["env_steps"] = part1_steps + r.env_steps;
-    a["wall_s"] = part1_wall + seconds_since(t);
+    a["wall_s"] = part1_wall + r.wall_s;
     a["part1"] = {{"env_steps", part1_steps},
                   {"converged", converged},
                   {"rounds", part1_rounds},
@@ -481,16 +524,13 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
                           {"feedback", channel.counts()},
                           {"h_params", to_json_array(h.net().params())}};
   });
+  fs::remove(gairl_ck.file);  // the stage's record replaces it
   // ---- DQND/TD3D (c_gail only) and DQNH/TD3H (H as Part 1 left it, only) ----
   // Their reward is fixed, so they checkpoint inside their training too (AgentCheckpoints): a
   // resumed run continues such an agent from its last checkpoint.
   auto part2_baseline = [&](const RewardModel& reward, uint64_t stream, const std::string& name) {
-    AgentCheckpoints ck;
-    ck.file = stages.dir() / (name + ".checkpoint.safetensors");
-    ck.every = o.checkpoint_every;
-    const std::string stop_prefix = name + "@";
-    if (o.stop_after.rfind(stop_prefix, 0) == 0)
-      ck.stop_at = std::stoll(o.stop_after.substr(stop_prefix.size()));
+    const AgentCheckpoints ck =
+        agent_checkpoints(stages.dir(), name, o.checkpoint_every, o.stop_after);
     stage(name, [&] {
       const fs::path curve_path = o.out_dir / "curves" / (name + ".csv");
       std::optional<LoadedAgentCheckpoint> from;

@@ -89,10 +89,21 @@ void CheckpointObserver::after_phase(OffPolicyLoop& loop, const PhaseEvent& e) {
   state["stage"] = {{"curve_bytes", curve_.bytes()},
                     {"wall_s", wall_before_ + seconds_since(t0_)},
                     {"next_checkpoint", next_}};
+  if (ck_.extra) ck_.extra(tensors, state);
   save_state_file(ck_.file, tensors, state);
   if (ck_.stop_at >= 0 && e.env_steps >= ck_.stop_at)
     throw InvalidState(fmt::format(
         "run stopped at step {} of an agent, after its checkpoint (stop_after)", e.env_steps));
+}
+
+AgentCheckpoints agent_checkpoints(const fs::path& stages, const std::string& name, int64_t every,
+                                   const std::string& stop_after) {
+  AgentCheckpoints ck;
+  ck.file = stages / (name + ".checkpoint.safetensors");
+  ck.every = every;
+  const std::string prefix = name + "@";
+  if (stop_after.rfind(prefix, 0) == 0) ck.stop_at = std::stoll(stop_after.substr(prefix.size()));
+  return ck;
 }
 
 LoadedAgentCheckpoint load_agent_checkpoint(const fs::path& file) {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -67,7 +68,15 @@ struct AgentCheckpoints {
   std::filesystem::path file;  // stages/<agent>.checkpoint.safetensors
   int64_t every = 0;           // env steps between checkpoints; 0 = none
   int64_t stop_at = -1;        // test hook: InvalidState after the first checkpoint at or past it
+  // More state to save with the loop's (the GAIRL agent: H, its buffer, the feedback channel and
+  // source, the feedback log's length); empty for the agents with a fixed reward.
+  std::function<void(TensorMap&, nlohmann::json&)> extra;
 };
+
+// AgentCheckpoints for agent `name` under STAGES: the file, the interval, and the stop hook of
+// GairlRunOptions::stop_after ("<name>@<step>").
+AgentCheckpoints agent_checkpoints(const std::filesystem::path& stages, const std::string& name,
+                                   int64_t every, const std::string& stop_after);
 
 // Writes the checkpoints of AgentCheckpoints after the loop's phases.
 class CheckpointObserver : public LoopObserver {
