@@ -78,16 +78,17 @@ const CommandRegistrar kRun(20, [](CLI::App& root) {
                   "override a setting, e.g. --set alpha=0.5 --set part2.total_steps=20000");
   cmd->add_option("--out", args->out, "run folder (default: runs/{env}__gairl__{seed}__{time})");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress on stderr");
-  cmd->add_flag("--resume", args->resume,
-                "continue the run in --out DIR if it was killed (finished agents are kept, the "
-                "DQND/TD3D and DQNH/TD3H agents continue from their last checkpoint; Part 1 is "
-                "computed again); starts it if DIR holds none");
+  cmd->add_flag(
+      "--resume", args->resume,
+      "continue the run in --out DIR if it was killed (finished agents are kept, the "
+      "GAIRL, DQND/TD3D and DQNH/TD3H agents continue from their last checkpoint; Part 1 is "
+      "computed again); starts it if DIR holds none");
   cmd->add_flag("--gairl-only", args->gairl_only,
                 "train Part 1 and the GAIRL agent only (no BC, GAIL, DQND/TD3D, DQNH/TD3H): "
                 "what an α sweep needs at the α values whose other agents ran already");
   cmd->add_option("--checkpoint-every", args->checkpoint_every,
-                  "env steps between checkpoints inside the DQND/TD3D and DQNH/TD3H agents' "
-                  "training (default 100000; 0 = none)")
+                  "env steps between checkpoints inside the GAIRL (simulated trainer only), "
+                  "DQND/TD3D and DQNH/TD3H agents' training (default 100000; 0 = none)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([args] { run_gairl_command(*args); });
 });
