@@ -172,6 +172,24 @@ TEST_F(ReportTest, GairlOnlyRunsTakeTheOtherAgentsOfTheirSeedsFullRun) {
   EXPECT_NE(html.find("trained GAIRL only"), std::string::npos);
 }
 
+// Fig. 1 leaves out an α that has fewer seeds than the task's other α values (its agents'
+// means would differ by the seeds drawn, not by α) and says so under the figure.
+TEST_F(ReportTest, AlphaFigureLeavesOutAnAlphaWithFewerSeeds) {
+  fake_run(dir_ / "runs" / "CS__a2__s0", "suboptimal", 2.0, 0, 480, 0, 100, {{1000, 5}});
+  const std::vector<GroupAggregate> gs = aggregate(load_results({dir_ / "runs"}));
+  write_report(gs, dir_ / "report");
+  const std::string alpha = read_file(dir_ / "report" / "alpha-sweep.svg");
+  size_t lines = 0;
+  for (size_t at = alpha.find("class=\"alpha-line\""); at != std::string::npos;
+       at = alpha.find("class=\"alpha-line\"", at + 1))
+    ++lines;
+  EXPECT_EQ(lines, 5u);                             // still the CS panel, α 0.5 and 1
+  EXPECT_EQ(alpha.find(">2<"), std::string::npos);  // no α = 2 tick
+  EXPECT_NE(alpha.find("CS α = 2 (1 of 3 seeds)"), std::string::npos);
+  const std::string html = read_file(dir_ / "report" / "index.html");
+  EXPECT_NE(html.find("CS α = 2 (1 of 3 seeds)"), std::string::npos);
+}
+
 TEST_F(ReportTest, WritesFiguresHtmlAndJson) {
   const std::vector<GroupAggregate> gs = aggregate(load_results({dir_ / "runs"}));
   const ReportFiles f = write_report(gs, dir_ / "report");

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "gairl/core/error.h"
@@ -112,7 +113,7 @@ std::string curves_svg(const GroupAggregate& g) {
 
 // Fig. 1: normalized final performance of the five agents against α, a panel per task.
 std::string alpha_svg(const std::vector<GroupAggregate>& groups,
-                      const std::vector<std::string>& labels) {
+                      const std::vector<std::string>& labels, const std::string& note) {
   const int cols = std::min<int>(3, static_cast<int>(labels.size()));
   const int rows = (static_cast<int>(labels.size()) + cols - 1) / cols;
   const int pw = 300, ph = 210;
@@ -168,6 +169,7 @@ std::string alpha_svg(const std::vector<GroupAggregate>& groups,
          "Final mean true return per 100 episodes, normalized (R − low)/(optimal − low); "
          "bars: 95 % CI over seeds.",
          11);
+  if (!note.empty()) f.text(90, y + 58, note, 11);
   return f.str();
 }
 
@@ -310,17 +312,36 @@ ReportFiles write_report(const std::vector<GroupAggregate>& groups, const fs::pa
     figures.push_back({name, caption});
   };
   const std::vector<const GroupAggregate*> main = main_groups(groups);
-  // Fig. 1 when some task was run at several α.
-  std::vector<std::string> alpha_labels;
+  // Fig. 1 when some task was run at several α. An α with fewer seeds than the task's
+  // best-covered α is left out (its agents' means would differ by the seeds, not by α) and named
+  // under the figure.
+  std::map<std::string, size_t> most_seeds;
+  for (const GroupAggregate& g : groups)
+    most_seeds[g.label] = std::max(most_seeds[g.label], g.seeds.size());
+  std::vector<GroupAggregate> alpha_groups;
+  std::vector<std::string> left_out;
   for (const GroupAggregate& g : groups) {
+    if (g.seeds.size() == most_seeds[g.label])
+      alpha_groups.push_back(g);
+    else
+      left_out.push_back(fmt::format("{} α = {} ({} of {} seeds)", g.label, g.alpha, g.seeds.size(),
+                                     most_seeds[g.label]));
+  }
+  std::vector<std::string> alpha_labels;
+  for (const GroupAggregate& g : alpha_groups) {
     int n = 0;
-    for (const GroupAggregate& h : groups) n += h.label == g.label;
+    for (const GroupAggregate& h : alpha_groups) n += h.label == g.label;
     if (n >= 2 && (alpha_labels.empty() || alpha_labels.back() != g.label))
       alpha_labels.push_back(g.label);
   }
+  const std::string note =
+      left_out.empty() ? ""
+                       : fmt::format("Left out, with fewer seeds than the task's other α: {}.",
+                                     fmt::join(left_out, "; "));
   if (!alpha_labels.empty())
-    save("alpha-sweep.svg", alpha_svg(groups, alpha_labels),
-         "Fig. 1: effect of α on the five agents' normalized final performance.");
+    save("alpha-sweep.svg", alpha_svg(alpha_groups, alpha_labels, note),
+         "Fig. 1: effect of α on the five agents' normalized final performance." +
+             (note.empty() ? std::string() : " " + note));
   for (const GroupAggregate* g : main) {
     bool any = false;
     for (const auto& [a, ag] : g->agents) any = any || (interactive(a) && !ag.curve.x.empty());
