@@ -193,14 +193,6 @@ HumanRewardTrainStats HumanRewardNet::train(const LabelledPairs& pairs, int upda
   return stats;
 }
 
-namespace {
-const Tensor& tensor_at(const TensorMap& t, const std::string& name, const std::string& source) {
-  auto it = t.find(name);
-  if (it == t.end()) throw IoError(fmt::format("{}: tensor '{}' is missing", source, name));
-  return it->second;
-}
-}  // namespace
-
 void LabelledPairs::save_state(TensorMap& tensors, nlohmann::json& state,
                                const std::string& prefix) const {
   tensors[prefix + "obs"] = Tensor::from_matrix(fb_obs_.leftCols(feedback_size_));

@@ -115,4 +115,11 @@ Mat Tensor::to_matrix(const std::string& what) const {
       v.data(), shape[0], shape[1]);
 }
 
+const Tensor& tensor_at(const TensorMap& tensors, const std::string& name,
+                        const std::string& source) {
+  auto it = tensors.find(name);
+  if (it == tensors.end()) throw IoError(fmt::format("{}: tensor '{}' is missing", source, name));
+  return it->second;
+}
+
 }  // namespace gairl

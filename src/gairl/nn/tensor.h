@@ -49,6 +49,9 @@ struct Tensor {
 
 // Sorted by name, as safetensors orders names.
 using TensorMap = std::map<std::string, Tensor>;
+// tensors[name]; IoError "<source>: tensor '<name>' is missing" when it is not there.
+const Tensor& tensor_at(const TensorMap& tensors, const std::string& name,
+                        const std::string& source);
 // The __metadata__ entry of a safetensors file: string → string.
 using TensorMetadata = std::map<std::string, std::string>;
 

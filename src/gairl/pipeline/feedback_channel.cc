@@ -126,14 +126,10 @@ void FeedbackChannel::load_state(const TensorMap& tensors, const nlohmann::json&
     last_press_ = state.at("last_press").get<int64_t>();
     counts_ = state.at("counts").get<FeedbackCounts>();
     const nlohmann::json& ids = state.at("history");
-    auto find = [&](const std::string& name) -> const Tensor& {
-      auto it = tensors.find(prefix + name);
-      if (it == tensors.end())
-        throw IoError(fmt::format("{}: tensor '{}{}' is missing", source, prefix, name));
-      return it->second;
-    };
-    const Mat obs = find("history_obs").to_matrix(source + ": " + prefix + "history_obs");
-    const Mat act = find("history_act").to_matrix(source + ": " + prefix + "history_act");
+    const Mat obs = tensor_at(tensors, prefix + "history_obs", source)
+                        .to_matrix(source + ": " + prefix + "history_obs");
+    const Mat act = tensor_at(tensors, prefix + "history_act", source)
+                        .to_matrix(source + ": " + prefix + "history_act");
     if (obs.cols() != static_cast<Eigen::Index>(ids.size()) || act.cols() != obs.cols() ||
         act.rows() != act_space_.flat_dim())
       throw IoError(fmt::format("{}: {}history: {} steps, {} observations, {} actions of {}",

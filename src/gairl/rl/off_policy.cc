@@ -217,14 +217,12 @@ void OffPolicyLoop::load_state(const TensorMap& tensors, const nlohmann::json& s
     // Replay the unfinished episode: the same RNG state and actions reproduce the same state.
     env_.rng().set_state(l.at("episode_rng_state").get<std::string>());
     start_episode();
-    auto it = tensors.find("loop/episode_actions");
-    if (it == tensors.end())
-      throw IoError(fmt::format("{}: tensor 'loop/episode_actions' is missing", source));
+    const Tensor& episode_actions = tensor_at(tensors, "loop/episode_actions", source);
     const int dim = act_space_.flat_dim();
-    if (it->second.shape.size() != 2 || it->second.shape[1] != dim)
+    if (episode_actions.shape.size() != 2 || episode_actions.shape[1] != dim)
       throw IoError(fmt::format("{}: loop/episode_actions is {}, expected [steps, {}]", source,
-                                it->second.describe(), dim));
-    const std::vector<float> actions = it->second.to_f32(source + ": loop/episode_actions");
+                                episode_actions.describe(), dim));
+    const std::vector<float> actions = episode_actions.to_f32(source + ": loop/episode_actions");
     for (size_t off = 0; off < actions.size(); off += dim) {
       const Action a = act_space_.decode(actions.data() + off);
       StepResult r = env_.step(a);
@@ -238,10 +236,7 @@ void OffPolicyLoop::load_state(const TensorMap& tensors, const nlohmann::json& s
                         episode_length_));
       obs_ = std::move(r.obs);
     }
-    auto obs_it = tensors.find("loop/obs");
-    if (obs_it == tensors.end())
-      throw IoError(fmt::format("{}: tensor 'loop/obs' is missing", source));
-    const Vec saved = obs_it->second.to_vec(source + ": loop/obs");
+    const Vec saved = tensor_at(tensors, "loop/obs", source).to_vec(source + ": loop/obs");
     if (saved.size() != obs_.size() || saved != obs_)
       throw InvalidState(fmt::format(
           "{}: replaying the unfinished episode of {} did not reproduce the saved observation "
