@@ -200,6 +200,14 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
     again.out_dir = d;
     EXPECT_THROW(run_gairl(c, again), ConfigError);
     again.resume = true;
+    if (stop == "bc") {
+      // A record written before a setting existed (gail.discriminator.reward came later) resumes:
+      // the missing setting is its default, which is how that run ran.
+      const fs::path rec = d / "stages" / "config.json";
+      nlohmann::json j = nlohmann::json::parse(file_text(rec));
+      ASSERT_EQ(j["gail"]["discriminator"].erase("reward"), 1u);
+      std::ofstream(rec, std::ios::trunc) << j.dump(1);
+    }
     if (stop == "dqnd@400") {
       // A damaged agent checkpoint is an error naming the file; the intact one then resumes.
       const fs::path ck = d / "stages" / "dqnd.checkpoint.safetensors";
@@ -251,6 +259,16 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
       ADD_FAILURE() << "other settings were accepted";
     } catch (const ConfigError& e) {
       EXPECT_NE(std::string(e.what()).find("'alpha'"), std::string::npos) << e.what();
+    }
+    // A nested setting is named by its whole path.
+    other = small;
+    other.push_back("gail.discriminator.reward=logit");
+    try {
+      run_gairl(load_gairl_config({}, other), again);
+      ADD_FAILURE() << "other settings were accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("'gail.discriminator.reward'"), std::string::npos)
+          << e.what();
     }
     fs::remove_all(d);
   }

@@ -265,7 +265,8 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
                     o.out_dir.string()));
   const bool resuming = o.resume && stages.done("part1");
   if (resuming) {
-    const nlohmann::json was = stages.load("config");
+    const nlohmann::json was =
+        with_defaults(stages.load("config"), settings_to_json(GairlRunConfig{}));
     if (was != config_json)
       throw ConfigError(fmt::format(
           "--resume {}: the run was started with other settings ('{}' differs); use the same "

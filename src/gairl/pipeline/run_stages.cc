@@ -58,11 +58,29 @@ void Stages::save(const std::string& name, const nlohmann::json& j) const {
 }
 
 std::string first_difference(const nlohmann::json& a, const nlohmann::json& b) {
-  for (const auto& [k, v] : a.items())
-    if (!b.contains(k) || b[k] != v) return k;
+  for (const auto& [k, v] : a.items()) {
+    if (!b.contains(k)) return k;
+    if (b[k] == v) continue;
+    if (v.is_object() && b[k].is_object()) {
+      const std::string inner = first_difference(v, b[k]);
+      if (inner != "?") return k + "." + inner;
+    }
+    return k;
+  }
   for (const auto& [k, v] : b.items())
     if (!a.contains(k)) return k;
   return "?";
+}
+
+nlohmann::json with_defaults(nlohmann::json record, const nlohmann::json& defaults) {
+  if (!record.is_object() || !defaults.is_object()) return record;
+  for (const auto& [k, v] : defaults.items()) {
+    if (!record.contains(k))
+      record[k] = v;
+    else
+      record[k] = with_defaults(std::move(record[k]), v);
+  }
+  return record;
 }
 
 void truncate_log(const fs::path& log, uint64_t bytes, const fs::path& stages) {

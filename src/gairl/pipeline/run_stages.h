@@ -52,8 +52,14 @@ class Stages {
   std::filesystem::path dir_;
 };
 
-// The first top-level key whose value differs ("?" when none does), for the resume error.
+// The dotted path of the first setting whose value differs ("gail.discriminator.reward"; "?"
+// when none does), for the resume error.
 std::string first_difference(const nlohmann::json& a, const nlohmann::json& b);
+
+// `record` with every key it lacks taken from `defaults`, recursively. A run's saved settings
+// predate the settings added since; a new setting's default keeps the earlier behaviour, so the
+// run ran with it, and resuming that run must not fail on the missing key.
+nlohmann::json with_defaults(nlohmann::json record, const nlohmann::json& defaults);
 
 // Cuts the feedback log back to `bytes` (its length after Part 1). The whole log is copied to
 // STAGES/feedback-attempt-<k>.jsonl first: nothing a run wrote is lost.
