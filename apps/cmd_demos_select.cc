@@ -19,6 +19,7 @@
 
 #include "apps/command.h"
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 #include "gairl/envs/env.h"
 #include "gairl/envs/registry.h"
 #include "gairl/rl/evaluate.h"
@@ -37,16 +38,6 @@ struct SelectArgs {
   uint64_t seed = 2'000'000;
 };
 
-nlohmann::json read_json(const fs::path& f) {
-  std::ifstream in(f);
-  if (!in) throw IoError(fmt::format("{}: not found", f.string()));
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw IoError(fmt::format("{}: not valid JSON ({})", f.string(), e.what()));
-  }
-}
-
 void copy_policy(const fs::path& from, const fs::path& to, const std::string& quality,
                  const nlohmann::json& facts) {
   Policy p = Policy::load(from);
@@ -64,7 +55,7 @@ void copy_policy(const fs::path& from, const fs::path& to, const std::string& qu
 
 void run_select(const SelectArgs& a) {
   const fs::path run(a.run_dir);
-  const nlohmann::json summary = read_json(run / "summary.json");
+  const nlohmann::json summary = read_json_file(run / "summary.json");
   const auto& evals = summary.at("evaluations");
   if (evals.empty()) throw IoError(fmt::format("{}: the run has no evaluations", a.run_dir));
   const std::string env_id = summary.at("env").get<std::string>();
@@ -104,9 +95,10 @@ void run_select(const SelectArgs& a) {
     }
   }
   if (sub_step < 0)
-    throw IoError(fmt::format("{}: no evaluation at or below the fraction {} (random {:.1f}, "
-                              "best {:.1f})",
-                              a.run_dir, a.fraction, random.mean, best));
+    throw IoError(
+        fmt::format("{}: no evaluation at or below the fraction {} (random {:.1f}, "
+                    "best {:.1f})",
+                    a.run_dir, a.fraction, random.mean, best));
   const fs::path sub_dir = run / "evals" / fmt::format("step_{:09d}", sub_step);
   if (!fs::exists(sub_dir))
     throw IoError(

@@ -16,6 +16,7 @@
 
 #include "apps/command.h"
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 #include "gairl/core/rng.h"
 #include "gairl/envs/registry.h"
 #include "gairl/envs/replay.h"
@@ -53,18 +54,8 @@ void run_list() {
     fmt::print("{:<{}}  {:<{}}  {:<{}}  {}\n", r.id, w[0], r.obs, w[1], r.act, w[2], r.limit);
 }
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(fmt::format("{}: cannot open for reading", path));
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw IoError(fmt::format("{}: not valid JSON: {}", path, e.what()));
-  }
-}
-
 void run_replay(const std::string& in_path, const std::string& out_path) {
-  const nlohmann::json doc = read_json(in_path);
+  const nlohmann::json doc = read_json_file(in_path);
   std::vector<ReplayComparison> cmp;
   const nlohmann::json out = replay_document(doc, in_path, &cmp);
 

@@ -11,6 +11,7 @@
 
 #include "apps/command.h"
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/rl/run_output.h"
 
@@ -41,9 +42,8 @@ void run_gairl_command(const RunArgs& a) {
                       ": already holds a run (feedback.jsonl); --resume continues it");
   if (a.resume && std::filesystem::exists(dir / "summary.json")) {
     // A finished run: nothing to do but show its table.
-    std::ifstream in(dir / "summary.json");
-    const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
-    if (!s.is_discarded() && s.contains("agents") && s.contains("feedback")) {
+    const nlohmann::json s = read_json_file_or_null(dir / "summary.json");
+    if (s.is_object() && s.contains("agents") && s.contains("feedback")) {
       std::printf("%s", format_gairl_table(s).c_str());
       std::printf("run folder %s: finished already, nothing to resume\n", dir.string().c_str());
       return;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 #include "gairl/experiment/report.h"
 #include "gairl/pipeline/gairl_trainer.h"
 
@@ -74,12 +75,6 @@ std::string paper_label(const std::string& env, const std::string& quality) {
 
 namespace {
 
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream f(p);
-  if (!f) return nlohmann::json();
-  return nlohmann::json::parse(f, nullptr, false);
-}
-
 double json_number(const nlohmann::json& j, double fallback = std::nan("")) {
   if (j.is_number()) return j.get<double>();
   if (j.is_string()) {
@@ -111,7 +106,7 @@ CurveXY read_curve(const fs::path& p) {
 }
 
 void add_run(const fs::path& dir, LoadedResults& out) {
-  nlohmann::json s = read_json(dir / "summary.json");
+  nlohmann::json s = read_json_file_or_null(dir / "summary.json");
   if (!s.is_object() || !s.contains("agents") || !s["agents"].is_object()) {
     out.skipped.push_back(dir.string());
     return;
@@ -122,7 +117,7 @@ void add_run(const fs::path& dir, LoadedResults& out) {
   r.seed = s.value("seed", 0);
   r.alpha = json_number(s.value("alpha", nlohmann::json()), 0);
   r.quality = s.contains("config") ? s["config"].value("demo_quality", "") : "";
-  const nlohmann::json meta = read_json(dir / "run.json");
+  const nlohmann::json meta = read_json_file_or_null(dir / "run.json");
   r.label = meta.is_object() ? meta.value("label", "") : "";
   if (r.label.empty()) r.label = paper_label(r.env, r.quality);
   if (meta.is_object() && meta.contains("quality")) r.quality = meta["quality"].get<std::string>();
@@ -134,7 +129,7 @@ void add_run(const fs::path& dir, LoadedResults& out) {
 }
 
 void read_sweep_meta(const fs::path& p, LoadedResults& out) {
-  const nlohmann::json j = read_json(p);
+  const nlohmann::json j = read_json_file_or_null(p);
   if (!j.is_object() || !j.contains("tasks")) return;
   for (const auto& t : j["tasks"]) {
     const std::string label = t.value("label", "");

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 
 namespace gairl {
 
@@ -101,9 +102,7 @@ std::string format_duration(double s) {
 }
 
 bool run_finished(const fs::path& dir) {
-  std::ifstream f(dir / "summary.json");
-  if (!f) return false;
-  const nlohmann::json j = nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
+  const nlohmann::json j = read_json_file_or_null(dir / "summary.json");
   return j.is_object() && j.contains("agents") && j["agents"].is_object();
 }
 
@@ -124,8 +123,7 @@ SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& o) {
     rep.name = r.name;
     if (run_finished(r.dir)) {
       // A finished folder counts only if it was made with the same arguments.
-      std::ifstream f(r.dir / "run.json");
-      const nlohmann::json prev = f ? nlohmann::json::parse(f, nullptr, false) : nlohmann::json();
+      const nlohmann::json prev = read_json_file_or_null(r.dir / "run.json");
       if (prev.is_object() && prev.contains("args") && prev["args"] != r.to_json()["args"]) {
         rep.outcome = RunOutcome::kConflict;
         rep.detail = fmt::format(

@@ -6,9 +6,10 @@
 #include <sstream>
 
 #include "gairl/core/error.h"
-#include "gairl/nn/safetensors.h"
+#include "gairl/core/json_file.h"
 #include "gairl/core/settings.h"
 #include "gairl/imitation/discriminator.h"
+#include "gairl/nn/safetensors.h"
 #include "gairl/rl/policy.h"
 #include "gairl/rl/tensor_file.h"
 
@@ -46,17 +47,8 @@ void Discriminator::save(const fs::path& dir) const {
 Discriminator Discriminator::load(const fs::path& dir) {
   const fs::path jf = dir / "discriminator.json";
   const std::string js = jf.string();
-  std::ifstream in(jf);
-  if (!in)
-    throw IoError(fmt::format("{}: not found (is {} a discriminator folder?)", js, dir.string()));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ss.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw IoError(fmt::format("{}: not valid JSON ({})", js, e.what()));
-  }
+  const nlohmann::json j =
+      read_json_file(jf, fmt::format("is {} a discriminator folder?", dir.string()));
   auto field = [&](const char* key) -> const nlohmann::json& {
     if (!j.is_object() || !j.contains(key))
       throw IoError(fmt::format("{}: field '{}' is missing", js, key));

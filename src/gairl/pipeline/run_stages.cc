@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 #include "gairl/rl/tensor_file.h"
 
 namespace gairl {
@@ -44,9 +45,8 @@ void Curve::add(int64_t steps, const EvalResult& r) {
 }
 
 nlohmann::json Stages::load(const std::string& name) const {
-  std::ifstream in(file(name));
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (!in || j.is_discarded() || !j.is_object())
+  nlohmann::json j = read_json_file_or_null(file(name));
+  if (!j.is_object())
     throw IoError(
         fmt::format("{}: not a stage record (JSON object); {}", file(name).string(), kStartAfresh));
   return j;

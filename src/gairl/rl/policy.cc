@@ -3,8 +3,6 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/rl/policy.h"
 
-#include "gairl/nn/safetensors.h"
-
 #include <fmt/format.h>
 
 #include <cmath>
@@ -13,6 +11,8 @@
 #include <sstream>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
+#include "gairl/nn/safetensors.h"
 #include "gairl/rl/tensor_file.h"
 
 namespace gairl {
@@ -210,16 +210,7 @@ Policy Policy::load(const fs::path& dir) {
         fmt::format("{}: not a folder (a policy folder holds policy.json and "
                     "model.safetensors)",
                     dir.string()));
-  std::ifstream in(jf);
-  if (!in) throw IoError(fmt::format("{}: not found (is {} a policy folder?)", js, dir.string()));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ss.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw IoError(fmt::format("{}: not valid JSON ({})", js, e.what()));
-  }
+  const nlohmann::json j = read_json_file(jf, fmt::format("is {} a policy folder?", dir.string()));
   if (!j.is_object()) throw IoError(fmt::format("{}: must hold a JSON object", js));
   auto field = [&](const char* key) -> const nlohmann::json& {
     auto it = j.find(key);
