@@ -190,6 +190,32 @@ TEST_F(ReportTest, AlphaFigureLeavesOutAnAlphaWithFewerSeeds) {
   EXPECT_NE(html.find("CS α = 2 (1 of 3 seeds)"), std::string::npos);
 }
 
+// Fig. 1's y range follows the means, not the intervals: a wide interval is cut at the frame, and
+// a mean below −1 is marked on the bottom frame with its value.
+TEST_F(ReportTest, AlphaFigureKeepsItsRangeForTheMeans) {
+  const double gairl[] = {-2000, -1000, 0};  // normalized −4, −2, 0: mean −2, CI ±4.97
+  for (int s = 0; s < 3; ++s)
+    fake_run(dir_ / "runs" / ("CS__a05__s" + std::to_string(s)), "suboptimal", 0.5, s, gairl[s], 0,
+             100, {{1000, 1}});
+  const std::vector<GroupAggregate> gs = aggregate(load_results({dir_ / "runs"}));
+  EXPECT_NEAR(group(gs, "CS", 0.5).agents.at("gairl").normalized.mean, -2, 1e-12);
+  write_report(gs, dir_ / "report");
+  const std::string alpha = read_file(dir_ / "report" / "alpha-sweep.svg");
+  EXPECT_NE(alpha.find("class=\"off-scale\""), std::string::npos);
+  EXPECT_NE(alpha.find(">-2.00<"), std::string::npos);
+  // The axis goes down to −1 (its tick), not to the mean or the interval.
+  EXPECT_NE(alpha.find(">-1<"), std::string::npos);
+  EXPECT_EQ(alpha.find(">-2<"), std::string::npos);
+  EXPECT_EQ(alpha.find(">-6<"), std::string::npos);
+  // Every error bar is clipped to its panel.
+  const std::regex bar("<path class=\"errorbar\"[^>]*>");
+  size_t bars = 0;
+  for (auto it = std::sregex_iterator(alpha.begin(), alpha.end(), bar);
+       it != std::sregex_iterator(); ++it, ++bars)
+    EXPECT_NE(it->str().find("clip-path="), std::string::npos) << it->str();
+  EXPECT_EQ(bars, 10u);  // five agents at two α values
+}
+
 TEST_F(ReportTest, WritesFiguresHtmlAndJson) {
   const std::vector<GroupAggregate> gs = aggregate(load_results({dir_ / "runs"}));
   const ReportFiles f = write_report(gs, dir_ / "report");

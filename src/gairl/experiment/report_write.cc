@@ -129,13 +129,19 @@ std::string alpha_svg(const std::vector<GroupAggregate>& groups,
     SvgPanel p{90.0 + static_cast<double>(k % cols) * (pw + 90),
                40.0 + static_cast<double>(k / cols) * (ph + 90), double(pw), double(ph)};
     std::vector<std::string> xl;
+    // The range holds the means, down to kFloor; error bars reaching further are cut at the frame
+    // (three seeds make t = 4.3 intervals: LunarLander's DQNH reached −13), and a mean below the
+    // floor is marked on the bottom frame with its value, so one diverged agent does not flatten
+    // the others.
+    constexpr double kFloor = -1;  // as far below the low reference as the optimum is above it
     p.y_lo = 0;
     p.y_hi = 1.05;
     for (const GroupAggregate* g : gs) {
       xl.push_back(fmt::format("{}", g->alpha));
       for (const auto& [a, ag] : g->agents) {
-        p.y_lo = std::min(p.y_lo, ag.normalized.lo());
-        p.y_hi = std::max(p.y_hi, ag.normalized.hi());
+        if (std::isnan(ag.normalized.mean)) continue;
+        p.y_lo = std::min(p.y_lo, std::max(kFloor, ag.normalized.mean));
+        p.y_hi = std::max(p.y_hi, ag.normalized.mean);
       }
     }
     f.axes(p, "α", "normalized final return", fmt::format("{} ({})", labels[k], gs[0]->env), xl);
@@ -150,9 +156,12 @@ std::string alpha_svg(const std::vector<GroupAggregate>& groups,
         if (it == gs[i]->agents.end()) continue;
         const MeanCi& m = it->second.normalized;
         x.push_back(static_cast<double>(i) + dx);
-        y.push_back(m.mean);
+        y.push_back(std::max(m.mean, p.y_lo));
         f.error_bar(p, x.back(), m.lo(), m.hi(), series_colour(a));
-        f.marker(p, x.back(), m.mean, series_colour(a));
+        if (m.mean < p.y_lo)
+          f.off_scale_marker(p, x.back(), series_colour(a), fmt::format("{:.2f}", m.mean));
+        else
+          f.marker(p, x.back(), m.mean, series_colour(a));
       }
       if (x.empty()) continue;
       f.line(p, x, y, series_colour(a), 1.5, "", "alpha-line");
@@ -167,7 +176,7 @@ std::string alpha_svg(const std::vector<GroupAggregate>& groups,
   f.legend(90, y, legend, width - 110);
   f.text(90, y + 40,
          "Final mean true return per 100 episodes, normalized (R − low)/(optimal − low); "
-         "bars: 95 % CI over seeds.",
+         "bars: 95 % CI over seeds, cut at the frame; ▼: a mean below −1, with its value.",
          11);
   if (!note.empty()) f.text(90, y + 58, note, 11);
   return f.str();

@@ -136,8 +136,9 @@ void SvgFigure::line(const SvgPanel& p, const std::vector<double>& x, const std:
     pts += fmt::format("{:.1f},{:.1f} ", p.px(x[i]), p.py(y[i]));
   body_ += fmt::format(
       "<polyline class=\"{}\" points=\"{}\" fill=\"none\" stroke=\"{}\" "
-      "stroke-width=\"{}\"{}/>\n",
-      css_class, pts, colour, width, dash.empty() ? "" : " stroke-dasharray=\"" + dash + "\"");
+      "stroke-width=\"{}\"{}{}/>\n",
+      css_class, pts, colour, width, dash.empty() ? "" : " stroke-dasharray=\"" + dash + "\"",
+      clip_attr(p));
 }
 
 void SvgFigure::band(const SvgPanel& p, const std::vector<double>& x, const std::vector<double>& lo,
@@ -168,13 +169,22 @@ void SvgFigure::error_bar(const SvgPanel& p, double x, double lo, double hi,
   const double xx = p.px(x);
   body_ += fmt::format(
       "<path class=\"errorbar\" d=\"M{0:.1f},{1:.1f}V{2:.1f}M{3:.1f},{1:.1f}H{4:.1f}M{3:.1f},"
-      "{2:.1f}H{4:.1f}\" stroke=\"{5}\" fill=\"none\"/>\n",
-      xx, p.py(lo), p.py(hi), xx - 3, xx + 3, colour);
+      "{2:.1f}H{4:.1f}\" stroke=\"{5}\" fill=\"none\"{6}/>\n",
+      xx, p.py(lo), p.py(hi), xx - 3, xx + 3, colour, clip_attr(p));
 }
 
 void SvgFigure::marker(const SvgPanel& p, double x, double y, const std::string& colour) {
   body_ += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3\" fill=\"{}\"/>\n", p.px(x),
                        p.py(y), colour);
+}
+
+void SvgFigure::off_scale_marker(const SvgPanel& p, double x, const std::string& colour,
+                                 const std::string& value) {
+  const double xx = p.px(x), yy = p.top + p.height;
+  body_ += fmt::format(
+      "<path class=\"off-scale\" d=\"M{:.1f},{:.1f}L{:.1f},{:.1f}L{:.1f},{:.1f}Z\" fill=\"{}\"/>\n",
+      xx - 4, yy - 8, xx + 4, yy - 8, xx, yy, colour);
+  text(xx + 5, yy - 10, value, 9, "start", fmt::format(" fill=\"{}\"", colour));
 }
 
 void SvgFigure::bar(const SvgPanel& p, double x, double half_width, double y,

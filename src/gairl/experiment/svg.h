@@ -33,6 +33,7 @@ class SvgFigure {
   // `x_labels` non-empty: categorical x at 0, 1, … with those labels.
   void axes(SvgPanel& p, const std::string& x_label, const std::string& y_label,
             const std::string& title, const std::vector<std::string>& x_labels = {});
+  // Lines, bands and error bars are cut at the panel's frame.
   void line(const SvgPanel& p, const std::vector<double>& x, const std::vector<double>& y,
             const std::string& colour, double width = 2, const std::string& dash = "",
             const std::string& css_class = "line");
@@ -44,6 +45,9 @@ class SvgFigure {
   void hband(const SvgPanel& p, double lo, double hi, const std::string& colour, double opacity);
   void error_bar(const SvgPanel& p, double x, double lo, double hi, const std::string& colour);
   void marker(const SvgPanel& p, double x, double y, const std::string& colour);
+  // A mean below the panel's range: a downward triangle on the bottom frame, labelled `value`.
+  void off_scale_marker(const SvgPanel& p, double x, const std::string& colour,
+                        const std::string& value);
   void bar(const SvgPanel& p, double x, double half_width, double y, const std::string& colour,
            const std::string& css_class = "bar");
   void text(double x, double y, const std::string& s, int size = 12,
