@@ -336,11 +336,7 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
       uint64_t log_bytes = part1_record.at("log_bytes").get<uint64_t>();
       if (gairl_ck.every > 0 && fs::exists(gairl_ck.file)) {
         gairl_from = load_agent_checkpoint(gairl_ck.file);
-        try {
-          log_bytes = gairl_from->state.at("gairl").at("log_bytes").get<uint64_t>();
-        } catch (const nlohmann::json::exception& e) {
-          throw IoError(fmt::format("{}: GAIRL fields: {}", gairl_ck.file.string(), e.what()));
-        }
+        log_bytes = gairl_checkpoint_log_bytes(*gairl_from, gairl_ck.file);
       }
       truncate_log(log_path, log_bytes, stages.dir());
       flog = FeedbackLog::reopen(log_path);
@@ -479,28 +475,14 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     GairlReward reward(d_frozen, h_live, c.alpha);
     FeedbackChannel* ch = c.feedback.part2 ? &channel : nullptr;
     const int episode_offset = channel.next_episode();
+    const GairlCheckpointParts parts{h, b2, channel};
     AgentCheckpoints ck = gairl_ck;
     ck.extra = [&](TensorMap& tensors, nlohmann::json& state) {
-      nlohmann::json hs, bs, cs;
-      h.save_state(tensors, hs, "gairl/h/");
-      b2.save_state(tensors, bs, "gairl/b2/");
-      channel.save_state(tensors, cs, "gairl/channel/");
-      state["gairl"] = {{"h", hs},
-                        {"b2", bs},
-                        {"channel", cs},
-                        {"log_bytes", static_cast<uint64_t>(fs::file_size(log_path))}};
+      parts.save(tensors, state, static_cast<uint64_t>(fs::file_size(log_path)));
     };
     if (gairl_from) {
-      const std::string where = gairl_ck.file.string();
       const int64_t at = gairl_from->state.at("loop").at("env_steps").get<int64_t>();
-      try {
-        const nlohmann::json& g = gairl_from->state.at("gairl");
-        h.load_state(gairl_from->tensors, g.at("h"), "gairl/h/", where);
-        b2.load_state(gairl_from->tensors, g.at("b2"), "gairl/b2/", where);
-        channel.load_state(gairl_from->tensors, g.at("channel"), "gairl/channel/", where);
-      } catch (const nlohmann::json::exception& e) {
-        throw IoError(fmt::format("{}: GAIRL fields: {}", where, e.what()));
-      }
+      parts.load(*gairl_from, gairl_ck.file);
       gairl_curve = Curve::reopen(o.out_dir / "curves" / "gairl.csv", gairl_from->curve_bytes);
       say(fmt::format("gairl: continuing from its checkpoint at step {}", at));
       resumed.push_back(fmt::format("gairl (from its checkpoint at step {})", at));

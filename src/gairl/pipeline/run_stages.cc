@@ -144,4 +144,35 @@ LoadedAgentCheckpoint load_agent_checkpoint(const fs::path& file) {
   return c;
 }
 
+void GairlCheckpointParts::save(TensorMap& tensors, nlohmann::json& state,
+                                uint64_t log_bytes) const {
+  nlohmann::json hs, bs, cs;
+  h.save_state(tensors, hs, "gairl/h/");
+  b2.save_state(tensors, bs, "gairl/b2/");
+  channel.save_state(tensors, cs, "gairl/channel/");
+  state["gairl"] = {{"h", hs}, {"b2", bs}, {"channel", cs}, {"log_bytes", log_bytes}};
+}
+
+void GairlCheckpointParts::load(const LoadedAgentCheckpoint& ck,
+                                const std::filesystem::path& ck_file) const {
+  const std::string where = ck_file.string();
+  try {
+    const nlohmann::json& g = ck.state.at("gairl");
+    h.load_state(ck.tensors, g.at("h"), "gairl/h/", where);
+    b2.load_state(ck.tensors, g.at("b2"), "gairl/b2/", where);
+    channel.load_state(ck.tensors, g.at("channel"), "gairl/channel/", where);
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(fmt::format("{}: GAIRL fields: {}", where, e.what()));
+  }
+}
+
+uint64_t gairl_checkpoint_log_bytes(const LoadedAgentCheckpoint& ck,
+                                    const std::filesystem::path& ck_file) {
+  try {
+    return ck.state.at("gairl").at("log_bytes").get<uint64_t>();
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(fmt::format("{}: GAIRL fields: {}", ck_file.string(), e.what()));
+  }
+}
+
 }  // namespace gairl

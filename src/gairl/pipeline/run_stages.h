@@ -1,6 +1,6 @@
 // The bookkeeping of a `gairl run` folder that lets a killed run resume: learning-curve files,
 // stage records (DIR/stages/<name>.json), the feedback log's cut-back, and the in-agent
-// checkpoints of the agents with a fixed reward (DQND/TD3D, DQNH/TD3H).
+// checkpoints of the off-policy agents (DQND/TD3D, DQNH/TD3H, and GAIRL with its feedback state).
 #pragma once
 
 #include <chrono>
@@ -11,7 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "gairl/feedback/human_reward_net.h"
 #include "gairl/nn/tensor.h"
+#include "gairl/pipeline/feedback_channel.h"
 #include "gairl/rl/evaluate.h"
 #include "gairl/rl/off_policy.h"
 
@@ -111,5 +113,20 @@ struct LoadedAgentCheckpoint {
 };
 // IoError naming the file when it is not an agent checkpoint or its fields are missing.
 LoadedAgentCheckpoint load_agent_checkpoint(const std::filesystem::path& file);
+
+// The GAIRL agent's part of its checkpoint, beside the loop's (state["gairl"], tensors under
+// "gairl/"): H (weights, RMSprop, RNG), B2's feedback pairs, the feedback channel with its source,
+// and the feedback log's length when the checkpoint was written.
+struct GairlCheckpointParts {
+  HumanRewardNet& h;
+  LabelledPairs& b2;
+  FeedbackChannel& channel;
+  void save(TensorMap& tensors, nlohmann::json& state, uint64_t log_bytes) const;
+  // IoError naming `ck_file` when a field is missing or does not fit.
+  void load(const LoadedAgentCheckpoint& ck, const std::filesystem::path& ck_file) const;
+};
+// The feedback log's length saved in a GAIRL checkpoint (the log is cut back to it on resume).
+uint64_t gairl_checkpoint_log_bytes(const LoadedAgentCheckpoint& ck,
+                                    const std::filesystem::path& ck_file);
 
 }  // namespace gairl
