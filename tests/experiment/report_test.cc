@@ -8,6 +8,7 @@
 #include <regex>
 
 #include "gairl/core/error.h"
+#include "gairl/pipeline/gairl_trainer.h"
 #include "test_dir.h"
 
 namespace gairl {
@@ -262,6 +263,41 @@ TEST_F(ReportTest, SweepReferencesOverrideTheBuiltIn) {
   EXPECT_EQ(g.reference.source, "measured");
   EXPECT_NEAR(g.agents.at("gairl").normalized.mean, (450.0 - 50) / 200, 1e-12);
   EXPECT_NEAR(group(gs, "CO", 1.0).reference.optimal, 500, 0);  // other labels keep theirs
+}
+
+// One label is one experiment: runs of other settings (a reduced budget beside the full one) or
+// the same run twice are refused, naming both folders; a setting added after a run was made
+// counts as its default.
+TEST_F(ReportTest, RefusesToAverageRunsOfOtherSettingsOrTheSameRunTwice) {
+  auto message = [&](const std::vector<fs::path>& dirs) -> std::string {
+    try {
+      load_results(dirs);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  // Explicitly at the default: the same experiment as the fixture's runs, which leave it out.
+  const fs::path same = dir_ / "more" / "CS__a1__s3";
+  fake_run(same, "suboptimal", 1.0, 3, 450, 0, 100, {{1000, 1}});
+  nlohmann::json s = nlohmann::json::parse(read_file(same / "summary.json"));
+  s["config"]["gail"]["total_steps"] = GairlRunConfig{}.gail.total_steps;
+  write_file(same / "summary.json", s.dump());
+  EXPECT_EQ(message({dir_ / "runs", dir_ / "more"}), "(accepted)");
+  // Another budget.
+  s["config"]["gail"]["total_steps"] = 1234;
+  write_file(same / "summary.json", s.dump());
+  std::string e = message({dir_ / "runs", dir_ / "more"});
+  EXPECT_NE(e.find("'gail.total_steps': "), std::string::npos) << e;
+  EXPECT_NE(e.find(" and 1234)"), std::string::npos) << e;
+  EXPECT_NE(e.find(same.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("are both CS"), std::string::npos) << e;
+  // The same label, α and seed twice.
+  fs::remove_all(dir_ / "more");
+  fake_run(dir_ / "copy" / "CS__a1__s0", "suboptimal", 1.0, 0, 400, 10, 100, {{1000, 1}});
+  e = message({dir_ / "runs", dir_ / "copy"});
+  EXPECT_NE(e.find("are both CS α = 1 seed 0"), std::string::npos) << e;
+  EXPECT_NE(e.find((dir_ / "copy" / "CS__a1__s0").string()), std::string::npos) << e;
 }
 
 TEST_F(ReportTest, BadInput) {

@@ -39,11 +39,16 @@ struct RunResult {
   // Agents this run did not train (`gairl run --gairl-only`, a sweep's baselines_once) taken
   // from the run of the same label, quality and seed at another α that did: agent → its folder.
   std::map<std::string, std::filesystem::path> borrowed;
+  // The run's settings without seed and α (settings added since it ran at their defaults): what
+  // the runs of one label share.
+  nlohmann::json settings;
 };
 
 // Every finished run at or below `dirs` (folders holding summary.json). References come from
 // any sweep-*.json found there (a task's `optimal`/`low`), else builtin_reference. IoError for a
-// path that does not exist; ConfigError when nothing finished is found.
+// path that does not exist; ConfigError when nothing finished is found, when two runs of one
+// label were run with other settings (a reduced and a full budget: their seeds must not be
+// averaged), or when one label, α and seed is there twice; both name the folders.
 struct LoadedResults {
   std::vector<RunResult> runs;
   std::map<std::string, TaskReference> references;  // by label

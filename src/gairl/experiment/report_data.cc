@@ -6,11 +6,13 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
 #include "gairl/experiment/report.h"
 #include "gairl/pipeline/gairl_trainer.h"
+#include "gairl/pipeline/run_stages.h"
 
 namespace gairl {
 
@@ -121,6 +123,12 @@ void add_run(const fs::path& dir, LoadedResults& out) {
   r.label = meta.is_object() ? meta.value("label", "") : "";
   if (r.label.empty()) r.label = paper_label(r.env, r.quality);
   if (meta.is_object() && meta.contains("quality")) r.quality = meta["quality"].get<std::string>();
+  static const nlohmann::json kDefaults = settings_to_json(GairlRunConfig{});
+  r.settings = with_defaults(
+      s.contains("config") && s["config"].is_object() ? s["config"] : nlohmann::json::object(),
+      kDefaults);
+  r.settings.erase("seed");
+  r.settings.erase("alpha");
   r.summary = std::move(s);
   if (fs::is_directory(dir / "curves"))
     for (const auto& e : fs::directory_iterator(dir / "curves"))
@@ -150,6 +158,43 @@ void read_sweep_meta(const fs::path& p, LoadedResults& out) {
     }
     if (!std::isnan(low)) ref.low = low;
     if (!label.empty() && !std::isnan(ref.optimal)) out.references[label] = ref;
+  }
+}
+
+// The value at a dotted path ("gail.total_steps") as text, for messages.
+std::string value_at(const nlohmann::json& j, const std::string& path) {
+  const nlohmann::json* v = &j;
+  for (size_t at = 0; at <= path.size();) {
+    const size_t dot = std::min(path.find('.', at), path.size());
+    const std::string key = path.substr(at, dot - at);
+    if (!v->is_object() || !v->contains(key)) return "(none)";
+    v = &(*v)[key];
+    at = dot + 1;
+  }
+  return v->dump();
+}
+
+// One label is one experiment: its runs share their settings but seed and α, and each α and
+// seed is there once. Otherwise averaging over "seeds" would mix budgets or count a run twice.
+void check_one_experiment_per_label(const LoadedResults& out) {
+  std::map<std::string, const RunResult*> first;
+  std::map<std::tuple<std::string, double, int>, const RunResult*> seen;
+  for (const RunResult& r : out.runs) {
+    auto [it, fresh] = first.emplace(r.label, &r);
+    if (!fresh && it->second->settings != r.settings) {
+      const std::string key = first_difference(it->second->settings, r.settings);
+      throw ConfigError(fmt::format(
+          "report: {} and {} are both {} but were run with other settings ('{}': {} and {}); "
+          "report them separately, or give their sweeps' tasks different labels",
+          it->second->dir.string(), r.dir.string(), r.label, key,
+          value_at(it->second->settings, key), value_at(r.settings, key)));
+    }
+    auto [jt, once] = seen.emplace(std::make_tuple(r.label, r.alpha, r.seed), &r);
+    if (!once)
+      throw ConfigError(fmt::format(
+          "report: {} and {} are both {} α = {} seed {} (the same run twice?); give only one "
+          "of them",
+          jt->second->dir.string(), r.dir.string(), r.label, r.alpha, r.seed));
   }
 }
 
@@ -200,6 +245,7 @@ LoadedResults load_results(const std::vector<fs::path>& dirs) {
     found.erase(std::unique(found.begin(), found.end()), found.end());
     for (const fs::path& run : found) add_run(run, out);
   }
+  check_one_experiment_per_label(out);
   borrow_alpha_free_agents(out);
   if (out.runs.empty())
     throw ConfigError(
