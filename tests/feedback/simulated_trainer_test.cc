@@ -98,6 +98,36 @@ TEST(SimulatedTrainerTest, BudgetIsRespected) {
   EXPECT_TRUE(run(none, 500, 1).empty());
 }
 
+// part1_budget keeps the rest of the budget for Part 2: presses stop at it until start_part2(),
+// then go on to the whole budget; a checkpoint keeps the part.
+TEST(SimulatedTrainerTest, Part1BudgetKeepsTheRestForPart2) {
+  SimulatedTrainerConfig c;
+  c.budget = 50;
+  c.part1_budget = 20;
+  c.delay = DelayKind::kNone;
+  SimulatedTrainer t("CartPole-v1", prefers_one(), c, 3);
+  for (int k = 0; k < 2000; ++k) t.observe(step_at(k, 1));
+  EXPECT_EQ(t.events_used(), 20);
+  ShownStep fail = step_at(2000, 1);  // no -N either while Part 1's share is spent
+  fail.terminated = true;
+  t.observe(fail);
+  EXPECT_EQ(t.events_used(), 20);
+  EXPECT_EQ(t.take_feedback().size(), 20u);
+  SimulatedTrainer copy("CartPole-v1", prefers_one(), c, 99);
+  t.start_part2();
+  copy.load_state(t.save_state(), "state");  // in Part 2, with Part 1's presses counted
+  for (SimulatedTrainer* x : {&t, &copy}) {
+    for (int k = 3000; k < 5000; ++k) x->observe(step_at(k, 1));
+    EXPECT_EQ(x->events_used(), 50);  // the whole budget, not more
+  }
+  const std::vector<FeedbackEvent> a = t.take_feedback(), b = copy.take_feedback();
+  ASSERT_EQ(a.size(), 30u);
+  ASSERT_EQ(b.size(), 30u);
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].step_id(), b[i].step_id()) << i;
+  c.part1_budget = -2;
+  EXPECT_THROW(SimulatedTrainer("CartPole-v1", prefers_one(), c, 3), ConfigError);
+}
+
 TEST(SimulatedTrainerTest, DelayIsUniformAndPressesArriveWhenDue) {
   SimulatedTrainerConfig c;
   c.budget = -1;

@@ -154,6 +154,29 @@ TEST(GairlTrainer, LiveHooksReportRewardsAndMetricsWithoutChangingTheRun) {
   fs::remove_all(b);
 }
 
+// feedback.part1_budget keeps presses for Part 2: Part 1 stops at it, Part 2 gets the rest.
+TEST(GairlTrainer, Part1BudgetLeavesFeedbackForPart2) {
+  std::vector<std::string> s = tiny();
+  for (const char* k : {"feedback.budget=300", "feedback.delay=\"none\""}) s.push_back(k);
+  auto events = [&](const std::string& name, bool capped) {
+    std::vector<std::string> t = s;
+    if (capped) t.push_back("feedback.part1_budget=40");
+    GairlRunOptions o;
+    o.out_dir = fresh_dir(name);
+    o.gairl_only = true;
+    const GairlRunResult r = run_gairl(load_gairl_config({}, t), o);
+    fs::remove_all(o.out_dir);
+    return std::pair{r.summary["feedback"]["part1_events"].get<int64_t>(),
+                     r.summary["feedback"]["events"].get<int64_t>()};
+  };
+  const auto [p1, all] = events("part1_budget_off", false);
+  const auto [p1_capped, all_capped] = events("part1_budget_on", true);
+  EXPECT_GT(p1, 40);         // without it Part 1 takes more
+  EXPECT_EQ(p1_capped, 40);  // no reaction delay: every press arrives in its part
+  EXPECT_GT(all_capped - p1_capped, all - p1);  // Part 2 gets more
+  EXPECT_LE(all_capped, 300);
+}
+
 std::string file_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());

@@ -37,6 +37,9 @@ class FeedbackSource {
   virtual ~FeedbackSource() = default;
   virtual void observe(const ShownStep& step) = 0;         // a step as it was shown
   virtual std::vector<FeedbackEvent> take_feedback() = 0;  // what arrived since the last call
+  // The run has moved on to Part 2 (Algorithm 1). Sources with a budget per part (the simulated
+  // trainer's part1_budget) lift Part 1's limit; others ignore it.
+  virtual void start_part2() {}
   // A checkpoint of the source's whole state (JSON), for an agent that resumes mid-training.
   // Sources that cannot be resumed (a person) say so: checkpointable() false, and save_state /
   // load_state throw InvalidState.

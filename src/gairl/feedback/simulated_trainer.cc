@@ -51,6 +51,11 @@ void validate(const SimulatedTrainerConfig& c) {
   if (c.budget < -1)
     throw ConfigError(fmt::format(
         "simulated trainer: budget must be >= 0 presses, or -1 for unlimited (got {})", c.budget));
+  if (c.part1_budget < -1)
+    throw ConfigError(fmt::format(
+        "simulated trainer: part1_budget must be >= 0 presses, or -1 for no limit of its own (got "
+        "{})",
+        c.part1_budget));
   if (!std::isfinite(c.margin) || c.margin < 0)
     throw ConfigError(
         fmt::format("simulated trainer: margin must be a finite number >= 0 (got {})", c.margin));
@@ -78,7 +83,9 @@ void SimulatedTrainer::observe(const ShownStep& step) {
   ++stats_.observed;
   if (config_.attribution == Attribution::kCredit) shown_.push_back({step.id(), step.shown_time});
 
-  bool budget_left = config_.budget < 0 || stats_.presses < config_.budget;
+  const bool budget_left =
+      (config_.budget < 0 || stats_.presses < config_.budget) &&
+      (part_ != 1 || config_.part1_budget < 0 || stats_.presses < config_.part1_budget);
   if (budget_left) {
     StepOutcome outcome =
         config_.outcome_feedback ? step_outcome(env_id_, step) : StepOutcome::kNone;
@@ -189,7 +196,8 @@ nlohmann::json SimulatedTrainer::save_state() const {
           {"pending", presses},
           {"ready", ready},
           {"shown", shown},
-          {"last_time", last_time_}};
+          {"last_time", last_time_},
+          {"part", part_}};
 }
 
 void SimulatedTrainer::load_state(const nlohmann::json& j, const std::string& source) {
@@ -213,6 +221,7 @@ void SimulatedTrainer::load_state(const nlohmann::json& j, const std::string& so
       shown_.push_back(
           ShownTime{StepId{t.at(0).get<int>(), t.at(1).get<int>()}, t.at(2).get<double>()});
     last_time_ = j.at("last_time").get<double>();
+    part_ = j.value("part", part_);  // states written before part1_budget existed: keep the part
   } catch (const nlohmann::json::exception& e) {
     throw IoError(fmt::format("{}: malformed simulated trainer state ({})", source, e.what()));
   }

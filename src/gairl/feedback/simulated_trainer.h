@@ -38,11 +38,13 @@ struct SimulatedTrainerConfig {
   double min_delay = 0.2;  // s, uniform delay's lower end: simple visual reaction time
   double max_delay = 1.0;  // s, upper end: time to judge, then press; inside Deep TAMER's window
   Attribution attribution = Attribution::kJudged;  // how a press becomes events (see above)
-  CreditConfig credit;    // the credit assignment used when attribution is kCredit
-  int64_t budget = 4000;  // presses in the whole run; -1 = unlimited. 4000 ≈ 15 minutes (Deep
-                          // TAMER's training sessions) at 0.3 × 15 fps
-  double margin = 0.0;    // good iff advantage >= -margin, in the oracle's units (0: an action
-                          // the oracle ranks below the expert's is bad)
+  CreditConfig credit;        // the credit assignment used when attribution is kCredit
+  int64_t budget = 4000;      // presses in the whole run; -1 = unlimited. 4000 ≈ 15 minutes (Deep
+                              // TAMER's training sessions) at 0.3 × 15 fps
+  int64_t part1_budget = -1;  // presses in Part 1 at most, so that the rest of `budget` is left
+                              // for Part 2 (until start_part2()); -1 = no limit of its own
+  double margin = 0.0;        // good iff advantage >= -margin, in the oracle's units (0: an action
+                              // the oracle ranks below the expert's is bad)
   bool outcome_feedback = true;  // give +N at the task's goal and -N at its failure
 };
 
@@ -73,6 +75,7 @@ class SimulatedTrainer : public FeedbackSource {
   // shown times go backwards.
   void observe(const ShownStep& step) override;
   std::vector<FeedbackEvent> take_feedback() override;
+  void start_part2() override { part_ = 2; }
   bool checkpointable() const override { return true; }
   nlohmann::json save_state() const override;  // RNG, counts, presses not yet due, …
   void load_state(const nlohmann::json& state, const std::string& source) override;
@@ -102,6 +105,7 @@ class SimulatedTrainer : public FeedbackSource {
   std::vector<FeedbackEvent> ready_;
   std::deque<ShownTime> shown_;  // recent display times, for kCredit
   double last_time_ = -1e300;
+  int part_ = 1;  // part1_budget applies while 1
 };
 
 }  // namespace gairl

@@ -224,6 +224,7 @@ std::unique_ptr<FeedbackSource> simulated_trainer(const GairlRunConfig& c, uint6
   t.min_delay = c.feedback.min_delay;
   t.max_delay = c.feedback.max_delay;
   t.budget = c.feedback.budget;
+  t.part1_budget = c.feedback.part1_budget;
   t.margin = c.feedback.margin >= 0
                  ? c.feedback.margin
                  : (make_env(c.env)->action_space().is_discrete() ? 0.0 : kContinuousMargin);
@@ -471,6 +472,7 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   const nlohmann::json gairl_record = stage("gairl", [&] {
     channel.set_buffer(&b2);
     channel.start_part(channel.next_episode());
+    source.start_part2();
     phase = "part2";
     GairlReward reward(d_frozen, h_live, c.alpha);
     FeedbackChannel* ch = c.feedback.part2 ? &channel : nullptr;

@@ -60,6 +60,10 @@ struct FeedbackSettings {
   double min_delay = 0.2;             // s, uniform delay's lower end
   double max_delay = 1.0;             // s, uniform delay's upper end
   int64_t budget = 4000;              // simulated: presses in the whole run; -1 = unlimited
+  // simulated: presses in Part 1 at most, the rest of `budget` kept for Part 2 (in tasks with
+  // frequent failures the −N presses at the short early episodes spend everything in Part 1);
+  // -1 = no limit of its own (the whole budget is first come, first served)
+  int64_t part1_budget = -1;
   // simulated: good iff oracle advantage >= -margin; -1 = the task's default: 0 for discrete
   // actions (only the expert's greedy action is good), 0.25 for continuous ones (the RMS
   // distance to the expert's action, in action units; with 0 no continuous action is ever good)
@@ -79,6 +83,7 @@ struct FeedbackSettings {
     v("min_delay", min_delay);
     v("max_delay", max_delay);
     v("budget", budget);
+    v("part1_budget", part1_budget);
     v("margin", margin);
     v("outcome_feedback", outcome_feedback);
   }
