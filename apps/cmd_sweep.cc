@@ -12,6 +12,7 @@
 #include "gairl/experiment/sweep_config.h"
 #include "gairl/experiment/sweep_runner.h"
 #include "gairl/pipeline/gairl_trainer.h"
+#include "gairl/pipeline/run_stages.h"
 
 namespace gairl::app {
 namespace {
@@ -39,6 +40,7 @@ void dry_run(const SweepGrid& g) {
     } catch (const Error& e) {
       check = std::string("cannot run yet: ") + e.what();
     }
+    if (state == "unfinished") check += " (" + run_progress(r.dir) + ")";
     std::printf("%-60s %-10s %s\n", r.name.c_str(), state.c_str(), check.c_str());
     std::string cmd = "gairl";
     for (const std::string& a : r.args()) {

@@ -192,6 +192,26 @@ void expect_io_error(F f, std::initializer_list<std::string> fragments) {
   }
 }
 
+// The metadata alone comes from the header; a file cut inside its tensor data still gives it,
+// one cut inside the header gets the same errors as a whole read.
+TEST_F(SafetensorsTest, MetadataIsReadFromTheHeaderAlone) {
+  const fs::path good = dir_ / "meta.safetensors";
+  save_mlp(golden_net(), good);
+  const TensorMetadata whole = read_safetensors(good).metadata;
+  ASSERT_FALSE(whole.empty());
+  EXPECT_EQ(read_safetensors_metadata(good), whole);
+  const std::string bytes = read_bytes(good);
+  const fs::path cut = dir_ / "cut.safetensors";
+  write_bytes(cut, bytes.substr(0, bytes.size() - 4));  // the tensors are not read
+  EXPECT_EQ(read_safetensors_metadata(cut), whole);
+  write_bytes(cut, bytes.substr(0, 40));
+  expect_io_error([&] { read_safetensors_metadata(cut); }, {cut.string(), "truncated"});
+  write_bytes(cut, bytes.substr(0, 5));
+  expect_io_error([&] { read_safetensors_metadata(cut); }, {cut.string(), "5 bytes"});
+  expect_io_error([&] { read_safetensors_metadata(dir_ / "none.safetensors"); },
+                  {"cannot open", "none.safetensors"});
+}
+
 TEST_F(SafetensorsTest, EveryBadFileGetsItsError) {
   const fs::path good = dir_ / "good.safetensors";
   save_mlp(golden_net(), good);

@@ -12,6 +12,7 @@
 
 #include "gairl/core/error.h"
 #include "gairl/feedback/feedback_log.h"
+#include "gairl/pipeline/run_stages.h"
 
 namespace gairl {
 namespace {
@@ -214,6 +215,12 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
     first.stop_after = stop == "gairl-mid" ? "gairl" : stop;
     EXPECT_THROW(run_gairl(c, first), InvalidState);
     EXPECT_FALSE(fs::exists(d / "summary.json"));
+    // What `gairl sweep --dry-run` shows for it.
+    if (stop == "dqnd@400") {
+      EXPECT_EQ(run_progress(d), "part 1, bc, gairl done; dqnd at step 512 of 800");
+    } else if (stop == "bc") {
+      EXPECT_EQ(run_progress(d), "part 1, bc done");
+    }
     if (stop == "gairl-mid") {  // killed inside GAIRL before any checkpoint of it
       fs::remove(d / "stages" / "gairl.json");
       fs::remove(d / "stages" / "gairl.checkpoint.safetensors");

@@ -17,6 +17,7 @@
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
+#include "gairl/pipeline/run_stages.h"
 
 namespace gairl {
 
@@ -183,7 +184,7 @@ SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& o) {
         // An unfinished run (killed or failed): `gairl run --resume` (in every run's arguments)
         // keeps the agents it finished and trains the others.
         rep.resumed = true;
-        log(fmt::format("sweep: {} was unfinished; resuming it", r.name));
+        log(fmt::format("sweep: {} was unfinished ({}); resuming it", r.name, run_progress(r.dir)));
       }
       fs::create_directories(r.dir);
       write_json(r.dir / "run.json", r.to_json());

@@ -269,6 +269,40 @@ SafetensorsContent read_safetensors(const std::filesystem::path& path) {
   return parse_safetensors(ss.str(), path.string());
 }
 
+TensorMetadata read_safetensors_metadata(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(fmt::format("cannot open {}: {}", path.string(), std::strerror(errno)));
+  std::string head(8, '\0');
+  f.read(head.data(), 8);
+  uint64_t n = 0;
+  if (f.gcount() == 8) {
+    n = get_u64_le(head);
+    if (n <= kMaxHeaderBytes) {
+      head.resize(8 + n);
+      f.read(head.data() + 8, static_cast<std::streamsize>(n));
+      head.resize(8 + static_cast<size_t>(f.gcount()));
+    }
+  } else {
+    head.resize(static_cast<size_t>(f.gcount()));
+  }
+  // The header alone, as a file without tensor data: parse_safetensors checks and reports it the
+  // same way; its tensors' offsets point past the bytes read, so only the metadata is kept.
+  const std::string_view bytes(head);
+  if (bytes.size() < 8 || n > kMaxHeaderBytes || bytes.size() < 8 + n)
+    return parse_safetensors(bytes, path.string()).metadata;  // throws the matching message
+  nlohmann::json header;
+  try {
+    header = nlohmann::json::parse(bytes.substr(8, n));
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(fmt::format("{}: header is not valid JSON ({})", path.string(), e.what()));
+  }
+  TensorMetadata out;
+  if (header.is_object() && header.contains("__metadata__") && header["__metadata__"].is_object())
+    for (const auto& [k, v] : header["__metadata__"].items())
+      if (v.is_string()) out[k] = v.get<std::string>();
+  return out;
+}
+
 // ---- Mlp ----
 
 namespace {

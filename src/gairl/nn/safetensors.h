@@ -40,6 +40,9 @@ SafetensorsContent parse_safetensors(std::string_view bytes, const std::string& 
 void write_safetensors(const std::filesystem::path& path, const TensorMap& tensors,
                        const TensorMetadata& metadata = {});
 SafetensorsContent read_safetensors(const std::filesystem::path& path);
+// The __metadata__ entry only: reads the header, not the tensor data (a checkpoint's state
+// without loading its replay buffer). IoError naming the file as read_safetensors does.
+TensorMetadata read_safetensors_metadata(const std::filesystem::path& path);
 
 // ---- Mlp ----
 // Tensor names: prefix + "<2l>.weight" (F32 [out, in]) and prefix + "<2l>.bias" (F32 [out]) for
@@ -56,7 +59,8 @@ MlpConfig mlp_config_from_metadata(const TensorMetadata& metadata, const std::st
                                    const std::string& source);
 // Copies the parameters into `net`. Every tensor must be present with the network's shape and
 // F32 dtype and finite values, and no other "<index>.weight/bias" names may exist under the
-// prefix: IoError naming `source`, the tensor, and both shapes otherwise. `net` is unchanged when this throws.
+// prefix: IoError naming `source`, the tensor, and both shapes otherwise. `net` is unchanged when
+// this throws.
 void mlp_from_tensors(Mlp& net, const TensorMap& tensors, const std::string& prefix,
                       const std::string& source);
 

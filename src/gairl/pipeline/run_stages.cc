@@ -2,6 +2,11 @@
 #include "gairl/pipeline/run_stages.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <utility>
+#include <vector>
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
@@ -142,6 +147,50 @@ LoadedAgentCheckpoint load_agent_checkpoint(const fs::path& file) {
     throw IoError(fmt::format("{}: agent fields: {}", where, e.what()));
   }
   return c;
+}
+
+std::string run_progress(const fs::path& run_dir) {
+  // Part 1 first, then the agents in the order run_gairl trains them.
+  static const std::vector<std::string> kOrder = {"part1", "bc",   "gairl", "dqnd",
+                                                  "td3d",  "dqnh", "td3h",  "gail"};
+  auto rank = [](const std::string& stage) {
+    return std::find(kOrder.begin(), kOrder.end(), stage) - kOrder.begin();
+  };
+  const std::string ck_suffix = ".checkpoint.safetensors";
+  const nlohmann::json config = read_json_file_or_null(run_dir / "stages" / "config.json");
+  std::string of;  // " of <Part 2's steps>", the agents' budget
+  if (config.is_object() && config.contains("part2") && config["part2"].contains("total_steps"))
+    of = " of " + config["part2"]["total_steps"].dump();
+  std::vector<std::pair<std::string, std::string>> done, going;  // (stage, text)
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(run_dir / "stages", ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() == ".json" && name != "config.json") {
+      const std::string stage = e.path().stem().string();
+      done.emplace_back(stage, stage == "part1" ? "part 1" : stage);
+    } else if (name.size() > ck_suffix.size() && name.ends_with(ck_suffix)) {
+      const std::string agent = name.substr(0, name.size() - ck_suffix.size());
+      std::string text = agent + " (unreadable checkpoint)";
+      try {
+        text = fmt::format("{} at step {}{}", agent,
+                           load_state_only(e.path()).at("loop").at("env_steps").get<int64_t>(), of);
+      } catch (const std::exception&) {
+      }
+      going.emplace_back(agent, text);
+    }
+  }
+  if (done.empty() && going.empty()) return "not started";
+  auto texts = [&](std::vector<std::pair<std::string, std::string>>& v) {
+    std::sort(v.begin(), v.end(), [&](const auto& x, const auto& y) {
+      return rank(x.first) != rank(y.first) ? rank(x.first) < rank(y.first) : x.first < y.first;
+    });
+    std::vector<std::string> t;
+    for (const auto& [stage, text] : v) t.push_back(text);
+    return fmt::format("{}", fmt::join(t, ", "));
+  };
+  std::string out = done.empty() ? "" : texts(done) + " done";
+  if (!going.empty()) out += (out.empty() ? "" : "; ") + texts(going);
+  return out;
 }
 
 void GairlCheckpointParts::save(TensorMap& tensors, nlohmann::json& state,

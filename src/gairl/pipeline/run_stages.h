@@ -114,6 +114,12 @@ struct LoadedAgentCheckpoint {
 // IoError naming the file when it is not an agent checkpoint or its fields are missing.
 LoadedAgentCheckpoint load_agent_checkpoint(const std::filesystem::path& file);
 
+// How far an unfinished run folder got, for `gairl sweep --dry-run`: "part 1, bc, gairl done;
+// td3d at step 420000 of 800000" (Part 2's steps) from its stage records and its agents' checkpoint
+// headers (not their tensors); "not started" when it has no stage yet. Unreadable checkpoints show
+// as "(unreadable)".
+std::string run_progress(const std::filesystem::path& run_dir);
+
 // The GAIRL agent's part of its checkpoint, beside the loop's (state["gairl"], tensors under
 // "gairl/"): H (weights, RMSprop, RNG), B2's feedback pairs, the feedback channel with its source,
 // and the feedback log's length when the checkpoint was written.

@@ -59,8 +59,9 @@ void save_state_file(const fs::path& file, const TensorMap& tensors, const nlohm
   save_tensor_file(file, tensors, {{"gairl_state", state.dump()}, {"format", "gairl"}});
 }
 
-std::pair<TensorMap, nlohmann::json> load_state_file(const fs::path& file) {
-  auto [tensors, meta] = load_tensor_file(file);
+namespace {
+
+nlohmann::json state_of(const TensorMetadata& meta, const fs::path& file) {
   auto it = meta.find("gairl_state");
   if (it == meta.end())
     throw IoError(
@@ -68,7 +69,18 @@ std::pair<TensorMap, nlohmann::json> load_state_file(const fs::path& file) {
   nlohmann::json state = nlohmann::json::parse(it->second, nullptr, false);
   if (state.is_discarded() || !state.is_object())
     throw IoError(fmt::format("{}: gairl_state is not a JSON object", file.string()));
-  return {std::move(tensors), std::move(state)};
+  return state;
+}
+
+}  // namespace
+
+std::pair<TensorMap, nlohmann::json> load_state_file(const fs::path& file) {
+  auto [tensors, meta] = load_tensor_file(file);
+  return {std::move(tensors), state_of(meta, file)};
+}
+
+nlohmann::json load_state_only(const fs::path& file) {
+  return state_of(read_safetensors_metadata(file), file);
 }
 
 }  // namespace gairl

@@ -27,6 +27,8 @@ void save_state_file(const std::filesystem::path& file, const TensorMap& tensors
 // IoError naming the file when it is not a tensor file, has no "gairl_state" entry, or that
 // entry is not a JSON object. The caller checks the state's own format fields.
 std::pair<TensorMap, nlohmann::json> load_state_file(const std::filesystem::path& file);
+// The "gairl_state" object alone, from the file's header (the tensors are not read).
+nlohmann::json load_state_only(const std::filesystem::path& file);
 
 // Writes `text` to `file` through a temporary file and a rename (IoError naming the file).
 void write_file_atomic(const std::filesystem::path& file, const std::string& text);
