@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <set>
 
 #include "gairl/core/error.h"
@@ -224,6 +225,10 @@ TEST_F(SweepConfigTest, BaseConfigWithUnknownKeyIsNamed) {
 TEST(PaperSweeps, AllLoadAndExpand) {
   const fs::path dir = find_data("configs/paper");
   int sweeps = 0;
+  // Sweeps share folders (Figs. 1–9 write runs/paper/curves): a run folder that several sweeps
+  // name must get the same arguments from each, or the second would find a "finished run with
+  // other arguments".
+  std::map<fs::path, std::pair<std::string, std::vector<std::string>>> folders;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.path().extension() != ".toml") continue;
     SCOPED_TRACE(e.path().string());
@@ -233,6 +238,14 @@ TEST(PaperSweeps, AllLoadAndExpand) {
     EXPECT_FALSE(fast.runs.empty());
     EXPECT_LE(fast.runs.size(), full.runs.size());
     for (const RunSpec& r : full.runs) EXPECT_GE(r.seed, 0);
+    for (const SweepGrid* g : {&full, &fast})
+      for (const RunSpec& r : g->runs) {
+        const auto [it, fresh] = folders.emplace(r.dir, std::pair{e.path().string(), r.args()});
+        if (!fresh) {
+          EXPECT_EQ(it->second.second, r.args())
+              << r.dir << " also in " << it->second.first << " with other arguments";
+        }
+      }
     ++sweeps;
   }
   EXPECT_GE(sweeps, 9);  // Fig. 1, Figs. 2–8, Fig. 9

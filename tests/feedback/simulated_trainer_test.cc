@@ -207,6 +207,20 @@ TEST(SimulatedTrainerTest, GoalAndFailureGivePlusMinusN) {
   SimulatedTrainer quiet("CartPole-v1", prefers_one(), c, 1);
   quiet.observe(fell);
   EXPECT_TRUE(quiet.take_feedback().empty());
+  // outcome_probability: a sparse watcher presses at that share of the outcomes, no others.
+  c.outcome_feedback = true;
+  c.outcome_probability = 0.2;
+  SimulatedTrainer sparse("CartPole-v1", prefers_one(), c, 4);
+  const int n = 5000;
+  for (int k = 0; k < n; ++k) {
+    ShownStep s = step_at(k, 1, 1);  // every step ends a one-step episode by falling
+    s.terminated = true;
+    sparse.observe(s);
+  }
+  expect_rate(sparse.stats().failures, n, 0.2);
+  EXPECT_EQ(sparse.stats().presses, sparse.stats().failures);  // a missed fall gets no ±1
+  c.outcome_probability = 1.5;
+  EXPECT_THROW(SimulatedTrainer("CartPole-v1", prefers_one(), c, 4), ConfigError);
 }
 
 TEST(SimulatedTrainerTest, SameSeedSameEventsAndReplayMatches) {

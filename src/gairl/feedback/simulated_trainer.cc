@@ -51,6 +51,10 @@ void validate(const SimulatedTrainerConfig& c) {
   if (c.budget < -1)
     throw ConfigError(fmt::format(
         "simulated trainer: budget must be >= 0 presses, or -1 for unlimited (got {})", c.budget));
+  if (!(c.outcome_probability >= 0 && c.outcome_probability <= 1))
+    throw ConfigError(
+        fmt::format("simulated trainer: outcome_probability must be in [0, 1] (got {})",
+                    c.outcome_probability));
   if (c.part1_budget < -1)
     throw ConfigError(fmt::format(
         "simulated trainer: part1_budget must be >= 0 presses, or -1 for no limit of its own (got "
@@ -90,7 +94,13 @@ void SimulatedTrainer::observe(const ShownStep& step) {
     StepOutcome outcome =
         config_.outcome_feedback ? step_outcome(env_id_, step) : StepOutcome::kNone;
     double value = 0;
-    if (outcome == StepOutcome::kGoal) {
+    // An outcome is pressed with outcome_probability; a missed one gets no press. (No draw at
+    // probability 1: the default keeps the random stream of the runs made before the knob.)
+    const bool missed = outcome != StepOutcome::kNone && config_.outcome_probability < 1 &&
+                        !rng_.bernoulli(config_.outcome_probability);
+    if (missed) {
+      outcome = StepOutcome::kNone;
+    } else if (outcome == StepOutcome::kGoal) {
       value = scale_;
     } else if (outcome == StepOutcome::kFailure) {
       value = -scale_;

@@ -45,7 +45,9 @@ struct SimulatedTrainerConfig {
                               // for Part 2 (until start_part2()); -1 = no limit of its own
   double margin = 0.0;        // good iff advantage >= -margin, in the oracle's units (0: an action
                               // the oracle ranks below the expert's is bad)
-  bool outcome_feedback = true;  // give +N at the task's goal and -N at its failure
+  bool outcome_feedback = true;      // give +N at the task's goal and -N at its failure
+  double outcome_probability = 1.0;  // chance of pressing ±N at an outcome it sees; a missed one
+                                     // gets no press (a sparse watcher misses most falls)
 };
 
 // Throws ConfigError naming the field and the allowed range.

@@ -33,6 +33,8 @@ void FeedbackSettings::validate(const SettingsContext& c) const {
     c.fail("delay", fmt::format("must be \"none\" or \"uniform\" (got \"{}\")", delay));
   c.require(min_delay >= 0 && min_delay <= max_delay, "min_delay", "in [0, max_delay]", min_delay);
   c.require(budget >= -1, "budget", ">= -1 (-1: unlimited)", budget);
+  c.require(outcome_probability >= 0 && outcome_probability <= 1, "outcome_probability",
+            "in [0, 1]", outcome_probability);
   c.require(part1_budget >= -1, "part1_budget", ">= -1 (-1: no limit of its own)", part1_budget);
   c.require(margin >= 0 || margin == -1, "margin", ">= 0 (or -1: the task's default)", margin);
 }

@@ -229,6 +229,7 @@ std::unique_ptr<FeedbackSource> simulated_trainer(const GairlRunConfig& c, uint6
                  ? c.feedback.margin
                  : (make_env(c.env)->action_space().is_discrete() ? 0.0 : kContinuousMargin);
   t.outcome_feedback = c.feedback.outcome_feedback;
+  t.outcome_probability = c.feedback.outcome_probability;
   return std::make_unique<SimulatedTrainer>(c.env, oracle, t, seed);
 }
 

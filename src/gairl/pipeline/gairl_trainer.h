@@ -68,7 +68,10 @@ struct FeedbackSettings {
   // actions (only the expert's greedy action is good), 0.25 for continuous ones (the RMS
   // distance to the expert's action, in action units; with 0 no continuous action is ever good)
   double margin = -1;
-  bool outcome_feedback = true;  // simulated: ±N at the task's goal and failure
+  bool outcome_feedback = true;    // simulated: ±N at the task's goal and failure
+  double outcome_probability = 1;  // simulated: chance of pressing ±N at an outcome (1: every
+                                   // one; lower for a sparse watcher, so falls do not spend the
+                                   // whole budget where they are frequent)
   template <class V>
   void visit(V& v) {
     v("source", source);
@@ -86,6 +89,7 @@ struct FeedbackSettings {
     v("part1_budget", part1_budget);
     v("margin", margin);
     v("outcome_feedback", outcome_feedback);
+    v("outcome_probability", outcome_probability);
   }
   void validate(const SettingsContext& c) const;
 };
