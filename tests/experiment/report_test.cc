@@ -2,6 +2,7 @@
 // figures drawn, the HTML tables and report.json (experiment/report.h).
 #include "gairl/experiment/report.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -298,6 +299,23 @@ TEST_F(ReportTest, RefusesToAverageRunsOfOtherSettingsOrTheSameRunTwice) {
   e = message({dir_ / "runs", dir_ / "copy"});
   EXPECT_NE(e.find("are both CS α = 1 seed 0"), std::string::npos) << e;
   EXPECT_NE(e.find((dir_ / "copy" / "CS__a1__s0").string()), std::string::npos) << e;
+}
+
+// A sweep task with two demonstration qualities is reported as two labels, not averaged and not
+// refused.
+TEST_F(ReportTest, ATaskWithTwoQualitiesIsReportedPerQuality) {
+  const fs::path d = dir_ / "two";
+  for (const char* q : {"optimal", "suboptimal"})
+    for (int s = 0; s < 2; ++s) {
+      const fs::path run = d / fmt::format("C__{}__s{}", q, s);
+      fake_run(run, q, 1.0, s, std::string(q) == "optimal" ? 500 : 300, 0, 100, {{1000, 1}});
+      write_file(run / "run.json", nlohmann::json{{"label", "C"}, {"quality", q}}.dump());
+    }
+  const std::vector<GroupAggregate> gs = aggregate(load_results({d}));
+  ASSERT_EQ(gs.size(), 2u);
+  EXPECT_EQ(group(gs, "C-optimal", 1.0).agents.at("gairl").ret.mean, 500);
+  EXPECT_EQ(group(gs, "C-suboptimal", 1.0).agents.at("gairl").ret.mean, 300);
+  EXPECT_EQ(group(gs, "C-suboptimal", 1.0).seeds, (std::vector<int>{0, 1}));
 }
 
 TEST_F(ReportTest, BadInput) {

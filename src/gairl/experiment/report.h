@@ -31,7 +31,9 @@ std::string paper_label(const std::string& env, const std::string& quality);
 // One finished run.
 struct RunResult {
   std::filesystem::path dir;
-  std::string label, env, quality;
+  // `task` is the sweep task's label; `label` the report's group label: the same, or
+  // "<task>-<quality>" when the task's runs come with several demonstration qualities.
+  std::string label, task, env, quality;
   double alpha = 0;
   int seed = 0;
   nlohmann::json summary;

@@ -174,6 +174,17 @@ std::string value_at(const nlohmann::json& j, const std::string& path) {
   return v->dump();
 }
 
+// A task run with several demonstration qualities (qualities = ["optimal", "suboptimal"]) is
+// reported as one label per quality, "<task>-<quality>": their numbers must not be averaged.
+void split_labels_by_quality(LoadedResults& out) {
+  std::map<std::string, std::set<std::string>> qualities;
+  for (const RunResult& r : out.runs) qualities[r.label].insert(r.quality);
+  for (RunResult& r : out.runs) {
+    r.task = r.label;
+    if (qualities[r.label].size() > 1) r.label += "-" + r.quality;
+  }
+}
+
 // One label is one experiment: its runs share their settings but seed and α, and each α and
 // seed is there once. Otherwise averaging over "seeds" would mix budgets or count a run twice.
 void check_one_experiment_per_label(const LoadedResults& out) {
@@ -245,6 +256,7 @@ LoadedResults load_results(const std::vector<fs::path>& dirs) {
     found.erase(std::unique(found.begin(), found.end()), found.end());
     for (const fs::path& run : found) add_run(run, out);
   }
+  split_labels_by_quality(out);
   check_one_experiment_per_label(out);
   borrow_alpha_free_agents(out);
   if (out.runs.empty())
@@ -286,7 +298,7 @@ std::vector<GroupAggregate> aggregate(const LoadedResults& results) {
     g.alpha = key.second;
     g.env = runs[0]->env;
     g.quality = runs[0]->quality;
-    auto ref = results.references.find(g.label);
+    auto ref = results.references.find(runs[0]->task);
     g.reference = ref != results.references.end() ? ref->second : builtin_reference(g.env);
     try {
       g.paper_alpha = std::abs(default_alpha(g.env) - g.alpha) < 1e-12;
