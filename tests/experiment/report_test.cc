@@ -307,15 +307,20 @@ TEST_F(ReportTest, ATaskWithTwoQualitiesIsReportedPerQuality) {
   const fs::path d = dir_ / "two";
   for (const char* q : {"optimal", "suboptimal"})
     for (int s = 0; s < 2; ++s) {
-      const fs::path run = d / fmt::format("C__{}__s{}", q, s);
+      const fs::path run = d / fmt::format("HP__{}__s{}", q, s);
       fake_run(run, q, 1.0, s, std::string(q) == "optimal" ? 500 : 300, 0, 100, {{1000, 1}});
-      write_file(run / "run.json", nlohmann::json{{"label", "C"}, {"quality", q}}.dump());
+      write_file(run / "run.json", nlohmann::json{{"label", "HP"}, {"quality", q}}.dump());
     }
+  fake_run(d / "HC", "optimal", 1.0, 0, 400, 0, 100, {{1000, 1}});
+  write_file(d / "HC" / "run.json", nlohmann::json{{"label", "HC"}}.dump());
   const std::vector<GroupAggregate> gs = aggregate(load_results({d}));
-  ASSERT_EQ(gs.size(), 2u);
-  EXPECT_EQ(group(gs, "C-optimal", 1.0).agents.at("gairl").ret.mean, 500);
-  EXPECT_EQ(group(gs, "C-suboptimal", 1.0).agents.at("gairl").ret.mean, 300);
-  EXPECT_EQ(group(gs, "C-suboptimal", 1.0).seeds, (std::vector<int>{0, 1}));
+  ASSERT_EQ(gs.size(), 3u);
+  EXPECT_EQ(group(gs, "HP-optimal", 1.0).agents.at("gairl").ret.mean, 500);
+  EXPECT_EQ(group(gs, "HP-suboptimal", 1.0).agents.at("gairl").ret.mean, 300);
+  EXPECT_EQ(group(gs, "HP-suboptimal", 1.0).seeds, (std::vector<int>{0, 1}));
+  // In the paper's order, a derived label with its task's: HP before HC.
+  EXPECT_EQ(gs[0].label, "HP-optimal");
+  EXPECT_EQ(gs[2].label, "HC");
 }
 
 TEST_F(ReportTest, BadInput) {

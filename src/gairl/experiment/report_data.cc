@@ -281,7 +281,10 @@ MeanCi pooled_ci(const Pooled& p, double level = 0.95) {
 
 int label_rank(const std::string& label) {
   static const std::vector<std::string> kPaper = {"CO", "CS", "MC", "LL", "IDP", "HP", "HC"};
+  // "HP-reduced", "CS-optimal": ranked with the paper's label before the '-'.
   auto it = std::find(kPaper.begin(), kPaper.end(), label);
+  if (it == kPaper.end())
+    it = std::find(kPaper.begin(), kPaper.end(), label.substr(0, label.find('-')));
   return it == kPaper.end() ? static_cast<int>(kPaper.size())
                             : static_cast<int>(it - kPaper.begin());
 }
