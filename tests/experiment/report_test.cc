@@ -220,7 +220,12 @@ TEST_F(ReportTest, AlphaFigureKeepsItsRangeForTheMeans) {
 
 TEST_F(ReportTest, WritesFiguresHtmlAndJson) {
   const std::vector<GroupAggregate> gs = aggregate(load_results({dir_ / "runs"}));
+  // An earlier report's figure of a group that is gone is removed; other files stay.
+  write_file(dir_ / "report" / "curves-HP-alpha0.5.svg", "<svg/>");
+  write_file(dir_ / "report" / "notes.svg", "<svg/>");
   const ReportFiles f = write_report(gs, dir_ / "report");
+  EXPECT_FALSE(fs::exists(dir_ / "report" / "curves-HP-alpha0.5.svg"));
+  EXPECT_TRUE(fs::exists(dir_ / "report" / "notes.svg"));
   for (const char* name : {"alpha-sweep.svg", "curves-CS-alpha1.svg", "curves-CO-alpha1.svg",
                            "variance.svg", "index.html", "report.json"})
     EXPECT_TRUE(fs::exists(dir_ / "report" / name)) << name;

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <vector>
 
 #include "gairl/core/error.h"
 #include "gairl/core/settings.h"
@@ -308,6 +309,24 @@ bool have_program(const std::string& name) {
 
 }  // namespace
 
+// Figures an earlier report left in `out` that this one did not write (a group renamed or gone):
+// removed, so that the folder shows one report. Only the report's own names are touched
+// (alpha-sweep, variance, curves-*; .svg and .png).
+static void remove_stale_figures(const fs::path& out, const ReportFiles& files) {
+  std::set<fs::path> written(files.svg.begin(), files.svg.end());
+  written.insert(files.png.begin(), files.png.end());
+  std::vector<fs::path> stale;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out, ec)) {
+    const std::string ext = e.path().extension().string(), stem = e.path().stem().string();
+    const bool ours =
+        (ext == ".svg" || ext == ".png") &&
+        (stem == "alpha-sweep" || stem == "variance" || stem.rfind("curves-", 0) == 0);
+    if (ours && !written.count(e.path())) stale.push_back(e.path());
+  }
+  for (const fs::path& p : stale) fs::remove(p, ec);
+}
+
 ReportFiles write_report(const std::vector<GroupAggregate>& groups, const fs::path& out) {
   fs::create_directories(out);
   ReportFiles files;
@@ -427,6 +446,7 @@ ReportFiles write_report(const std::vector<GroupAggregate>& groups, const fs::pa
   std::ofstream f(files.html);
   f << h;
   if (!f) throw IoError(fmt::format("{}: cannot be written", files.html.string()));
+  remove_stale_figures(out, files);
   return files;
 }
 
