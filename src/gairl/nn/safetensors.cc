@@ -117,32 +117,57 @@ std::string serialize_safetensors(const TensorMap& tensors, const TensorMetadata
   return out;
 }
 
-SafetensorsContent parse_safetensors(std::string_view bytes, const std::string& source) {
-  auto fail = [&](const std::string& what) -> IoError {
-    return IoError(fmt::format("{}: {}", source, what));
-  };
+namespace {
+
+// The length prefix and the JSON header of `bytes` (a file from its start; the tensor data may
+// be missing), checked: `n` gets the header's length.
+nlohmann::json parse_header(std::string_view bytes, const std::string& source, uint64_t& n) {
+  auto fail = [&](const std::string& what) { return IoError(fmt::format("{}: {}", source, what)); };
   if (bytes.size() < 8)
     throw fail(
         fmt::format("file is truncated: {} bytes, shorter than the 8-byte header length "
                     "of a safetensors file",
                     bytes.size()));
-  const uint64_t n = get_u64_le(bytes);
+  n = get_u64_le(bytes);
   if (n > kMaxHeaderBytes)
     throw fail(
         fmt::format("header length {} exceeds the 100 MB limit (not a safetensors file?)", n));
   if (8 + n > bytes.size())
     throw fail(fmt::format("file is truncated: the header length says {} bytes but only {} follow",
                            n, bytes.size() - 8));
-  const std::string_view header_text = bytes.substr(8, n);
-  const std::string_view data = bytes.substr(8 + n);
-
   nlohmann::json header;
   try {
-    header = nlohmann::json::parse(header_text);
+    header = nlohmann::json::parse(bytes.substr(8, n));
   } catch (const nlohmann::json::exception& e) {
     throw fail(fmt::format("header is not valid JSON ({})", e.what()));
   }
   if (!header.is_object()) throw fail("header is JSON but not an object {…}");
+  return header;
+}
+
+// The header's __metadata__ entry, checked (an object of strings).
+TensorMetadata parse_metadata(const nlohmann::json& val, const std::string& source) {
+  if (!val.is_object())
+    throw IoError(fmt::format("{}: __metadata__ must be an object of strings", source));
+  TensorMetadata out;
+  for (const auto& [mk, mv] : val.items()) {
+    if (!mv.is_string())
+      throw IoError(fmt::format("{}: __metadata__ value of '{}' is {}, expected a string", source,
+                                mk, mv.type_name()));
+    out[mk] = mv.get<std::string>();
+  }
+  return out;
+}
+
+}  // namespace
+
+SafetensorsContent parse_safetensors(std::string_view bytes, const std::string& source) {
+  auto fail = [&](const std::string& what) -> IoError {
+    return IoError(fmt::format("{}: {}", source, what));
+  };
+  uint64_t n = 0;
+  const nlohmann::json header = parse_header(bytes, source, n);
+  const std::string_view data = bytes.substr(8 + n);
 
   struct Entry {
     std::string name;
@@ -154,13 +179,7 @@ SafetensorsContent parse_safetensors(std::string_view bytes, const std::string& 
   SafetensorsContent out;
   for (const auto& [key, val] : header.items()) {
     if (key == "__metadata__") {
-      if (!val.is_object()) throw fail("__metadata__ must be an object of strings");
-      for (const auto& [mk, mv] : val.items()) {
-        if (!mv.is_string())
-          throw fail(fmt::format("__metadata__ value of '{}' is {}, expected a string", mk,
-                                 mv.type_name()));
-        out.metadata[mk] = mv.get<std::string>();
-      }
+      out.metadata = parse_metadata(val, source);
       continue;
     }
     const std::string where = fmt::format("tensor '{}'", key);
@@ -272,35 +291,23 @@ SafetensorsContent read_safetensors(const std::filesystem::path& path) {
 TensorMetadata read_safetensors_metadata(const std::filesystem::path& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw IoError(fmt::format("cannot open {}: {}", path.string(), std::strerror(errno)));
+  // The length prefix, then as much of the header as it announces (within the limit):
+  // parse_header checks both as a whole read does; the tensor data is not read.
   std::string head(8, '\0');
   f.read(head.data(), 8);
-  uint64_t n = 0;
-  if (f.gcount() == 8) {
-    n = get_u64_le(head);
-    if (n <= kMaxHeaderBytes) {
-      head.resize(8 + n);
-      f.read(head.data() + 8, static_cast<std::streamsize>(n));
+  head.resize(static_cast<size_t>(f.gcount()));
+  if (head.size() == 8) {
+    const uint64_t len = get_u64_le(head);
+    if (len <= kMaxHeaderBytes) {
+      head.resize(8 + len);
+      f.read(head.data() + 8, static_cast<std::streamsize>(len));
       head.resize(8 + static_cast<size_t>(f.gcount()));
     }
-  } else {
-    head.resize(static_cast<size_t>(f.gcount()));
   }
-  // The header alone, as a file without tensor data: parse_safetensors checks and reports it the
-  // same way; its tensors' offsets point past the bytes read, so only the metadata is kept.
-  const std::string_view bytes(head);
-  if (bytes.size() < 8 || n > kMaxHeaderBytes || bytes.size() < 8 + n)
-    return parse_safetensors(bytes, path.string()).metadata;  // throws the matching message
-  nlohmann::json header;
-  try {
-    header = nlohmann::json::parse(bytes.substr(8, n));
-  } catch (const nlohmann::json::exception& e) {
-    throw IoError(fmt::format("{}: header is not valid JSON ({})", path.string(), e.what()));
-  }
-  TensorMetadata out;
-  if (header.is_object() && header.contains("__metadata__") && header["__metadata__"].is_object())
-    for (const auto& [k, v] : header["__metadata__"].items())
-      if (v.is_string()) out[k] = v.get<std::string>();
-  return out;
+  uint64_t n = 0;
+  const nlohmann::json header = parse_header(head, path.string(), n);
+  return header.contains("__metadata__") ? parse_metadata(header["__metadata__"], path.string())
+                                         : TensorMetadata{};
 }
 
 // ---- Mlp ----
