@@ -19,6 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 constexpr const char* kAgentCheckpointFormat = "gairl-agent-checkpoint";
 constexpr const char* kStartAfresh = "remove the run folder to start the run afresh";
+const std::string kCheckpointSuffix = ".checkpoint.safetensors";  // STAGES/<agent><suffix>
 }  // namespace
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -122,7 +123,7 @@ void CheckpointObserver::after_phase(OffPolicyLoop& loop, const PhaseEvent& e) {
 AgentCheckpoints agent_checkpoints(const fs::path& stages, const std::string& name, int64_t every,
                                    const std::string& stop_after) {
   AgentCheckpoints ck;
-  ck.file = stages / (name + ".checkpoint.safetensors");
+  ck.file = stages / (name + kCheckpointSuffix);
   ck.every = every;
   const std::string prefix = name + "@";
   if (stop_after.rfind(prefix, 0) == 0) ck.stop_at = std::stoll(stop_after.substr(prefix.size()));
@@ -156,7 +157,6 @@ std::string run_progress(const fs::path& run_dir) {
   auto rank = [](const std::string& stage) {
     return std::find(kOrder.begin(), kOrder.end(), stage) - kOrder.begin();
   };
-  const std::string ck_suffix = ".checkpoint.safetensors";
   const nlohmann::json config = read_json_file_or_null(run_dir / "stages" / "config.json");
   std::string of;  // " of <Part 2's steps>", the agents' budget
   if (config.is_object() && config.contains("part2") && config["part2"].contains("total_steps"))
@@ -168,8 +168,8 @@ std::string run_progress(const fs::path& run_dir) {
     if (e.path().extension() == ".json" && name != "config.json") {
       const std::string stage = e.path().stem().string();
       done.emplace_back(stage, stage == "part1" ? "part 1" : stage);
-    } else if (name.size() > ck_suffix.size() && name.ends_with(ck_suffix)) {
-      const std::string agent = name.substr(0, name.size() - ck_suffix.size());
+    } else if (name.size() > kCheckpointSuffix.size() && name.ends_with(kCheckpointSuffix)) {
+      const std::string agent = name.substr(0, name.size() - kCheckpointSuffix.size());
       std::string text = agent + " (unreadable checkpoint)";
       try {
         text = fmt::format("{} at step {}{}", agent,
