@@ -22,6 +22,7 @@
 #include "gairl/imitation/dataset.h"
 #include "gairl/imitation/expert_data.h"
 #include "gairl/pipeline/demos.h"
+#include "gairl/pipeline/expert_judge.h"
 #include "gairl/pipeline/feedback_channel.h"
 #include "gairl/pipeline/rewards.h"
 #include "gairl/pipeline/run_stages.h"
@@ -184,39 +185,8 @@ Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64
   return r;
 }
 
-// The default judgement margin for continuous actions: an action within 0.25 (RMS, action
-// units; MuJoCo actions span [-1, 1]) of the expert's is good. With margin 0 the distance oracle
-// would call every continuous action bad (a Hopper smoke run got 31 good of 823 presses).
-constexpr double kContinuousMargin = 0.25;
-
 std::unique_ptr<FeedbackSource> simulated_trainer(const GairlRunConfig& c, uint64_t seed) {
-  std::shared_ptr<Oracle> oracle;
-  if (c.feedback.expert == "controller") {
-    // The hand-written CartPole controller as the expert: good iff the action is its action.
-    if (c.env != "CartPole-v1")
-      throw ConfigError(
-          fmt::format("feedback: expert = \"controller\" is CartPole-v1's, not {}'s", c.env));
-    oracle = std::make_shared<ActionDistanceOracle>(
-        [](const Vec& obs) { return Action::discrete(cartpole_controller_action(obs)); });
-  } else {
-    // The optimal demonstrator (docs/gairl.md): its Q-values when it is a DQN, else its action.
-    std::string dir = c.feedback.expert.empty()
-                          ? fmt::format("data/demonstrators/{}/optimal", c.env)
-                          : c.feedback.expert;
-    if (!fs::exists(dir)) dir = find_data(dir).string();
-    auto expert = std::make_shared<Policy>(Policy::load(dir));
-    if (expert->env_id() != c.env)
-      throw ConfigError(fmt::format("feedback: expert {} was trained on {}, not {}", dir,
-                                    expert->env_id(), c.env));
-    if (expert->kind() == PolicyKind::kQGreedy)
-      oracle = std::make_shared<QAdvantageOracle>(
-          QAdvantageOracle::from_q_values([expert](const Vec& obs) -> Vec {
-            return expert->net().forward(expert->net_input(obs));
-          }));
-    else
-      oracle = std::make_shared<ActionDistanceOracle>(
-          [expert](const Vec& obs) { return expert->act(obs); });
-  }
+  std::shared_ptr<Oracle> oracle = make_expert_oracle(c.env, c.feedback.expert);
   SimulatedTrainerConfig t;
   t.feedback_probability = c.feedback.feedback_probability;
   t.mistake_probability = c.feedback.mistake_probability;
@@ -225,9 +195,7 @@ std::unique_ptr<FeedbackSource> simulated_trainer(const GairlRunConfig& c, uint6
   t.max_delay = c.feedback.max_delay;
   t.budget = c.feedback.budget;
   t.part1_budget = c.feedback.part1_budget;
-  t.margin = c.feedback.margin >= 0
-                 ? c.feedback.margin
-                 : (make_env(c.env)->action_space().is_discrete() ? 0.0 : kContinuousMargin);
+  t.margin = c.feedback.margin >= 0 ? c.feedback.margin : default_judgement_margin(c.env);
   t.outcome_feedback = c.feedback.outcome_feedback;
   t.outcome_probability = c.feedback.outcome_probability;
   return std::make_unique<SimulatedTrainer>(c.env, oracle, t, seed);
