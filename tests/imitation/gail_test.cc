@@ -357,6 +357,39 @@ TEST(Gail, SameSeedSameResult) {
   EXPECT_NE(a.first, c.first);
 }
 
+TEST(Gail, ACheckpointBetweenRoundsContinuesAsTheUnbrokenRun) {
+  auto make = [](uint64_t seed) {
+    auto env = make_env("CartPole-v1");
+    ExpertData x = expert_data(cartpole_demos(2, 0), *env, "demos");
+    return std::make_unique<Gail>(std::move(env), std::move(x), small_gail(), seed);
+  };
+  auto a = make(3);
+  for (int i = 0; i < 2; ++i) a->round();
+  TensorMap tensors;
+  nlohmann::json state;
+  a->save_state(tensors, state);
+  auto b = make(8);
+  b->load_state(tensors, state, "ck");
+  EXPECT_EQ(b->rounds(), 2);
+  EXPECT_EQ(b->total_steps(), a->total_steps());
+  for (int i = 0; i < 2; ++i) {
+    const GailRound ra = a->round(), rb = b->round();
+    EXPECT_EQ(ra.accuracy.expert, rb.accuracy.expert);
+    EXPECT_EQ(ra.accuracy.generator, rb.accuracy.generator);
+    EXPECT_EQ(ra.discriminator.loss, rb.discriminator.loss);
+    EXPECT_EQ(ra.policy_reward_mean, rb.policy_reward_mean);
+  }
+  Vec pa, pb;
+  a->generator().policy().get_params(pa);
+  b->generator().policy().get_params(pb);
+  EXPECT_EQ(pa, pb);
+  EXPECT_EQ(a->discriminator().net().params(), b->discriminator().net().params());
+  EXPECT_EQ(a->discriminator().obs_rms().var(), b->discriminator().obs_rms().var());
+  tensors.erase("gail/discriminator/net");
+  const std::string m = message_of([&] { make(3)->load_state(tensors, state, "ck.safetensors"); });
+  EXPECT_NE(m.find("ck.safetensors"), std::string::npos) << m;
+}
+
 TEST(Gail, BadSettingsAndDataAreRefused) {
   GailConfig c = small_gail();
   c.d_steps = 0;

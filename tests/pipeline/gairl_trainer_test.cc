@@ -186,7 +186,7 @@ std::string file_text(const fs::path& p) {
 // A run stopped after an agent's stage (a kill's stand-in) and resumed ends with the numbers,
 // curves, feedback log and H of an uninterrupted run: stopped after BC, after the GAIRL agent
 // (kept), and while the GAIRL agent trained (trained again: the log is cut back to Part 1's
-// events).
+// events), and inside the GAIRL, DQND and GAIL agents (continued from their checkpoints).
 TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
   // Smaller than tiny(): seven runs and resumes (the ASan pass runs this too).
   std::vector<std::string> small = tiny();
@@ -206,7 +206,10 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
   // "gairl@400": the same inside the GAIRL agent, whose checkpoint also holds H, B2, the feedback
   // channel, the simulated trainer and the log's length: the resumed run's H, log and curves are
   // those of the unbroken run.
-  for (const std::string stop : {"bc", "gairl", "gairl-mid", "dqnd@400", "gairl@400"}) {
+  // "gail@400": inside the GAIL agent's TRPO continuation, after its checkpoint between rounds
+  // at Part 2 step 512 (512-step rounds); the resumed run replays the unfinished episode and
+  // goes on from there.
+  for (const std::string stop : {"bc", "gairl", "gairl-mid", "dqnd@400", "gairl@400", "gail@400"}) {
     SCOPED_TRACE(stop);
     const fs::path d = fresh_dir("resume_" + stop.substr(0, stop.find('@')));
     GairlRunOptions first;
@@ -218,6 +221,8 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
     // What `gairl sweep --dry-run` shows for it.
     if (stop == "dqnd@400") {
       EXPECT_EQ(run_progress(d), "part 1, bc, gairl done; dqnd at step 512 of 800");
+    } else if (stop == "gail@400") {
+      EXPECT_EQ(run_progress(d), "part 1, bc, gairl, dqnd, dqnh done; gail at step 512 of 800");
     } else if (stop == "bc") {
       EXPECT_EQ(run_progress(d), "part 1, bc done");
     }
@@ -269,7 +274,7 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
     for (size_t i = 0; i < la.events.size(); ++i)
       ASSERT_EQ(la.events[i].step_id(), lb.events[i].step_id()) << i;
     EXPECT_GE(r.summary["resumed"].size(), 2u);  // Part 1 and at least BC
-    for (const std::string agent : {"dqnd", "gairl"}) {
+    for (const std::string agent : {"dqnd", "gairl", "gail"}) {
       const bool from_checkpoint = stop == agent + "@400";
       EXPECT_EQ(r.summary["resumed"].dump().find(agent + " (from its checkpoint at step 512") !=
                     std::string::npos,

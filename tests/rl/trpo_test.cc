@@ -295,6 +295,79 @@ TEST(Trpo, HookSeesEveryStepAndBatchesHaveTheirShapes) {
   EXPECT_GT(episodes_ended, 3);  // a random CartPole policy falls within ~20 steps
 }
 
+// A learner saved between updates and restored into a fresh one goes on exactly as the original:
+// same parameters, same episodes, the same observation mid-episode (IDP: Gaussian actions,
+// normalised observations, MuJoCo state rebuilt by replaying the unfinished episode).
+void expect_checkpoint_continues(const std::string& env_id, int batch) {
+  TrpoConfig c;
+  c.timesteps_per_batch = batch;
+  c.policy.normalize_obs = true;
+  EnvReward r;
+  Trpo a(make_env(env_id), c, 11);
+  for (int i = 0; i < 2; ++i) a.iterate(r);
+  TensorMap tensors;
+  nlohmann::json state;
+  a.save_state(tensors, state);
+  EXPECT_GT(state["episode_step"].get<int>(), 0);  // saved mid-episode: the replay is exercised
+  Trpo b(make_env(env_id), c, 99);  // another seed: everything must come from the checkpoint
+  b.load_state(tensors, state, "ck");
+  ASSERT_GT(a.episodes().size(), 0u);
+  for (int i = 0; i < 3; ++i) {
+    const TrpoUpdateStats sa = a.iterate(r), sb = b.iterate(r);
+    EXPECT_EQ(sa.kl, sb.kl) << "update " << i;
+    EXPECT_EQ(a.batch().obs, b.batch().obs) << "update " << i;
+  }
+  Vec pa, pb;
+  a.policy().get_params(pa);
+  b.policy().get_params(pb);
+  EXPECT_EQ(pa, pb);
+  EXPECT_EQ(a.value_function().net().params(), b.value_function().net().params());
+  EXPECT_EQ(a.total_steps(), b.total_steps());
+  EXPECT_EQ(a.updates(), b.updates());
+  ASSERT_EQ(a.episodes().size(), b.episodes().size());
+  EXPECT_EQ(a.episodes().back().env_return, b.episodes().back().env_return);
+}
+
+TEST(Trpo, ACheckpointContinuesAsTheUnbrokenLearnerCategorical) {
+  expect_checkpoint_continues("CartPole-v1", 250);
+}
+
+TEST(Trpo, ACheckpointContinuesAsTheUnbrokenLearnerGaussian) {
+  expect_checkpoint_continues("InvertedDoublePendulum-v4", 250);
+}
+
+TEST(Trpo, ACheckpointOfAnotherTaskOrAHalfDoneUpdateIsRefused) {
+  TrpoConfig c;
+  c.timesteps_per_batch = 64;
+  EnvReward r;
+  Trpo a(make_env("CartPole-v1"), c, 1);
+  a.iterate(r);
+  TensorMap tensors;
+  nlohmann::json state;
+  a.save_state(tensors, state);
+  Trpo other(make_env("MountainCar-v0"), c, 1);
+  try {
+    other.load_state(tensors, state, "ck.safetensors");
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("ck.safetensors: TRPO state was written for CartPole-v1, "
+                                         "not MountainCar-v0"),
+              std::string::npos)
+        << e.what();
+  }
+  Trpo pending(make_env("CartPole-v1"), c, 1);
+  pending.collect();
+  EXPECT_THROW(pending.load_state(tensors, state, "ck"), InvalidState);
+  tensors.erase("trpo/value/net");
+  Trpo fresh(make_env("CartPole-v1"), c, 1);
+  try {
+    fresh.load_state(tensors, state, "ck.safetensors");
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("trpo/value/net"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Trpo, UpdateNeedsAFreshBatch) {
   Trpo t(make_env("CartPole-v1"), TrpoConfig{}, 1);
   EnvReward r;

@@ -106,6 +106,11 @@ class Discriminator {
   void save(const std::filesystem::path& dir) const;
   // Throws IoError naming the file and the field for a missing or malformed folder.
   static Discriminator load(const std::filesystem::path& dir);
+  // Checkpoint state under `prefix`: the network, its Adam moments and the observation
+  // statistics in full precision. load_state throws IoError naming `source` and the tensor when
+  // one is missing or has another shape.
+  void save_state(TensorMap& t, const std::string& prefix) const;
+  void load_state(const TensorMap& t, const std::string& prefix, const std::string& source);
 
  private:
   void check(const Mat& obs, const Mat& actions, const char* what) const;

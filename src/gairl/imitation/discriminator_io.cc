@@ -10,6 +10,7 @@
 #include "gairl/core/settings.h"
 #include "gairl/imitation/discriminator.h"
 #include "gairl/nn/safetensors.h"
+#include "gairl/rl/agent_state.h"
 #include "gairl/rl/policy.h"
 #include "gairl/rl/tensor_file.h"
 
@@ -106,6 +107,19 @@ Discriminator Discriminator::load(const fs::path& dir) {
   ac.lr = static_cast<float>(d.config_.lr);
   d.adam_ = Adam(d.net_.num_params(), ac);
   return d;
+}
+
+void Discriminator::save_state(TensorMap& t, const std::string& prefix) const {
+  save_net(t, prefix + "net", net_);
+  adam_.save_state(t, prefix + "adam/");
+  save_rms(t, prefix + "obs_rms", obs_rms_);
+}
+
+void Discriminator::load_state(const TensorMap& t, const std::string& prefix,
+                               const std::string& source) {
+  load_net(t, prefix + "net", net_, source);
+  adam_.load_state(t, prefix + "adam/", source);
+  load_rms(t, prefix + "obs_rms", obs_rms_, source);
 }
 
 }  // namespace gairl

@@ -8,6 +8,7 @@
 
 #include "gairl/core/error.h"
 #include "gairl/core/settings.h"
+#include "gairl/rl/agent_state.h"
 
 namespace gairl {
 
@@ -99,6 +100,23 @@ bool Gail::run_part1(const std::function<bool(const GailRound&)>& on_round, int6
     if (r.converged) return true;
   }
   return false;
+}
+
+void Gail::save_state(TensorMap& tensors, nlohmann::json& state) const {
+  nlohmann::json trpo = nlohmann::json::object();
+  trpo_.save_state(tensors, trpo);
+  d_.save_state(tensors, "gail/discriminator/");
+  state["trpo"] = trpo;
+  state["gail"] = {{"rng_state", rng_.state()}, {"rounds", rounds_}};
+}
+
+void Gail::load_state(const TensorMap& tensors, const nlohmann::json& state,
+                      const std::string& source) {
+  const nlohmann::json g = json_field<nlohmann::json>(state, "gail", source);
+  trpo_.load_state(tensors, json_field<nlohmann::json>(state, "trpo", source), source);
+  d_.load_state(tensors, "gail/discriminator/", source);
+  rng_.set_state(json_field<std::string>(g, "rng_state", source));
+  rounds_ = json_field<int64_t>(g, "rounds", source);
 }
 
 }  // namespace gairl

@@ -97,6 +97,14 @@ class Gail {
   int64_t rounds() const { return rounds_; }
   int64_t total_steps() const { return trpo_.total_steps(); }
 
+  // Checkpoint state between rounds: the generator (Trpo::save_state), D, the expert-minibatch
+  // RNG and the round count (tensors under "trpo/" and "gail/", state["trpo"], state["gail"]).
+  // Restored into a Gail built with the same settings, demonstrations and env id, it goes on as
+  // the saved one would. IoError naming `source` and the entry when one is missing or does not
+  // fit.
+  void save_state(TensorMap& tensors, nlohmann::json& state) const;
+  void load_state(const TensorMap& tensors, const nlohmann::json& state, const std::string& source);
+
  private:
   GailConfig config_;
   ExpertData expert_;

@@ -26,6 +26,7 @@
 #include "gairl/pipeline/feedback_channel.h"
 #include "gairl/pipeline/rewards.h"
 #include "gairl/pipeline/run_stages.h"
+#include "gairl/rl/agent_state.h"
 #include "gairl/rl/evaluate.h"
 #include "gairl/rl/policy.h"
 #include "gairl/rl/replay_buffer.h"
@@ -343,7 +344,14 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   std::unique_ptr<Env> eval_env = make_env(c.env);
   // From a GAIRL checkpoint the curve file already holds Part 1's points and Part 2's up to it.
   Curve gairl_curve(o.out_dir / "curves" / "gairl.csv", !stage_done("gairl") && !gairl_from);
-  Curve gail_curve(o.out_dir / "curves" / "gail.csv", !stage_done("gail"));
+  // The GAIL agent's TRPO continuation checkpoints between its rounds; from one, its curve file
+  // already holds Part 1's points and its own up to it.
+  const AgentCheckpoints gail_ck =
+      agent_checkpoints(stages.dir(), "gail", o.checkpoint_every, o.stop_after);
+  std::optional<LoadedAgentCheckpoint> gail_from;
+  if (resuming && !stage_done("gail") && gail_ck.every > 0 && fs::exists(gail_ck.file))
+    gail_from = load_agent_checkpoint(gail_ck.file);
+  Curve gail_curve(o.out_dir / "curves" / "gail.csv", !stage_done("gail") && !gail_from);
   int64_t next_curve = c.eval.curve_freq;
   auto curve_point = [&](Curve& a, Curve* b, const char* name) {
     while (gail.total_steps() >= next_curve) {
@@ -510,23 +518,49 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     part2_baseline(h_frozen, 12, rl + "h");
   }
   // ---- GAIL: TRPO continues on the live c_gail for Part 2's budget ----
-  if (!o.gairl_only)
+  if (!o.gairl_only) {
     stage("gail", [&] {
       const auto t = std::chrono::steady_clock::now();
       gail.set_policy_reward(nullptr);
       gail.set_step_hook({});
+      double wall_before = 0;
+      int64_t next_ck = gail_ck.every;
+      if (gail_from) {
+        gail.load_state(gail_from->tensors, gail_from->state, gail_ck.file.string());
+        next_curve = json_field<int64_t>(gail_from->state, "next_curve", gail_ck.file.string());
+        gail_curve = Curve::reopen(o.out_dir / "curves" / "gail.csv", gail_from->curve_bytes);
+        wall_before = gail_from->wall_s;
+        next_ck = gail_from->next_checkpoint;
+        const int64_t at = gail.total_steps() - part1_steps;
+        say(fmt::format("gail: continuing from its checkpoint at step {}", at));
+        resumed.push_back(fmt::format("gail (from its checkpoint at step {})", at));
+      }
+      const int64_t budget = part1_steps + c.part2.total_steps;
       gail.run(
           [&](const GailRound&) {
             curve_point(gail_curve, nullptr, "gail");
+            const int64_t at = gail.total_steps() - part1_steps;
+            if (gail_ck.every > 0 && at >= next_ck && gail.total_steps() < budget) {
+              while (next_ck <= at) next_ck += gail_ck.every;
+              TensorMap tensors;
+              nlohmann::json state = nlohmann::json::object();
+              gail.save_state(tensors, state);
+              state["next_curve"] = next_curve;
+              state["loop"] = {{"env_steps", at}};
+              write_agent_checkpoint(gail_ck, tensors, std::move(state), gail_curve.bytes(),
+                                     wall_before + seconds_since(t), next_ck, at);
+            }
             return true;
           },
-          part1_steps + c.part2.total_steps);
+          budget);
       nlohmann::json a = final_eval(*eval_env, stochastic_act(gail.generator().policy()), c.eval);
       a["env_steps"] = gail.total_steps();
-      a["wall_s"] = part1_wall + seconds_since(t);
+      a["wall_s"] = part1_wall + wall_before + seconds_since(t);
       say_return("gail", a);
       return nlohmann::json{{"agent", a}};
     });
+    fs::remove(gail_ck.file);  // the stage's record replaces it
+  }
 
   // The run's feedback and H as the GAIRL agent's stage left them (from its record when a
   // resumed run did not train it again).

@@ -103,21 +103,27 @@ void truncate_log(const fs::path& log, uint64_t bytes, const fs::path& stages) {
   truncate_file(log, bytes, std::string("--resume needs it as Part 1 left it; ") + kStartAfresh);
 }
 
+void write_agent_checkpoint(const AgentCheckpoints& ck, const TensorMap& tensors,
+                            nlohmann::json state, uint64_t curve_bytes, double wall_s,
+                            int64_t next_checkpoint, int64_t env_steps) {
+  state["format"] = kAgentCheckpointFormat;
+  state["stage"] = {
+      {"curve_bytes", curve_bytes}, {"wall_s", wall_s}, {"next_checkpoint", next_checkpoint}};
+  save_state_file(ck.file, tensors, state);
+  if (ck.stop_at >= 0 && env_steps >= ck.stop_at)
+    throw InvalidState(fmt::format(
+        "run stopped at step {} of an agent, after its checkpoint (stop_after)", env_steps));
+}
+
 void CheckpointObserver::after_phase(OffPolicyLoop& loop, const PhaseEvent& e) {
   if (ck_.every <= 0 || e.env_steps < next_ || loop.finished()) return;
   while (next_ <= e.env_steps) next_ += ck_.every;
   TensorMap tensors;
   nlohmann::json state = nlohmann::json::object();
   loop.save_state(tensors, state);
-  state["format"] = kAgentCheckpointFormat;
-  state["stage"] = {{"curve_bytes", curve_.bytes()},
-                    {"wall_s", wall_before_ + seconds_since(t0_)},
-                    {"next_checkpoint", next_}};
   if (ck_.extra) ck_.extra(tensors, state);
-  save_state_file(ck_.file, tensors, state);
-  if (ck_.stop_at >= 0 && e.env_steps >= ck_.stop_at)
-    throw InvalidState(fmt::format(
-        "run stopped at step {} of an agent, after its checkpoint (stop_after)", e.env_steps));
+  write_agent_checkpoint(ck_, tensors, std::move(state), curve_.bytes(),
+                         wall_before_ + seconds_since(t0_), next_, e.env_steps);
 }
 
 AgentCheckpoints agent_checkpoints(const fs::path& stages, const std::string& name, int64_t every,

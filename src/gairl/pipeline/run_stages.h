@@ -71,7 +71,9 @@ void truncate_log(const std::filesystem::path& log, uint64_t bytes,
 // In-agent checkpoints of an agent with a fixed reward (DQND/TD3D, DQNH/TD3H): its off-policy
 // loop's whole state (networks, optimiser, replay buffer, RNGs, counters), the length of its
 // curve file and its training time so far, every `every` env steps, in one file replaced
-// atomically. A resumed run continues from it and ends with the numbers of an unbroken run.
+// atomically. A resumed run continues from it and ends with the numbers of an unbroken run. The
+// GAIL agent's TRPO continuation writes the same kind of file between its rounds (Gail's state
+// instead of a loop's; state["loop"]["env_steps"] = its Part 2 steps, for run_progress).
 struct AgentCheckpoints {
   std::filesystem::path file;  // stages/<agent>.checkpoint.safetensors
   int64_t every = 0;           // env steps between checkpoints; 0 = none
@@ -85,6 +87,14 @@ struct AgentCheckpoints {
 // GairlRunOptions::stop_after ("<name>@<step>").
 AgentCheckpoints agent_checkpoints(const std::filesystem::path& stages, const std::string& name,
                                    int64_t every, const std::string& stop_after);
+
+// Writes one agent checkpoint file, replacing the last: the agent's `tensors` and `state` plus the
+// format tag and the stage fields load_agent_checkpoint reads (curve length, training time so
+// far, the step of the next checkpoint). Then AgentCheckpoints::stop_at's test hook: InvalidState
+// when `env_steps` reached it.
+void write_agent_checkpoint(const AgentCheckpoints& ck, const TensorMap& tensors,
+                            nlohmann::json state, uint64_t curve_bytes, double wall_s,
+                            int64_t next_checkpoint, int64_t env_steps);
 
 // Writes the checkpoints of AgentCheckpoints after the loop's phases.
 class CheckpointObserver : public LoopObserver {

@@ -15,4 +15,25 @@ void load_net(const TensorMap& t, const std::string& name, Mlp& net, const std::
   net.set_params(it->second.to_vec());
 }
 
+void save_rms(TensorMap& t, const std::string& name, const RunningMeanStd& rms) {
+  t[name + "/mean"] = Tensor::from_vec(VecD(rms.mean64()));
+  t[name + "/var"] = Tensor::from_vec(VecD(rms.var()));
+  const double count = rms.count();
+  t[name + "/count"] = Tensor::f64({1}, &count);
+}
+
+void load_rms(const TensorMap& t, const std::string& name, RunningMeanStd& rms,
+              const std::string& source) {
+  const int64_t dim = rms.dim();
+  auto read = [&](const std::string& part, int64_t n) {
+    const Tensor& x = tensor_at(t, name + "/" + part, source);
+    x.expect(DType::kF64, {n}, fmt::format("{}: {}/{}", source, name, part));
+    return x.to_f64();
+  };
+  const std::vector<double> mean = read("mean", dim), var = read("var", dim);
+  const double count = read("count", 1)[0];
+  rms.set_moments(Eigen::Map<const Eigen::VectorXd>(mean.data(), dim),
+                  Eigen::Map<const Eigen::VectorXd>(var.data(), dim), count);
+}
+
 }  // namespace gairl

@@ -10,6 +10,7 @@
 #include "gairl/core/error.h"
 #include "gairl/nn/mlp.h"
 #include "gairl/nn/tensor.h"
+#include "gairl/rl/running_mean_std.h"
 
 namespace gairl {
 
@@ -17,6 +18,11 @@ namespace gairl {
 void save_net(TensorMap& t, const std::string& name, const Mlp& net);
 // Restores them into a network of the same shape.
 void load_net(const TensorMap& t, const std::string& name, Mlp& net, const std::string& source);
+// t[name/mean], t[name/var] (F64 [dim]) and t[name/count] (F64 [1]): the statistics exactly.
+void save_rms(TensorMap& t, const std::string& name, const RunningMeanStd& rms);
+// Restores them into statistics of the same dimension.
+void load_rms(const TensorMap& t, const std::string& name, RunningMeanStd& rms,
+              const std::string& source);
 // A typed entry of a saved JSON state.
 template <class T>
 T json_field(const nlohmann::json& j, const std::string& key, const std::string& source) {

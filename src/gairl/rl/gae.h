@@ -53,6 +53,11 @@ class ValueFunction {
   Mlp& net() { return net_; }
   const Mlp& net() const { return net_; }
 
+  // Checkpoint state under `prefix` (the network and its Adam moments); load_state throws IoError
+  // naming `source` and the tensor when one is missing or has another shape.
+  void save_state(TensorMap& t, const std::string& prefix) const;
+  void load_state(const TensorMap& t, const std::string& prefix, const std::string& source);
+
  private:
   ValueFunctionConfig config_;
   Mlp net_;

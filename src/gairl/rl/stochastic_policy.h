@@ -76,6 +76,11 @@ class StochasticPolicy {
 
   // The saved form (policy.h). `algo` and `env_id` are recorded in policy.json.
   Policy to_policy(const std::string& algo, const std::string& env_id) const;
+  // Checkpoint state under `prefix`: parameters, log-std and the observation statistics in full
+  // precision. load_state throws IoError naming `source` and the tensor on a missing or
+  // misshapen one.
+  void save_state(TensorMap& t, const std::string& prefix) const;
+  void load_state(const TensorMap& t, const std::string& prefix, const std::string& source);
   // Inverse of to_policy for categorical and Gaussian policies (ConfigError for other kinds).
   static StochasticPolicy from_policy(const Policy& p);
 

@@ -158,7 +158,9 @@ Trpo::Trpo(std::unique_ptr<Env> env, const TrpoConfig& config, uint64_t seed)
   const uint64_t env_seed = master.next_u64();
   pi_ = StochasticPolicy(env_->observation_space(), env_->action_space(), config_.policy, init_rng);
   vf_ = ValueFunction(pi_.obs_dim(), config_.value, init_rng);
-  obs_ = env_->reset(env_seed);
+  env_->rng().reseed(env_seed);  // then reset(): the same as reset(env_seed)
+  episode_rng_ = env_->rng();
+  obs_ = env_->reset();
 }
 
 const TrpoBatch& Trpo::collect() {
@@ -195,6 +197,11 @@ const TrpoBatch& Trpo::collect() {
       b.actions.col(t) = raw_.cwiseMax(as.low()).cwiseMin(as.high());
     }
     const StepResult r = env_->step(action);
+    if (action.is_discrete())
+      episode_actions_.push_back(static_cast<float>(action.index));
+    else
+      episode_actions_.insert(episode_actions_.end(), action.values.data(),
+                              action.values.data() + action.values.size());
     b.next_obs.col(t) = r.obs;
     b.env_reward[t] = static_cast<float>(r.reward);
     b.terminated[t] = r.terminated;
@@ -208,6 +215,8 @@ const TrpoBatch& Trpo::collect() {
       ++episode_;
       episode_step_ = 0;
       episode_return_ = 0;
+      episode_rng_ = env_->rng();
+      episode_actions_.clear();
       obs_ = env_->reset();
     } else {
       obs_ = r.obs;

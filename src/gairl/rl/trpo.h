@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -169,6 +171,15 @@ class Trpo {
   // Every episode finished so far, in order.
   const std::vector<TrpoEpisode>& episodes() const { return episodes_; }
 
+  // Checkpoint state between updates (tensors under "trpo/", state: counters and RNGs): policy,
+  // value function, sampling RNG, episode bookkeeping and the unfinished episode's actions, which
+  // load_state replays from the episode's saved env RNG so the env is where it was (the step hook
+  // is not called for them). A learner restored into an object built with the same config and env
+  // id generates the same numbers as the one saved. load_state throws IoError naming `source` and
+  // the entry when one is missing or does not fit, InvalidState when a batch is pending.
+  void save_state(TensorMap& tensors, nlohmann::json& state) const;
+  void load_state(const TensorMap& tensors, const nlohmann::json& state, const std::string& source);
+
  private:
   TrpoConfig config_;
   std::unique_ptr<Env> env_;
@@ -183,6 +194,10 @@ class Trpo {
   double episode_return_ = 0;
   int64_t total_steps_ = 0, updates_ = 0;
   std::vector<TrpoEpisode> episodes_;
+  // The env RNG before the current episode's reset and what was sent to the env since: a
+  // checkpoint replays them (load_state).
+  Rng episode_rng_;
+  std::vector<float> episode_actions_;
   // update() scratch
   Mat x_, next_x_;
   MlpCache cache_, trial_cache_;

@@ -1,0 +1,134 @@
+// Checkpoint state of the TRPO learner and its networks (Trpo, StochasticPolicy, ValueFunction).
+#include <fmt/format.h>
+
+#include "gairl/core/error.h"
+#include "gairl/rl/agent_state.h"
+#include "gairl/rl/gae.h"
+#include "gairl/rl/stochastic_policy.h"
+#include "gairl/rl/trpo.h"
+
+namespace gairl {
+
+void ValueFunction::save_state(TensorMap& t, const std::string& prefix) const {
+  save_net(t, prefix + "net", net_);
+  adam_.save_state(t, prefix + "adam/");
+}
+
+void ValueFunction::load_state(const TensorMap& t, const std::string& prefix,
+                               const std::string& source) {
+  load_net(t, prefix + "net", net_, source);
+  adam_.load_state(t, prefix + "adam/", source);
+}
+
+void StochasticPolicy::save_state(TensorMap& t, const std::string& prefix) const {
+  save_net(t, prefix + "net", net_);
+  t[prefix + "log_std"] = Tensor::from_vec(log_std_);
+  if (normalize_obs_) save_rms(t, prefix + "obs_rms", obs_rms_);
+}
+
+void StochasticPolicy::load_state(const TensorMap& t, const std::string& prefix,
+                                  const std::string& source) {
+  load_net(t, prefix + "net", net_, source);
+  const Tensor& ls = tensor_at(t, prefix + "log_std", source);
+  ls.expect(DType::kF32, {log_std_.size()}, fmt::format("{}: {}log_std", source, prefix));
+  log_std_ = ls.to_vec();
+  if (normalize_obs_) load_rms(t, prefix + "obs_rms", obs_rms_, source);
+}
+
+void Trpo::save_state(TensorMap& t, nlohmann::json& state) const {
+  pi_.save_state(t, "trpo/policy/");
+  vf_.save_state(t, "trpo/value/");
+  const int64_t n = static_cast<int64_t>(episodes_.size());
+  std::vector<int64_t> ends, lengths;
+  std::vector<double> returns;
+  ends.reserve(episodes_.size());
+  lengths.reserve(episodes_.size());
+  returns.reserve(episodes_.size());
+  for (const TrpoEpisode& e : episodes_) {
+    ends.push_back(e.end_step);
+    lengths.push_back(e.length);
+    returns.push_back(e.env_return);
+  }
+  t["trpo/episodes/end_step"] = Tensor::i64({n}, ends.data());
+  t["trpo/episodes/length"] = Tensor::i64({n}, lengths.data());
+  t["trpo/episodes/return"] = Tensor::f64({n}, returns.data());
+  const int64_t width = env_->action_space().is_discrete() ? 1 : env_->action_space().dim();
+  t["trpo/episode_actions"] = Tensor::f32(
+      {static_cast<int64_t>(episode_actions_.size()) / width, width}, episode_actions_.data());
+  t["trpo/obs"] = Tensor::from_vec(obs_);
+  state = {{"env_id", env_->id()},
+           {"rng_state", rng_.state()},
+           {"episode_rng_state", episode_rng_.state()},
+           {"episode", episode_},
+           {"episode_step", episode_step_},
+           {"episode_return", episode_return_},
+           {"total_steps", total_steps_},
+           {"updates", updates_}};
+}
+
+void Trpo::load_state(const TensorMap& t, const nlohmann::json& state, const std::string& source) {
+  if (batch_fresh_) throw InvalidState("Trpo::load_state: a collected batch waits for its update");
+  const std::string env_id = json_field<std::string>(state, "env_id", source);
+  if (env_id != env_->id())
+    throw IoError(
+        fmt::format("{}: TRPO state was written for {}, not {}", source, env_id, env_->id()));
+  pi_.load_state(t, "trpo/policy/", source);
+  vf_.load_state(t, "trpo/value/", source);
+  const std::vector<int64_t> ends = tensor_at(t, "trpo/episodes/end_step", source).to_i64(source);
+  const std::vector<int64_t> lengths = tensor_at(t, "trpo/episodes/length", source).to_i64(source);
+  const std::vector<double> returns = tensor_at(t, "trpo/episodes/return", source).to_f64(source);
+  if (lengths.size() != ends.size() || returns.size() != ends.size())
+    throw IoError(fmt::format("{}: trpo/episodes/* have {}, {} and {} entries", source, ends.size(),
+                              lengths.size(), returns.size()));
+  std::vector<TrpoEpisode> episodes;
+  episodes.reserve(ends.size());
+  for (size_t i = 0; i < ends.size(); ++i)
+    episodes.push_back(TrpoEpisode{ends[i], static_cast<int>(lengths[i]), returns[i]});
+  rng_.set_state(json_field<std::string>(state, "rng_state", source));
+  // Replay the unfinished episode from its env RNG: the same actions give the same state.
+  env_->rng().set_state(json_field<std::string>(state, "episode_rng_state", source));
+  episode_rng_ = env_->rng();
+  Vec obs = env_->reset();
+  const Space& as = env_->action_space();
+  const int width = as.is_discrete() ? 1 : as.dim();
+  const Tensor& acts = tensor_at(t, "trpo/episode_actions", source);
+  if (acts.shape.size() != 2 || acts.shape[1] != width)
+    throw IoError(fmt::format("{}: trpo/episode_actions is {}, expected [steps, {}]", source,
+                              acts.describe(), width));
+  const std::vector<float> values = acts.to_f32(source + ": trpo/episode_actions");
+  const int steps = static_cast<int>(acts.shape[0]);
+  Action a;
+  for (int k = 0; k < steps; ++k) {
+    const float* v = values.data() + static_cast<size_t>(k) * width;
+    if (as.is_discrete()) {
+      a = Action::discrete(static_cast<int>(v[0]));
+    } else {
+      a.index = -1;
+      a.values = Eigen::Map<const Vec>(v, width);
+    }
+    const StepResult r = env_->step(a);
+    if (r.terminated || r.truncated)
+      throw InvalidState(fmt::format(
+          "{}: replaying the unfinished TRPO episode ended it after {} steps", source, k + 1));
+    obs = r.obs;
+  }
+  const Vec saved = tensor_at(t, "trpo/obs", source).to_vec(source + ": trpo/obs");
+  if (saved.size() != obs.size() || saved != obs)
+    throw InvalidState(fmt::format(
+        "{}: replaying the unfinished TRPO episode did not reach the saved observation (the "
+        "environment or the program changed)",
+        source));
+  episode_actions_ = values;
+  obs_ = obs;
+  episodes_ = std::move(episodes);
+  episode_ = json_field<int>(state, "episode", source);
+  episode_step_ = json_field<int>(state, "episode_step", source);
+  episode_return_ = json_field<double>(state, "episode_return", source);
+  if (episode_step_ != steps)
+    throw IoError(
+        fmt::format("{}: episode_step {} but {} saved actions", source, episode_step_, steps));
+  total_steps_ = json_field<int64_t>(state, "total_steps", source);
+  updates_ = json_field<int64_t>(state, "updates", source);
+}
+
+}  // namespace gairl
