@@ -207,3 +207,25 @@ TEST_F(SweepRunnerTest, BadJobsAndTornSummaries) {
 
 }  // namespace
 }  // namespace gairl
+
+namespace gairl {
+namespace {
+
+TEST(SweepEta, UnknownUntilAFreshRunFinishesThenMeanTimesWorkOverWorkers) {
+  EXPECT_EQ(sweep_eta_s({}, {120}, 3, 2), -1);  // resumed runs' times do not count
+  // Mean 200 s; 2 queued (400 s) and a running run 50 s into its 200 (150 s) over 2 workers.
+  EXPECT_DOUBLE_EQ(sweep_eta_s({100, 300}, {50}, 2, 2), 275);
+  EXPECT_DOUBLE_EQ(sweep_eta_s({100, 300}, {}, 0, 1), 0);
+}
+
+TEST(SweepEta, ARunOutlastingTheEstimateRaisesItInsteadOfFreezingTheEta) {
+  // A running run already took 500 s, more than the 200 s mean: the queued run is expected to
+  // take 500 s too, and the ETA keeps growing while the run goes on.
+  const double at500 = sweep_eta_s({100, 300}, {500}, 1, 2);
+  const double at600 = sweep_eta_s({100, 300}, {600}, 1, 2);
+  EXPECT_DOUBLE_EQ(at500, 250);
+  EXPECT_DOUBLE_EQ(at600, 300);
+}
+
+}  // namespace
+}  // namespace gairl

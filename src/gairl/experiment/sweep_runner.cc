@@ -94,6 +94,18 @@ std::filesystem::path self_executable() {
   return p;
 }
 
+double sweep_eta_s(const std::vector<double>& fresh_walls,
+                   const std::vector<double>& running_elapsed, size_t queued, int jobs) {
+  if (fresh_walls.empty()) return -1;
+  double per_run = 0;
+  for (double w : fresh_walls) per_run += w;
+  per_run /= static_cast<double>(fresh_walls.size());
+  for (double e : running_elapsed) per_run = std::max(per_run, e);
+  double work = static_cast<double>(queued) * per_run;
+  for (double e : running_elapsed) work += per_run - e;
+  return work / std::max(1, jobs);
+}
+
 std::string format_duration(double s) {
   if (!(s >= 0)) return "?";
   const long t = static_cast<long>(s + 0.5);
@@ -152,21 +164,18 @@ SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& o) {
   };
   std::map<pid_t, Running> running;
   size_t next = 0;
-  double finished_wall = 0;  // of runs finished by this sweep (for the ETA)
-  int finished_here = 0;
+  std::vector<double> fresh_walls;  // of runs this sweep finished from scratch (for the ETA)
   const Clock::time_point t0 = Clock::now();
   Clock::time_point last_progress = t0;
 
   auto progress = [&] {
     const size_t left = pending.size() - next;
-    std::string eta = "unknown until a run finishes";
-    if (finished_here > 0) {
-      const double per_run = finished_wall / finished_here;
-      double work = static_cast<double>(left) * per_run;
-      for (const auto& [pid, run] : running)
-        work += std::max(0.0, per_run - seconds(Clock::now() - run.start));
-      eta = format_duration(work / o.jobs);
-    }
+    std::vector<double> elapsed;
+    for (const auto& [pid, run] : running) elapsed.push_back(seconds(Clock::now() - run.start));
+    const double eta_s = sweep_eta_s(fresh_walls, elapsed, left, o.jobs);
+    const std::string eta = eta_s >= 0         ? format_duration(eta_s)
+                            : result.done == 0 ? "unknown until a run finishes"
+                                               : "unknown until a run started afresh finishes";
     log(fmt::format(
         "sweep {}: {}/{} finished ({} skipped, {} failed), {} running, {} queued; "
         "elapsed {}, ETA {}",
@@ -209,8 +218,7 @@ SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& o) {
       if (ok && run_finished(r.dir)) {
         rep.outcome = RunOutcome::kDone;
         ++result.done;
-        finished_wall += rep.wall_s;
-        ++finished_here;
+        if (!rep.resumed) fresh_walls.push_back(rep.wall_s);
         log(fmt::format("sweep: finished {} in {}", r.name, format_duration(rep.wall_s)));
       } else {
         rep.outcome = RunOutcome::kFailed;

@@ -48,6 +48,15 @@ SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& options);
 // The path of the running executable (/proc/self/exe).
 std::filesystem::path self_executable();
 
+// Seconds until a sweep's runs are done, or -1 while unknown (no run finished from scratch yet).
+// Each queued run is taken to cost the mean time of the runs this sweep finished from scratch
+// (`fresh_walls`; a resumed run did only part of its work), raised to the longest time a running
+// run has taken so far (an estimate the runs already exceed is too low, and the ETA would stand
+// still); a running run needs that estimate minus its time so far; the work is shared by `jobs`
+// workers.
+double sweep_eta_s(const std::vector<double>& fresh_walls,
+                   const std::vector<double>& running_elapsed, size_t queued, int jobs);
+
 // "1h02m", "4m12s", "9s".
 std::string format_duration(double seconds);
 
