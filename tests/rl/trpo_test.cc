@@ -358,6 +358,21 @@ TEST(Trpo, ACheckpointOfAnotherTaskOrAHalfDoneUpdateIsRefused) {
   Trpo pending(make_env("CartPole-v1"), c, 1);
   pending.collect();
   EXPECT_THROW(pending.load_state(tensors, state, "ck"), InvalidState);
+  // A checkpoint whose counters do not fit its actions is refused before anything changes.
+  nlohmann::json bad = state;
+  bad["episode_step"] = bad["episode_step"].get<int>() + 1;
+  Trpo untouched(make_env("CartPole-v1"), c, 5);
+  Vec before, after;
+  untouched.policy().get_params(before);
+  try {
+    untouched.load_state(tensors, bad, "ck.safetensors");
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("episode_step"), std::string::npos) << e.what();
+  }
+  untouched.policy().get_params(after);
+  EXPECT_EQ(before, after);
+  EXPECT_EQ(untouched.total_steps(), 0);
   tensors.erase("trpo/value/net");
   Trpo fresh(make_env("CartPole-v1"), c, 1);
   try {

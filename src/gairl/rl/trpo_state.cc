@@ -72,8 +72,15 @@ void Trpo::load_state(const TensorMap& t, const nlohmann::json& state, const std
   if (env_id != env_->id())
     throw IoError(
         fmt::format("{}: TRPO state was written for {}, not {}", source, env_id, env_->id()));
-  pi_.load_state(t, "trpo/policy/", source);
-  vf_.load_state(t, "trpo/value/", source);
+  // Every entry is read and checked before anything changes (but the networks, which check
+  // their own tensors as they load).
+  const std::string rng_state = json_field<std::string>(state, "rng_state", source);
+  const std::string episode_rng_state = json_field<std::string>(state, "episode_rng_state", source);
+  const int episode = json_field<int>(state, "episode", source);
+  const int episode_step = json_field<int>(state, "episode_step", source);
+  const double episode_return = json_field<double>(state, "episode_return", source);
+  const int64_t total_steps = json_field<int64_t>(state, "total_steps", source);
+  const int64_t updates = json_field<int64_t>(state, "updates", source);
   const std::vector<int64_t> ends = tensor_at(t, "trpo/episodes/end_step", source).to_i64(source);
   const std::vector<int64_t> lengths = tensor_at(t, "trpo/episodes/length", source).to_i64(source);
   const std::vector<double> returns = tensor_at(t, "trpo/episodes/return", source).to_f64(source);
@@ -84,11 +91,6 @@ void Trpo::load_state(const TensorMap& t, const nlohmann::json& state, const std
   episodes.reserve(ends.size());
   for (size_t i = 0; i < ends.size(); ++i)
     episodes.push_back(TrpoEpisode{ends[i], static_cast<int>(lengths[i]), returns[i]});
-  rng_.set_state(json_field<std::string>(state, "rng_state", source));
-  // Replay the unfinished episode from its env RNG: the same actions give the same state.
-  env_->rng().set_state(json_field<std::string>(state, "episode_rng_state", source));
-  episode_rng_ = env_->rng();
-  Vec obs = env_->reset();
   const Space& as = env_->action_space();
   const int width = as.is_discrete() ? 1 : as.dim();
   const Tensor& acts = tensor_at(t, "trpo/episode_actions", source);
@@ -97,6 +99,16 @@ void Trpo::load_state(const TensorMap& t, const nlohmann::json& state, const std
                               acts.describe(), width));
   const std::vector<float> values = acts.to_f32(source + ": trpo/episode_actions");
   const int steps = static_cast<int>(acts.shape[0]);
+  if (episode_step != steps)
+    throw IoError(
+        fmt::format("{}: episode_step {} but {} saved actions", source, episode_step, steps));
+  pi_.load_state(t, "trpo/policy/", source);
+  vf_.load_state(t, "trpo/value/", source);
+  rng_.set_state(rng_state);
+  // Replay the unfinished episode from its env RNG: the same actions give the same state.
+  env_->rng().set_state(episode_rng_state);
+  episode_rng_ = env_->rng();
+  Vec obs = env_->reset();
   Action a;
   for (int k = 0; k < steps; ++k) {
     const float* v = values.data() + static_cast<size_t>(k) * width;
@@ -121,14 +133,11 @@ void Trpo::load_state(const TensorMap& t, const nlohmann::json& state, const std
   episode_actions_ = values;
   obs_ = obs;
   episodes_ = std::move(episodes);
-  episode_ = json_field<int>(state, "episode", source);
-  episode_step_ = json_field<int>(state, "episode_step", source);
-  episode_return_ = json_field<double>(state, "episode_return", source);
-  if (episode_step_ != steps)
-    throw IoError(
-        fmt::format("{}: episode_step {} but {} saved actions", source, episode_step_, steps));
-  total_steps_ = json_field<int64_t>(state, "total_steps", source);
-  updates_ = json_field<int64_t>(state, "updates", source);
+  episode_ = episode;
+  episode_step_ = episode_step;
+  episode_return_ = episode_return;
+  total_steps_ = total_steps;
+  updates_ = updates;
 }
 
 }  // namespace gairl
