@@ -10,6 +10,7 @@
 #include "gairl/core/settings.h"
 #include "gairl/envs/env.h"
 #include "gairl/nn/optim.h"
+#include "gairl/rl/agent_state.h"
 
 namespace gairl {
 
@@ -215,36 +216,15 @@ void OffPolicyLoop::load_state(const TensorMap& tensors, const nlohmann::json& s
       last_eval_ = e;
     }
     // Replay the unfinished episode: the same RNG state and actions reproduce the same state.
-    env_.rng().set_state(l.at("episode_rng_state").get<std::string>());
-    start_episode();
-    const Tensor& episode_actions = tensor_at(tensors, "loop/episode_actions", source);
-    const int dim = act_space_.flat_dim();
-    if (episode_actions.shape.size() != 2 || episode_actions.shape[1] != dim)
-      throw IoError(fmt::format("{}: loop/episode_actions is {}, expected [steps, {}]", source,
-                                episode_actions.describe(), dim));
-    const std::vector<float> actions = episode_actions.to_f32(source + ": loop/episode_actions");
-    for (size_t off = 0; off < actions.size(); off += dim) {
-      const Action a = act_space_.decode(actions.data() + off);
-      StepResult r = env_.step(a);
-      episode_actions_.insert(episode_actions_.end(), actions.begin() + off,
-                              actions.begin() + off + dim);
-      episode_return_ += r.reward;
-      ++episode_length_;
-      if (r.terminated || r.truncated)
-        throw InvalidState(
-            fmt::format("{}: replaying the unfinished episode ended it after {} steps", source,
-                        episode_length_));
-      obs_ = std::move(r.obs);
-    }
+    const std::string episode_rng = l.at("episode_rng_state").get<std::string>();
+    const int length = l.at("episode_length").get<int>();
     const Vec saved = tensor_at(tensors, "loop/obs", source).to_vec(source + ": loop/obs");
-    if (saved.size() != obs_.size() || saved != obs_)
-      throw InvalidState(fmt::format(
-          "{}: replaying the unfinished episode of {} did not reproduce the saved observation "
-          "(the environment is not deterministic, or the checkpoint is from another build)",
-          source, env_.id()));
-    if (episode_length_ != l.at("episode_length").get<int>())
-      throw IoError(fmt::format("{}: episode length {} does not match {} replayed actions", source,
-                                l.at("episode_length").get<int>(), episode_length_));
+    episode_actions_ = replay_unfinished_episode(
+        env_, episode_rng, tensor_at(tensors, "loop/episode_actions", source),
+        "loop/episode_actions", "episode_length", length, saved, source);
+    episode_rng_state_ = episode_rng;
+    obs_ = saved;
+    episode_length_ = length;
     episode_return_ = l.at("episode_return").get<double>();
     begun_ = true;
   } catch (const nlohmann::json::exception& e) {

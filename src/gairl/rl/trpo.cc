@@ -197,11 +197,9 @@ const TrpoBatch& Trpo::collect() {
       b.actions.col(t) = raw_.cwiseMax(as.low()).cwiseMin(as.high());
     }
     const StepResult r = env_->step(action);
-    if (action.is_discrete())
-      episode_actions_.push_back(static_cast<float>(action.index));
-    else
-      episode_actions_.insert(episode_actions_.end(), action.values.data(),
-                              action.values.data() + action.values.size());
+    const size_t at = episode_actions_.size();
+    episode_actions_.resize(at + static_cast<size_t>(as.flat_dim()));
+    as.encode(action, episode_actions_.data() + at);
     b.next_obs.col(t) = r.obs;
     b.env_reward[t] = static_cast<float>(r.reward);
     b.terminated[t] = r.terminated;

@@ -194,8 +194,8 @@ class Trpo {
   double episode_return_ = 0;
   int64_t total_steps_ = 0, updates_ = 0;
   std::vector<TrpoEpisode> episodes_;
-  // The env RNG before the current episode's reset and what was sent to the env since: a
-  // checkpoint replays them (load_state).
+  // The env RNG before the current episode's reset and what was sent to the env since (Space::
+  // encode form): a checkpoint replays them (load_state).
   Rng episode_rng_;
   std::vector<float> episode_actions_;
   // update() scratch

@@ -52,7 +52,7 @@ void Trpo::save_state(TensorMap& t, nlohmann::json& state) const {
   t["trpo/episodes/end_step"] = Tensor::i64({n}, ends.data());
   t["trpo/episodes/length"] = Tensor::i64({n}, lengths.data());
   t["trpo/episodes/return"] = Tensor::f64({n}, returns.data());
-  const int64_t width = env_->action_space().is_discrete() ? 1 : env_->action_space().dim();
+  const int64_t width = env_->action_space().flat_dim();
   t["trpo/episode_actions"] = Tensor::f32(
       {static_cast<int64_t>(episode_actions_.size()) / width, width}, episode_actions_.data());
   t["trpo/obs"] = Tensor::from_vec(obs_);
@@ -72,8 +72,8 @@ void Trpo::load_state(const TensorMap& t, const nlohmann::json& state, const std
   if (env_id != env_->id())
     throw IoError(
         fmt::format("{}: TRPO state was written for {}, not {}", source, env_id, env_->id()));
-  // Every entry is read and checked before anything changes (but the networks, which check
-  // their own tensors as they load).
+  // Every entry is read and checked before anything changes (the networks check their own
+  // tensors as they load; the replay checks the actions' shape before it touches the env).
   const std::string rng_state = json_field<std::string>(state, "rng_state", source);
   const std::string episode_rng_state = json_field<std::string>(state, "episode_rng_state", source);
   const int episode = json_field<int>(state, "episode", source);
@@ -91,47 +91,17 @@ void Trpo::load_state(const TensorMap& t, const nlohmann::json& state, const std
   episodes.reserve(ends.size());
   for (size_t i = 0; i < ends.size(); ++i)
     episodes.push_back(TrpoEpisode{ends[i], static_cast<int>(lengths[i]), returns[i]});
-  const Space& as = env_->action_space();
-  const int width = as.is_discrete() ? 1 : as.dim();
-  const Tensor& acts = tensor_at(t, "trpo/episode_actions", source);
-  if (acts.shape.size() != 2 || acts.shape[1] != width)
-    throw IoError(fmt::format("{}: trpo/episode_actions is {}, expected [steps, {}]", source,
-                              acts.describe(), width));
-  const std::vector<float> values = acts.to_f32(source + ": trpo/episode_actions");
-  const int steps = static_cast<int>(acts.shape[0]);
-  if (episode_step != steps)
-    throw IoError(
-        fmt::format("{}: episode_step {} but {} saved actions", source, episode_step, steps));
+  const Vec saved = tensor_at(t, "trpo/obs", source).to_vec(source + ": trpo/obs");
+  // Replay the unfinished episode from its env RNG: the same actions give the same state.
+  std::vector<float> actions = replay_unfinished_episode(
+      *env_, episode_rng_state, tensor_at(t, "trpo/episode_actions", source),
+      "trpo/episode_actions", "episode_step", episode_step, saved, source);
   pi_.load_state(t, "trpo/policy/", source);
   vf_.load_state(t, "trpo/value/", source);
   rng_.set_state(rng_state);
-  // Replay the unfinished episode from its env RNG: the same actions give the same state.
-  env_->rng().set_state(episode_rng_state);
-  episode_rng_ = env_->rng();
-  Vec obs = env_->reset();
-  Action a;
-  for (int k = 0; k < steps; ++k) {
-    const float* v = values.data() + static_cast<size_t>(k) * width;
-    if (as.is_discrete()) {
-      a = Action::discrete(static_cast<int>(v[0]));
-    } else {
-      a.index = -1;
-      a.values = Eigen::Map<const Vec>(v, width);
-    }
-    const StepResult r = env_->step(a);
-    if (r.terminated || r.truncated)
-      throw InvalidState(fmt::format(
-          "{}: replaying the unfinished TRPO episode ended it after {} steps", source, k + 1));
-    obs = r.obs;
-  }
-  const Vec saved = tensor_at(t, "trpo/obs", source).to_vec(source + ": trpo/obs");
-  if (saved.size() != obs.size() || saved != obs)
-    throw InvalidState(fmt::format(
-        "{}: replaying the unfinished TRPO episode did not reach the saved observation (the "
-        "environment or the program changed)",
-        source));
-  episode_actions_ = values;
-  obs_ = obs;
+  episode_rng_.set_state(episode_rng_state);  // before the episode's reset, as saved
+  episode_actions_ = std::move(actions);
+  obs_ = saved;
   episodes_ = std::move(episodes);
   episode_ = episode;
   episode_step_ = episode_step;
