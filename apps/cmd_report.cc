@@ -42,17 +42,23 @@ void report_command(const ReportArgs& a) {
   const fs::path out = a.out.empty() ? dirs.front() / "report" : fs::path(a.out);
   const ReportFiles files = write_report(groups, out);
   for (const GroupAggregate& g : groups) {
-    std::printf("%s %s alpha=%g (%zu seeds): demonstrations %.1f", g.label.c_str(), g.env.c_str(),
-                g.alpha, g.seeds.size(), g.demos.mean);
+    // One seed has no interval: its mean is printed alone, as in the HTML table.
+    const bool one = g.seeds.size() == 1;
+    std::printf("%s %s alpha=%g (%zu seed%s): demonstrations %.1f", g.label.c_str(), g.env.c_str(),
+                g.alpha, g.seeds.size(), one ? "" : "s", g.demos.mean);
     for (const std::string& ag : agent_order()) {
       auto it = g.agents.find(ag);
       if (it == g.agents.end()) continue;
-      std::printf(", %s %.1f ± %.1f", agent_title(ag).c_str(), it->second.ret.mean,
-                  it->second.ret.half);
+      if (one)
+        std::printf(", %s %.1f", agent_title(ag).c_str(), it->second.ret.mean);
+      else
+        std::printf(", %s %.1f ± %.1f", agent_title(ag).c_str(), it->second.ret.mean,
+                    it->second.ret.half);
     }
     std::printf("\n");
   }
-  std::printf("report: %zu runs, %zu figures%s; open %s\n", results.runs.size(), files.svg.size(),
+  std::printf("report: %zu run%s, %zu figures%s; open %s\n", results.runs.size(),
+              results.runs.size() == 1 ? "" : "s", files.svg.size(),
               files.png.empty() ? " (SVG only: rsvg-convert not found)" : " (SVG and PNG)",
               files.html.string().c_str());
 }
