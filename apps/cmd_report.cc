@@ -42,18 +42,12 @@ void report_command(const ReportArgs& a) {
   const fs::path out = a.out.empty() ? dirs.front() / "report" : fs::path(a.out);
   const ReportFiles files = write_report(groups, out);
   for (const GroupAggregate& g : groups) {
-    // One seed has no interval: its mean is printed alone, as in the HTML table.
-    const bool one = g.seeds.size() == 1;
-    std::printf("%s %s alpha=%g (%zu seed%s): demonstrations %.1f", g.label.c_str(), g.env.c_str(),
-                g.alpha, g.seeds.size(), one ? "" : "s", g.demos.mean);
+    std::printf("%s %s alpha=%g (%s): demonstrations %.1f", g.label.c_str(), g.env.c_str(), g.alpha,
+                seeds_text(g).c_str(), g.demos.mean);
     for (const std::string& ag : agent_order()) {
       auto it = g.agents.find(ag);
       if (it == g.agents.end()) continue;
-      if (one)
-        std::printf(", %s %.1f", agent_title(ag).c_str(), it->second.ret.mean);
-      else
-        std::printf(", %s %.1f ± %.1f", agent_title(ag).c_str(), it->second.ret.mean,
-                    it->second.ret.half);
+      std::printf(", %s %s", agent_title(ag).c_str(), ci_text(it->second.ret).c_str());
     }
     std::printf("\n");
   }

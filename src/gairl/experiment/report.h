@@ -101,4 +101,9 @@ ReportFiles write_report(const std::vector<GroupAggregate>& groups,
 const std::vector<std::string>& agent_order();
 std::string agent_title(const std::string& agent);  // "GAIRL", "DQND", …
 
+// How the HTML tables and `gairl report`'s summary lines show a number over seeds: "12.3 ± 4.5"
+// (mean ± 95 % half-width), the mean alone from one value, "–" from none.
+std::string ci_text(const MeanCi& m, int digits = 1);
+std::string seeds_text(const GroupAggregate& g);  // "1 seed", "3 seeds"
+
 }  // namespace gairl

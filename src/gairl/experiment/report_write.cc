@@ -20,13 +20,7 @@ namespace gairl {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string quality_text(const GroupAggregate& g) {
-  return g.quality.empty() ? "" : g.quality + " demonstrations";
-}
-
-std::string ci_text(const MeanCi& m, int digits = 1) {
+std::string ci_text(const MeanCi& m, int digits) {
   if (m.n == 0 || std::isnan(m.mean)) return "–";
   if (m.n < 2) return fmt::format("{:.{}f}", m.mean, digits);
   return fmt::format("{:.{}f} ± {:.{}f}", m.mean, digits, m.half, digits);
@@ -34,6 +28,12 @@ std::string ci_text(const MeanCi& m, int digits = 1) {
 
 std::string seeds_text(const GroupAggregate& g) {
   return fmt::format("{} seed{}", g.seeds.size(), g.seeds.size() == 1 ? "" : "s");
+}
+
+namespace {
+
+std::string quality_text(const GroupAggregate& g) {
+  return g.quality.empty() ? "" : g.quality + " demonstrations";
 }
 
 // The groups Figs. 2–9 use: per task, the paper's α if it was run, else the smallest α.
