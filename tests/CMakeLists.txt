@@ -18,8 +18,7 @@ foreach(layer core nn envs rl imitation feedback pipeline experiment server)
       target_compile_options(gairl_${layer}_tests PRIVATE -O0)
     endif()
     target_compile_definitions(gairl_${layer}_tests PRIVATE
-      GAIRL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-      GAIRL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+      GAIRL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
     gtest_discover_tests(gairl_${layer}_tests
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
       DISCOVERY_TIMEOUT 60

@@ -1,5 +1,5 @@
 // InvertedDoublePendulum-v4, Hopper-v4 and HalfCheetah-v4 against the reference: compiled model
-// facts, the recorded rollouts in shared/reference/mujoco/, the published numbers of
+// facts, the recorded rollouts in tests/data/reference/mujoco/, the published numbers of
 // environments.md sections 5.7, 6.9 and 7.8, determinism, options, scenes and bad input.
 #include <gtest/gtest.h>
 
@@ -26,7 +26,7 @@ const json& reference(const std::string& id) {
   static std::map<std::string, json> cache;
   auto it = cache.find(id);
   if (it != cache.end()) return it->second;
-  const std::string path = std::string(GAIRL_SHARED_DIR) + "/reference/mujoco/" + id + ".json";
+  const std::string path = std::string(GAIRL_TEST_DATA_DIR) + "/reference/mujoco/" + id + ".json";
   std::ifstream in(path);
   if (!in) throw IoError("cannot open " + path);
   return cache.emplace(id, json::parse(in)).first->second;

@@ -1,4 +1,4 @@
-// Test helpers: load the Gymnasium reference rollouts (shared/reference/gymnasium/) and check a
+// Test helpers: load the Gymnasium reference rollouts (tests/data/reference/gymnasium/) and check a
 // task against every step of every recorded episode.
 #pragma once
 
@@ -16,7 +16,7 @@
 namespace gairl::testing {
 
 inline nlohmann::json load_gymnasium_reference(const std::string& id) {
-  const std::string path = std::string(GAIRL_SHARED_DIR) + "/reference/gymnasium/" + id + ".json";
+  const std::string path = std::string(GAIRL_TEST_DATA_DIR) + "/reference/gymnasium/" + id + ".json";
   std::ifstream in(path);
   if (!in) ADD_FAILURE() << "cannot open reference rollouts " << path;
   return in ? nlohmann::json::parse(in) : nlohmann::json::object();

@@ -51,7 +51,7 @@ class Env {
   StepResult step(const Action& action);
 
   // Starts an episode from a recorded reference episode (the format of
-  // shared/reference/gymnasium/README.md): its start state and, where the task draws random
+  // tests/data/reference/README.md): its start state and, where the task draws random
   // numbers during an episode, the recorded draws, which later steps then consume. Throws
   // IoError naming the field when the episode lacks what this task needs.
   Vec reset_replay(const nlohmann::json& episode);

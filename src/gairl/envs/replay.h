@@ -1,4 +1,4 @@
-// Replaying reference episodes (the format of shared/reference/gymnasium/README.md) through our
+// Replaying reference episodes (the format of tests/data/reference/README.md) through our
 // environments: start from the recorded state and draws, apply the recorded actions, and write
 // what our environment produced in the same format. Used by `gairl env replay` and the tests.
 #pragma once

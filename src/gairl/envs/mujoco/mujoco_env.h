@@ -76,7 +76,7 @@ class MujocoEnv : public Env {
   Vec observation() { return emit(observe()); }
 
   // Starts from the episode's `initial_qpos` (nq numbers) and `initial_qvel` (nv numbers), the
-  // state after the reset noise and before mj_forward (shared/reference/mujoco/README.md).
+  // state after the reset noise and before mj_forward (tests/data/reference/README.md).
   Vec reset_replay_impl(const nlohmann::json& episode) override;
 
   const mjtNum* qpos() const { return data_->qpos; }
