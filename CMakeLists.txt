@@ -45,15 +45,30 @@ if(GAIRL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
-# Release: -O3 without -march=native so binaries run on any x86-64 CI machine, but with AVX2/FMA
-# when the build machine has them (Eigen's GEMM kernels are several times faster with them).
-include(CheckCXXCompilerFlag)
-option(GAIRL_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
-if(GAIRL_NATIVE)
-  check_cxx_compiler_flag(-march=native GAIRL_HAS_MARCH_NATIVE)
-  if(GAIRL_HAS_MARCH_NATIVE)
+# Code generation is fixed, not taken from the build machine, so that one seed gives the same
+# numbers on every x86-64 machine that runs the build: -march=x86-64-v3 (AVX2, FMA, BMI1/2, F16C;
+# Intel Haswell and AMD Zen onwards) for every target. GAIRL_NATIVE=ON switches to -march=native
+# (measured speed-up and its cost in docs/performance.md): its numbers then depend on the CPU.
+option(GAIRL_NATIVE "Optimise for the build machine's CPU (-march=native; CPU-dependent numbers)" OFF)
+set(GAIRL_ARCH "x86-64-v3" CACHE STRING "-march= of the portable build (empty: the compiler's default)")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  if(GAIRL_NATIVE)
     add_compile_options(-march=native)
+  elseif(GAIRL_ARCH)
+    add_compile_options(-march=${GAIRL_ARCH})
+    add_compile_definitions(GAIRL_FIXED_CODEGEN=1)  # tests/pipeline/golden_test.cc checks it
   endif()
+  # No fused multiply-adds but those written as such (Eigen's kernels): GCC contracts a*b + c
+  # only when optimising at -O2 and above, so without this the -O1 sanitizer build, the -O0 debug
+  # build and Release would round differently and give different numbers for one seed.
+  add_compile_options(-ffp-contract=off)
+  # Eigen sizes the blocks of its matrix products from the CPU's cache sizes, read with cpuid at
+  # run time; another block size adds the partial sums in another order and rounds differently
+  # (a 100 x 1024 by 1024 x 100 float product differs in its last bits between 32 KiB and 48 KiB
+  # of L1). Fixed sizes instead of cpuid, the same on every machine (values of a typical core).
+  add_compile_definitions(EIGEN_NO_CPUID EIGEN_DEFAULT_L1_CACHE_SIZE=32768
+                          EIGEN_DEFAULT_L2_CACHE_SIZE=1048576
+                          EIGEN_DEFAULT_L3_CACHE_SIZE=33554432)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

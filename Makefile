@@ -4,16 +4,20 @@
 #                unit tests under ASan + UBSan
 #   make bench   benchmarks (figures printed; see docs/performance.md)
 #   make format  clang-format every source file
-# Switches: BUILD=Debug (default Release), SANITIZE=1 (ASan + UBSan for the main build), JOBS=N.
+# Switches: BUILD=Debug (default Release), SANITIZE=1 (ASan + UBSan for the main build), JOBS=N,
+# NATIVE=1 (-march=native into build/Release-native: faster, but its numbers are this CPU's).
 
 BUILD ?= Release
 SANITIZE ?= 0
 JOBS ?= $(shell nproc)
+NATIVE ?= 0
+NATIVE_FLAG := $(if $(filter 1,$(NATIVE)),ON,OFF)
+NATIVE_SUFFIX := $(if $(filter 1,$(NATIVE)),-native,)
 ifeq ($(SANITIZE),1)
-  BUILD_DIR ?= build/$(BUILD)-asan
+  BUILD_DIR ?= build/$(BUILD)$(NATIVE_SUFFIX)-asan
   SAN_FLAG := ON
 else
-  BUILD_DIR ?= build/$(BUILD)
+  BUILD_DIR ?= build/$(BUILD)$(NATIVE_SUFFIX)
   SAN_FLAG := OFF
 endif
 ASAN_DIR := build/asan-tests
@@ -27,7 +31,8 @@ deps:
 	@scripts/install-deps.sh
 
 configure: deps
-	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD) -DGAIRL_SANITIZE=$(SAN_FLAG) >/dev/null
+	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD) -DGAIRL_SANITIZE=$(SAN_FLAG) \
+	  -DGAIRL_NATIVE=$(NATIVE_FLAG) >/dev/null
 
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
@@ -50,9 +55,9 @@ test-web: build
 # runs, already run above) are skipped here: under ASan they would take most of CI's budget.
 # Flags -O1 -g1 (build type "Sanitize" adds none of its own; asserts stay on): full -g doubled
 # the compile time of the Eigen-heavy files (rl/off_policy.cc: 38 s with -O1 -g, 21 s with
-# -O1 -g1), and -g1 keeps the line tables ASan's reports need. No -march=native here: at -O1
-# GCC 12 reports the AVX-512 intrinsics' own `__m512 __Y = __Y;` as uninitialised (a false
-# positive inside Eigen's vectorised exp), and the sanitizer build needs no CPU tuning.
+# -O1 -g1), and -g1 keeps the line tables ASan's reports need. It compiles for the same fixed
+# -march as the main build (never -march=native: at -O1 GCC 12 reports the AVX-512 intrinsics'
+# own `__m512 __Y = __Y;` as uninitialised, a false positive inside Eigen's vectorised exp).
 test-asan: deps
 	@cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DGAIRL_SANITIZE=ON -DGAIRL_APPS=OFF \
 	  -DGAIRL_BENCH=OFF -DGAIRL_NATIVE=OFF -DCMAKE_CXX_FLAGS="-O1 -g1" >/dev/null

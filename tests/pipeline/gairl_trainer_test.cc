@@ -13,6 +13,7 @@
 #include "gairl/core/error.h"
 #include "gairl/feedback/feedback_log.h"
 #include "gairl/pipeline/run_stages.h"
+#include "tiny_run.h"
 
 namespace gairl {
 namespace {
@@ -25,23 +26,7 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-// A run of a few seconds: every stage runs, nothing learns much.
-std::vector<std::string> tiny() {
-  return {"gail.total_steps=2048",
-          "gail.g_steps=1",
-          "gail.trpo.timesteps_per_batch=512",
-          "part2.total_steps=1500",
-          "part2.learning_starts=500",
-          "dqn.buffer_size=5000",
-          "dqn.net.hidden=[32, 32]",
-          "bc.max_epochs=5",
-          "eval.final_episodes=3",
-          "eval.test_runs=2",
-          "eval.curve_freq=1000",
-          "eval.curve_episodes=1",
-          "feedback.train_every=100",
-          "hrn.updates_per_feedback=5"};
-}
+std::vector<std::string> tiny() { return testing::tiny_run_settings(); }
 
 TEST(GairlTrainer, ReplayFromTheFeedbackLogGivesTheSameHAndNumbers) {
   const fs::path a = fresh_dir("replay_a"), b = fresh_dir("replay_b");
