@@ -43,5 +43,35 @@ TEST(JsonFile, StrictReadingNamesTheFileAndWhatIsWrong) {
   fs::remove_all(dir);
 }
 
+// Text from files and clients: nesting deeper than kMaxJsonDepth and numbers beyond double's range
+// are parse errors, so no reader copies or writes a value deep enough to overflow the stack.
+TEST(JsonText, NestingIsBoundedAndOutOfRangeNumbersAreErrors) {
+  auto nested = [](int n) { return std::string(n, '[') + std::string(n, ']'); };
+  EXPECT_NO_THROW(parse_json_text(nested(kMaxJsonDepth)));
+  EXPECT_THROW(parse_json_text(nested(kMaxJsonDepth + 1)), nlohmann::json::parse_error);
+  EXPECT_THROW(parse_json_text(nested(100000)), nlohmann::json::parse_error);
+  EXPECT_THROW(parse_json_text("[1e400]"), nlohmann::json::exception);
+  EXPECT_EQ(parse_json_text(R"({"a": [1, 2.5, "x"]})")["a"][1], 2.5);
+}
+
+TEST(JsonText, ExcerptIsShortAndSafeOnAnyValue) {
+  const nlohmann::json small = nlohmann::json::parse(R"({"a": [1, "x"], "b": null})");
+  EXPECT_EQ(json_excerpt(small), R"({"a":[1,"x"],"b":null})");
+  EXPECT_EQ(json_excerpt(nlohmann::json(2.5)), "2.5");
+  // Parsed without the bound (nlohmann's parser and destructor do not recurse; dump() does).
+  const nlohmann::json deep =
+      nlohmann::json::parse(std::string(100000, '[') + std::string(100000, ']'));
+  EXPECT_EQ(json_excerpt(deep), std::string(60, '[') + "…");
+  nlohmann::json many = nlohmann::json::array();
+  for (int i = 0; i < 1000; ++i) many.push_back(i);
+  EXPECT_EQ(json_excerpt(many, 10), "[0,1,2,3,4…");
+  // Cut between characters, never inside one: the message stays valid UTF-8.
+  std::string accents;
+  for (int i = 0; i < 50; ++i) accents += "é";
+  const std::string cut = json_excerpt(nlohmann::json(accents), 10);
+  EXPECT_EQ(cut, "\"éééé…");
+  EXPECT_NO_THROW(nlohmann::json(cut).dump());
+}
+
 }  // namespace
 }  // namespace gairl

@@ -309,5 +309,33 @@ TEST_F(FeedbackLogTest, ConcurrentAppendsKeepWholeLines) {
   EXPECT_EQ(std::count(seen.begin(), seen.end(), true), 40);
 }
 
+// Found by fuzz/feedback_log_fuzz.cc: a line nested 100,000 deep overflowed the stack (the
+// header's meta was copied, an event's bad field written into the message, both recursively).
+TEST_F(FeedbackLogTest, DeeplyNestedLinesAreIoErrorsNotCrashes) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  const fs::path p = dir_ / "deep.jsonl";
+  const std::string head = to_json(header()).dump();
+  nlohmann::json h = to_json(header());
+  h["meta"] = "META";
+  std::string deep_head = h.dump();
+  deep_head.replace(deep_head.find("\"META\""), 6, R"({"x":)" + deep + "}");
+  write_text(p, deep_head + "\n" + to_json(event(0)).dump() + "\n");
+  try {
+    load_feedback_log(p);
+    FAIL() << "loaded";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find(p.string() + ":1: line is not valid JSON"),
+              std::string::npos)
+        << e.what();
+  }
+  write_text(p, head + "\n" + R"({"run":)" + deep + "}\n" + to_json(event(1)).dump() + "\n");
+  try {
+    load_feedback_log(p);
+    FAIL() << "loaded";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find(p.string() + ":2:"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace gairl

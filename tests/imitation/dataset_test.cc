@@ -14,6 +14,7 @@
 
 #include "gairl/core/error.h"
 #include "gairl/envs/env.h"
+#include "gairl/imitation/dataset_metadata.h"
 
 // HDF5 1.10.8 leaks the buffer of an object header whose checksum fails (H5O_protect), which the
 // damaged-file tests provoke on purpose. LeakSanitizer reads these suppressions from the test
@@ -475,6 +476,30 @@ TEST_F(DatasetTest, MalformedMetadata) {
             name() + ": metadata.json says total_steps = 16, the episodes hold 15");
   EXPECT_EQ(read_error(tmp_.path() / "nowhere"),
             (tmp_.path() / "nowhere").string() + ": no such dataset folder");
+}
+
+// Found by fuzz/dataset_metadata_fuzz.cc: a value nested 100,000 deep (in the file or in one of
+// its embedded JSON strings) overflowed the stack when written into the message, and a number
+// beyond double's range (1e400) escaped as nlohmann's out_of_range ("internal error").
+TEST_F(DatasetTest, DeepOrOutOfRangeMetadataIsAnIoError) {
+  write_dataset(dir_, make_dataset(env_, {5, 7, 3}));
+  nlohmann::json j = read_json(meta());
+  const std::string file = name() + "/data/metadata.json";
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  std::ofstream(meta()) << R"({"dataset_id": )" << deep << "}";
+  std::string e = read_error(dir_);
+  EXPECT_EQ(e.rfind(file + ": not valid JSON (", 0), 0u) << e;
+  j["observation_space"] = deep;
+  e.clear();
+  try {
+    detail::parse_metadata(j.dump(), "metadata.json");
+  } catch (const IoError& err) {
+    e = err.what();
+  }
+  EXPECT_EQ(e.rfind("metadata.json: 'observation_space' is not valid JSON text", 0), 0u) << e;
+  std::ofstream(meta()) << R"({"dataset_id": "x", "total_episodes": 1e400})";
+  e = read_error(dir_);
+  EXPECT_EQ(e.rfind(file + ": not valid JSON (", 0), 0u) << e;
 }
 
 TEST(DatasetWrite, ShapeErrorsNameEpisodeAndField) {

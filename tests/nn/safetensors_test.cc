@@ -305,5 +305,34 @@ TEST_F(SafetensorsTest, TensorsThatDoNotFitTheNetwork) {
   expect_io_error([&] { mlp_config_from_metadata({}, "", src); }, {src, "mlp.sizes", "missing"});
 }
 
+// Found by fuzz/safetensors_fuzz.cc: metadata naming a huge network over small tensors made
+// load_mlp allocate what the metadata said (std::bad_alloc, or an out-of-memory abort) before it
+// compared the tensors; now the sizes are checked against the tensors first.
+TEST_F(SafetensorsTest, MetadataSizesMustMatchTheTensorsBeforeAllocating) {
+  TensorMap t;
+  TensorMetadata m;
+  mlp_to_tensors(golden_net(), t, m);  // 2-3-1
+  m["mlp.sizes"] = "2000000000,2000000000,1";
+  const fs::path p = dir_ / "huge.safetensors";
+  write_safetensors(p, t, m);
+  expect_io_error([&] { load_mlp(p); },
+                  {p.string(), "mlp.sizes", "2000000000,2000000000,1", "'0.weight'", "F32 [3, 2]"});
+  Mlp into(golden_net().config());
+  expect_io_error([&] { load_mlp_into(into, p); }, {p.string(), "mlp.sizes", "'0.weight'"});
+  m["mlp.sizes"] = "2,3,1,1";  // one layer more than the file holds
+  write_safetensors(p, t, m);
+  expect_io_error([&] { load_mlp(p); }, {p.string(), "'4.weight'", "missing"});
+}
+
+// Found by fuzz/safetensors_fuzz.cc: a shape entry nested 100,000 deep was written into the
+// error message recursively and overflowed the stack.
+TEST_F(SafetensorsTest, DeeplyNestedHeaderIsAnIoError) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  const fs::path p = dir_ / "deep.safetensors";
+  write_bytes(
+      p, make_file(R"({"x":{"dtype":"F32","shape":[)" + deep + R"(],"data_offsets":[0,0]}})", ""));
+  expect_io_error([&] { read_safetensors(p); }, {p.string(), "header is not valid JSON", "deep"});
+}
+
 }  // namespace
 }  // namespace gairl

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 #include "gairl/core/error.h"
 
@@ -14,8 +16,10 @@ nlohmann::json read_json_file(const std::filesystem::path& file, const std::stri
     throw IoError(missing_hint.empty()
                       ? fmt::format("{}: not found", file.string())
                       : fmt::format("{}: not found ({})", file.string(), missing_hint));
+  std::ostringstream text;
+  text << in.rdbuf();
   try {
-    return nlohmann::json::parse(in);
+    return parse_json_text(text.str());
   } catch (const nlohmann::json::exception& e) {
     throw IoError(fmt::format("{}: not valid JSON ({})", file.string(), e.what()));
   }
@@ -24,8 +28,70 @@ nlohmann::json read_json_file(const std::filesystem::path& file, const std::stri
 nlohmann::json read_json_file_or_null(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) return nullptr;
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  return j.is_discarded() ? nlohmann::json(nullptr) : j;
+  std::ostringstream text;
+  text << in.rdbuf();
+  try {
+    return parse_json_text(text.str());
+  } catch (const nlohmann::json::exception&) {
+    return nullptr;
+  }
+}
+
+nlohmann::json parse_json_text(std::string_view text) {
+  return nlohmann::json::parse(
+      text, [](int depth, nlohmann::json::parse_event_t event, nlohmann::json&) {
+        // `depth` counts the arrays and objects around the one that starts here.
+        const bool opens = event == nlohmann::json::parse_event_t::array_start ||
+                           event == nlohmann::json::parse_event_t::object_start;
+        if (opens && depth >= kMaxJsonDepth)
+          throw nlohmann::json::parse_error::create(
+              101, 0, fmt::format("nested more than {} levels deep", kMaxJsonDepth), nullptr);
+        return true;
+      });
+}
+
+std::string json_excerpt(const nlohmann::json& value, size_t max_chars) {
+  // Written by hand with an explicit stack, stopping once the text is long enough: the work and
+  // the stack are bounded by max_chars whatever the value holds.
+  struct Level {
+    const nlohmann::json* v;
+    nlohmann::json::const_iterator it;
+  };
+  std::string out;
+  std::vector<Level> stack;
+  auto open = [&](const nlohmann::json& v) {
+    if (v.is_array() || v.is_object()) {
+      out += v.is_array() ? '[' : '{';
+      stack.push_back({&v, v.cbegin()});
+    } else {
+      out += v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    }
+  };
+  open(value);
+  while (!stack.empty() && out.size() <= max_chars) {
+    Level& top = stack.back();
+    if (top.it == top.v->cend()) {
+      out += top.v->is_array() ? ']' : '}';
+      stack.pop_back();
+      continue;
+    }
+    if (top.it != top.v->cbegin()) out += ',';
+    const nlohmann::json& e = *top.it;
+    if (top.v->is_object())
+      out += nlohmann::json(top.it.key())
+                 .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+             ':';
+    ++top.it;
+    open(e);  // may grow `stack`: `top` is not used after this
+  }
+  if (out.size() > max_chars || !stack.empty()) {
+    // Cut on a UTF-8 character boundary.
+    size_t cut = std::min(out.size(), max_chars);
+    while (cut > 0 && (static_cast<unsigned char>(out[cut]) & 0xC0) == 0x80) --cut;
+    out.resize(cut);
+    out += "…";
+  }
+  return out;
 }
 
 }  // namespace gairl

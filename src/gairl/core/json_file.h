@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 
 namespace gairl {
 
@@ -14,5 +15,19 @@ nlohmann::json read_json_file(const std::filesystem::path& file,
 
 // The file's JSON, or a null value when it is missing or does not parse.
 nlohmann::json read_json_file_or_null(const std::filesystem::path& file);
+
+// ---- JSON from outside (files, clients) ----
+// nlohmann::json copies, compares and writes values recursively, so a value nested 100,000 deep
+// (a few hundred kB of brackets) overflows the stack; everything gairl reads from a file or a
+// client is parsed through parse_json_text, which refuses nesting deeper than this.
+inline constexpr int kMaxJsonDepth = 64;
+
+// Parses `text`; throws nlohmann::json::exception for text that is not JSON, a number out of
+// double's range (1e400) or nesting deeper than kMaxJsonDepth.
+nlohmann::json parse_json_text(std::string_view text);
+
+// The value as JSON text for an error message, cut to about `max_chars` (with "…") and never
+// recursing: safe on any value, however deep or large.
+std::string json_excerpt(const nlohmann::json& value, size_t max_chars = 60);
 
 }  // namespace gairl

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 
 namespace gairl {
 namespace {
@@ -46,7 +47,7 @@ Vec bounds_from_json(const nlohmann::json& a, const char* field) {
       v(static_cast<int>(i)) = (e == "inf" ? 1.f : -1.f) * std::numeric_limits<float>::infinity();
     } else {
       throw IoError(fmt::format("space field '{}[{}]' must be a number, 'inf' or '-inf' (got {})",
-                                field, i, e.dump()));
+                                field, i, json_excerpt(e)));
     }
   }
   return v;

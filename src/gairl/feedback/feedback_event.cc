@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 
 namespace gairl {
 
@@ -96,15 +97,15 @@ int int_field(const nlohmann::json& j, const char* key, const std::string& where
   const auto& v = field(j, key, where);
   if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > INT32_MAX)
     throw IoError(fmt::format("{}: field '{}' must be a non-negative integer (got {})", where, key,
-                              v.dump()));
+                              json_excerpt(v)));
   return v.get<int>();
 }
 
 double number_field(const nlohmann::json& j, const char* key, const std::string& where) {
   const auto& v = field(j, key, where);
   if (!v.is_number() || !std::isfinite(v.get<double>()))
-    throw IoError(
-        fmt::format("{}: field '{}' must be a finite number (got {})", where, key, v.dump()));
+    throw IoError(fmt::format("{}: field '{}' must be a finite number (got {})", where, key,
+                              json_excerpt(v)));
   return v.get<double>();
 }
 
@@ -113,7 +114,7 @@ double number_field(const nlohmann::json& j, const char* key, const std::string&
 FeedbackEvent feedback_event_from_json(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object())
     throw IoError(
-        fmt::format("{}: feedback event must be a JSON object (got {})", where, j.dump()));
+        fmt::format("{}: feedback event must be a JSON object (got {})", where, json_excerpt(j)));
   static const std::array<const char*, 11> kKeys = {
       "run",    "episode",          "step",          "value",
       "source", "time_given",       "time_received", "weight",
@@ -126,7 +127,8 @@ FeedbackEvent feedback_event_from_json(const nlohmann::json& j, const std::strin
   FeedbackEvent e;
   const auto& run = field(j, "run", where);
   if (!run.is_string())
-    throw IoError(fmt::format("{}: field 'run' must be a string (got {})", where, run.dump()));
+    throw IoError(
+        fmt::format("{}: field 'run' must be a string (got {})", where, json_excerpt(run)));
   e.run = run.get<std::string>();
   e.episode = int_field(j, "episode", where);
   e.step = int_field(j, "step", where);
@@ -134,7 +136,7 @@ FeedbackEvent feedback_event_from_json(const nlohmann::json& j, const std::strin
   const auto& src = field(j, "source", where);
   if (!src.is_string() || (src != "simulated" && src != "person"))
     throw IoError(fmt::format("{}: field 'source' must be \"simulated\" or \"person\" (got {})",
-                              where, src.dump()));
+                              where, json_excerpt(src)));
   e.source = feedback_origin_from_string(src.get<std::string>());
   e.time_given = number_field(j, "time_given", where);
   e.time_received = number_field(j, "time_received", where);
@@ -146,8 +148,8 @@ FeedbackEvent feedback_event_from_json(const nlohmann::json& j, const std::strin
   if (j.contains("press")) {
     const auto& p = j["press"];
     if (!p.is_number_integer() || p.get<int64_t>() < -1)
-      throw IoError(
-          fmt::format("{}: field 'press' must be an integer >= -1 (got {})", where, p.dump()));
+      throw IoError(fmt::format("{}: field 'press' must be an integer >= -1 (got {})", where,
+                                json_excerpt(p)));
     e.press = p.get<int64_t>();
   }
   bool has_ep = j.contains("received_episode"), has_step = j.contains("received_step");

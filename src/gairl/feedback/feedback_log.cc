@@ -14,6 +14,7 @@
 #include <fstream>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 
 namespace gairl {
 
@@ -40,7 +41,7 @@ FeedbackLogHeader feedback_log_header_from_json(const nlohmann::json& j, const s
     auto it = j.find(key);
     if (it == j.end() || !check(*it))
       throw IoError(fmt::format("{}: header field '{}' must be {} (got {})", where, key, expected,
-                                it == j.end() ? "nothing" : it->dump()));
+                                it == j.end() ? "nothing" : json_excerpt(*it)));
     out = it->template get<std::decay_t<decltype(out)>>();
   };
   get(
@@ -128,7 +129,12 @@ LoadedFeedbackLog load_feedback_log(const fs::path& path) {
     bool complete = !in.eof();
     bool last = !complete || in.peek() == std::char_traits<char>::eof();
     std::string where = fmt::format("{}:{}", path.string(), line_no);
-    nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    nlohmann::json j;
+    try {
+      j = parse_json_text(line);
+    } catch (const nlohmann::json::exception&) {
+      j = nlohmann::json(nlohmann::json::value_t::discarded);
+    }
     bool torn = !complete || j.is_discarded();
     if (torn && last && line_no > 1) {
       out.torn_tail = true;

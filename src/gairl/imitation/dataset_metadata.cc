@@ -8,6 +8,7 @@
 #include <map>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 
 namespace gairl::detail {
 namespace {
@@ -70,7 +71,7 @@ class MetaReader {
   int64_t integer(const std::string& key) const {
     const nlohmann::json& v = need(key);
     if (!v.is_number_integer() || v.get<int64_t>() < 0)
-      fail(key, "must be a non-negative integer (got " + v.dump() + ")");
+      fail(key, "must be a non-negative integer (got " + json_excerpt(v) + ")");
     return v.get<int64_t>();
   }
   // Optional text; Minari writes some of these as lists of strings (several authors).
@@ -86,34 +87,36 @@ class MetaReader {
       }
       return s;
     }
-    fail(key, "must be a string (got " + it->dump() + ")");
+    fail(key, "must be a string (got " + json_excerpt(*it) + ")");
   }
   // A value Minari stores as a JSON string holding JSON; an object is accepted as well.
   nlohmann::json embedded(const std::string& key) const {
     const nlohmann::json& v = need(key);
     if (v.is_object()) return v;
-    if (!v.is_string()) fail(key, "must be a JSON string or object (got " + v.dump() + ")");
+    if (!v.is_string()) fail(key, "must be a JSON string or object (got " + json_excerpt(v) + ")");
     std::string t = v.get<std::string>();
     // Python's json writes infinite floats as bare Infinity / -Infinity.
     replace_all(t, "-Infinity", "\"-inf\"");
     replace_all(t, "Infinity", "\"inf\"");
     try {
-      return nlohmann::json::parse(t);
-    } catch (const nlohmann::json::parse_error& e) {
+      return parse_json_text(t);
+    } catch (const nlohmann::json::exception& e) {
       fail(key, std::string("is not valid JSON text (") + e.what() + ")");
     }
   }
   Space space(const std::string& key) const {
     nlohmann::json s = embedded(key);
-    if (!s.is_object()) fail(key, "must describe a space as an object (got " + s.dump() + ")");
+    if (!s.is_object())
+      fail(key, "must describe a space as an object (got " + json_excerpt(s) + ")");
     const std::string type =
         s.contains("type") && s["type"].is_string() ? s["type"].get<std::string>() : "";
     if (s.contains("start") && !(s["start"].is_number_integer() && s["start"] == 0))
       fail(key, "has a Discrete start other than 0, which gairl does not support");
     if (s.contains("dtype") && type == "Box" && s["dtype"] != "float32" && s["dtype"] != "float64")
-      fail(key, "has dtype " + s["dtype"].dump() + " (expected float32 or float64)");
+      fail(key, "has dtype " + json_excerpt(s["dtype"]) + " (expected float32 or float64)");
     if (s.contains("shape") && type == "Box" && !(s["shape"].is_array() && s["shape"].size() == 1))
-      fail(key, "has shape " + s["shape"].dump() + " (gairl supports one-dimensional Box spaces)");
+      fail(key, "has shape " + json_excerpt(s["shape"]) +
+                    " (gairl supports one-dimensional Box spaces)");
     try {
       return Space::from_json(s);
     } catch (const Error& e) {
@@ -167,15 +170,15 @@ nlohmann::json metadata_json(const Dataset& d, double size_mb) {
 DatasetInfo parse_metadata(const std::string& text, const std::string& file) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+    j = parse_json_text(text);
+  } catch (const nlohmann::json::exception& e) {
     throw IoError(file + ": not valid JSON (" + e.what() + ")");
   }
   if (!j.is_object()) throw IoError(file + ": must hold a JSON object (got " + j.type_name() + ")");
   MetaReader m(j, file);
   DatasetInfo info;
   const nlohmann::json& id = m.need("dataset_id");
-  if (!id.is_string()) m.fail("dataset_id", "must be a string (got " + id.dump() + ")");
+  if (!id.is_string()) m.fail("dataset_id", "must be a string (got " + json_excerpt(id) + ")");
   info.dataset_id = id.get<std::string>();
   int64_t episodes = m.integer("total_episodes");
   if (episodes > 10'000'000)
@@ -183,7 +186,7 @@ DatasetInfo parse_metadata(const std::string& text, const std::string& file) {
   info.total_episodes = static_cast<int>(episodes);
   info.total_steps = m.integer("total_steps");
   if (j.contains("data_format") && j["data_format"] != "hdf5")
-    m.fail("data_format", "is " + j["data_format"].dump() + "; gairl reads only \"hdf5\"");
+    m.fail("data_format", "is " + json_excerpt(j["data_format"]) + "; gairl reads only \"hdf5\"");
   info.observation_space = m.space("observation_space");
   info.action_space = m.space("action_space");
 

@@ -19,6 +19,7 @@
 #include <system_error>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 
 namespace gairl {
 namespace {
@@ -137,7 +138,7 @@ nlohmann::json parse_header(std::string_view bytes, const std::string& source, u
                            n, bytes.size() - 8));
   nlohmann::json header;
   try {
-    header = nlohmann::json::parse(bytes.substr(8, n));
+    header = parse_json_text(bytes.substr(8, n));
   } catch (const nlohmann::json::exception& e) {
     throw fail(fmt::format("header is not valid JSON ({})", e.what()));
   }
@@ -200,11 +201,12 @@ SafetensorsContent parse_safetensors(std::string_view bytes, const std::string& 
     for (const auto& d : val["shape"]) {
       if (!d.is_number_unsigned())
         throw fail(fmt::format("{}: shape entries must be non-negative integers (got {})", where,
-                               d.dump()));
+                               json_excerpt(d)));
       const uint64_t dim = d.get<uint64_t>();
       if (dim > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()) ||
           __builtin_mul_overflow(numel, dim, &numel))
-        throw fail(fmt::format("{}: shape {} overflows 64 bits", where, val["shape"].dump()));
+        throw fail(
+            fmt::format("{}: shape {} overflows 64 bits", where, json_excerpt(val["shape"])));
       e.shape.push_back(static_cast<int64_t>(dim));
     }
     const auto& off = val.contains("data_offsets") ? val["data_offsets"] : nlohmann::json();
@@ -220,10 +222,11 @@ SafetensorsContent parse_safetensors(std::string_view bytes, const std::string& 
                       where, e.begin, e.end, data.size()));
     uint64_t need = 0;
     if (__builtin_mul_overflow(numel, static_cast<uint64_t>(dtype_size(e.dtype)), &need))
-      throw fail(fmt::format("{}: shape {} overflows 64 bits", where, val["shape"].dump()));
+      throw fail(fmt::format("{}: shape {} overflows 64 bits", where, json_excerpt(val["shape"])));
     if (e.end - e.begin != need)
       throw fail(fmt::format("{}: {} {} needs {} bytes but data_offsets [{}, {}] span {}", where,
-                             ds, val["shape"].dump(), need, e.begin, e.end, e.end - e.begin));
+                             ds, json_excerpt(val["shape"]), need, e.begin, e.end,
+                             e.end - e.begin));
     entries.push_back(std::move(e));
   }
   // The tensors must tile the data section exactly, as the reference implementation requires.
@@ -335,6 +338,23 @@ Activation meta_activation(const TensorMetadata& m, const std::string& key,
     throw IoError(fmt::format("{}: metadata '{}' is \"{}\", expected identity, tanh or relu",
                               source, key, v));
   return *a;
+}
+
+// The widths a file's metadata names must be those of its weight tensors before a network of
+// that size is allocated: the header alone could otherwise ask for any amount of memory (found by
+// fuzz/safetensors_fuzz.cc: "100000,100000,1" over a few bytes of tensors).
+void check_sizes_match_tensors(const MlpConfig& c, const TensorMap& tensors,
+                               const std::string& prefix, const std::string& source) {
+  for (size_t l = 0; l + 1 < c.sizes.size(); ++l) {
+    const std::string name = linear_name(prefix, static_cast<int>(l), "weight");
+    const std::vector<int64_t> want = {c.sizes[l + 1], c.sizes[l]};
+    auto it = tensors.find(name);
+    if (it == tensors.end() || it->second.shape != want)
+      throw IoError(fmt::format(
+          "{}: metadata '{}mlp.sizes' is \"{}\", but tensor '{}' is {} (the sizes need [{}, {}])",
+          source, prefix, fmt::join(c.sizes, ","), name,
+          it == tensors.end() ? "missing" : it->second.describe(), want[0], want[1]));
+  }
 }
 
 }  // namespace
@@ -449,6 +469,7 @@ void load_mlp_into(Mlp& net, const std::filesystem::path& path) {
   const std::string source = path.string();
   if (c.metadata.count("mlp.sizes")) {
     const MlpConfig fc = mlp_config_from_metadata(c.metadata, "", source);
+    check_sizes_match_tensors(fc, c.tensors, "", source);
     const Mlp file_net(fc);
     if (fc.sizes != net.sizes() || fc.hidden != net.config().hidden ||
         fc.output != net.config().output || fc.output_scale != net.config().output_scale)
@@ -460,7 +481,9 @@ void load_mlp_into(Mlp& net, const std::filesystem::path& path) {
 
 Mlp load_mlp(const std::filesystem::path& path) {
   const SafetensorsContent c = read_safetensors(path);
-  Mlp net(mlp_config_from_metadata(c.metadata, "", path.string()));
+  const MlpConfig config = mlp_config_from_metadata(c.metadata, "", path.string());
+  check_sizes_match_tensors(config, c.tensors, "", path.string());
+  Mlp net(config);
   mlp_from_tensors(net, c.tensors, "", path.string());
   return net;
 }

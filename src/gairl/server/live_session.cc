@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 
 namespace gairl {
 
@@ -247,7 +248,8 @@ nlohmann::json LiveSession::feedback(const nlohmann::json& body) {
       return std::nullopt;
     }
     if (!it->is_number())
-      throw ConfigError(fmt::format("{}: '{}' must be a number (got {})", what, key, it->dump()));
+      throw ConfigError(
+          fmt::format("{}: '{}' must be a number (got {})", what, key, json_excerpt(*it)));
     return it->get<double>();
   };
   PressRequest r;
@@ -299,8 +301,8 @@ nlohmann::json LiveSession::control(const nlohmann::json& body) {
       throw ConfigError(what + ": speed needs 'fps', a number of frames per second");
     fps = f->get<double>();
     if (!(fps >= 1 && fps <= config_.max_fps))
-      throw ConfigError(
-          fmt::format("{}: fps must be in [1, {}] (got {})", what, config_.max_fps, f->dump()));
+      throw ConfigError(fmt::format("{}: fps must be in [1, {}] (got {})", what, config_.max_fps,
+                                    json_excerpt(*f)));
   } else if (body.contains("fps")) {
     throw ConfigError(what + ": 'fps' belongs to the speed action only");
   } else if (action != "pause" && action != "resume" && action != "reset") {
