@@ -73,7 +73,12 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The server is Boost.Beast on Asio (header-only; docs/web.md says why); cpp-httplib is only the
+# tests' HTTP client, an implementation independent of the server's.
+find_package(Boost 1.74 REQUIRED CONFIG COMPONENTS headers)
+if(GAIRL_TESTS)
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+endif()
 
 # Where the program finds its data files (MJCF models, web page): next to the build tree when run
 # from it, or under share/gairl when installed. Never an absolute path of this machine in the repo.

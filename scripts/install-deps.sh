@@ -9,7 +9,8 @@ PACKAGES=(
   libmujoco-dev
   libbox2d-dev
   libhdf5-dev
-  libcpp-httplib-dev
+  libboost-dev                  # Boost.Beast + Asio (header-only): the server of gairl serve
+  libcpp-httplib-dev            # the server tests' HTTP client
   nlohmann-json3-dev
   libcli11-dev
   libtomlplusplus-dev

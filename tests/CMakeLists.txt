@@ -19,6 +19,9 @@ foreach(layer core nn envs rl imitation feedback pipeline experiment server)
     endif()
     target_compile_definitions(gairl_${layer}_tests PRIVATE
       GAIRL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+    if(layer STREQUAL "server")
+      target_link_libraries(gairl_server_tests PRIVATE PkgConfig::HTTPLIB)
+    endif()
     gtest_discover_tests(gairl_${layer}_tests
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
       DISCOVERY_TIMEOUT 60

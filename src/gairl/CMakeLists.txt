@@ -25,4 +25,6 @@ gairl_layer(imitation DEPS gairl_rl hdf5::hdf5)
 gairl_layer(feedback DEPS gairl_nn gairl_core)
 gairl_layer(pipeline DEPS gairl_imitation gairl_feedback)
 gairl_layer(experiment DEPS gairl_pipeline Threads::Threads)
-gairl_layer(server DEPS gairl_experiment PkgConfig::HTTPLIB)
+gairl_layer(server DEPS gairl_experiment)
+# Only http_server.cc includes Beast/Asio.
+target_link_libraries(gairl_server PRIVATE Boost::headers)

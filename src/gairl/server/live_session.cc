@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "gairl/core/error.h"
+#include "gairl/server/json_body.h"
 
 namespace gairl {
 
@@ -65,7 +66,18 @@ void LiveSession::publish(const std::string& event, const nlohmann::json& data) 
     ring_.emplace_back(++seq_, std::move(text));
     if (ring_.size() > config_.ring) ring_.pop_front();
   }
+  notify_watchers();
+}
+
+void LiveSession::notify_watchers() {
   hub_cv_.notify_all();
+  std::lock_guard lk(hook_mu_);
+  if (hook_) hook_();
+}
+
+void LiveSession::set_message_hook(std::function<void()> hook) {
+  std::lock_guard lk(hook_mu_);
+  hook_ = std::move(hook);
 }
 
 std::vector<std::string> LiveSession::wait_messages(int64_t& cursor,
@@ -234,7 +246,7 @@ void LiveSession::show(const LiveStep& s) {
     if (episodes_.size() > config_.max_episodes) episodes_.erase(episodes_.begin());
     publish("episode", episode);  // under mu_ too: a new watcher's snapshot has it or will get it
   }
-  hub_cv_.notify_all();
+  notify_watchers();
 }
 
 nlohmann::json LiveSession::feedback(const nlohmann::json& body) {
@@ -247,7 +259,8 @@ nlohmann::json LiveSession::feedback(const nlohmann::json& body) {
       return std::nullopt;
     }
     if (!it->is_number())
-      throw ConfigError(fmt::format("{}: '{}' must be a number (got {})", what, key, it->dump()));
+      throw ConfigError(
+          fmt::format("{}: '{}' must be a number (got {})", what, key, json_body_excerpt(*it)));
     return it->get<double>();
   };
   PressRequest r;
@@ -299,8 +312,8 @@ nlohmann::json LiveSession::control(const nlohmann::json& body) {
       throw ConfigError(what + ": speed needs 'fps', a number of frames per second");
     fps = f->get<double>();
     if (!(fps >= 1 && fps <= config_.max_fps))
-      throw ConfigError(
-          fmt::format("{}: fps must be in [1, {}] (got {})", what, config_.max_fps, f->dump()));
+      throw ConfigError(fmt::format("{}: fps must be in [1, {}] (got {})", what, config_.max_fps,
+                                    json_body_excerpt(*f)));
   } else if (body.contains("fps")) {
     throw ConfigError(what + ": 'fps' belongs to the speed action only");
   } else if (action != "pause" && action != "resume" && action != "reset") {
@@ -375,7 +388,7 @@ void LiveSession::stop() {
     std::lock_guard lk(hub_mu_);
     closed_ = true;
   }
-  hub_cv_.notify_all();
+  notify_watchers();
 }
 
 bool LiveSession::stopped() const {

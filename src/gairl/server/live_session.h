@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -77,6 +78,11 @@ class LiveSession {
   std::vector<std::string> hello(int64_t& cursor) const;
 
   std::atomic<int> watchers{0};  // SSE streams open now (the HTTP layer counts them)
+  // Called after every new message and at stop(), on the thread that published, so that a
+  // transport can wake its streams instead of holding a thread in wait_messages. Must be quick
+  // and not call back into the session. An empty function removes it; once this returns, no
+  // call of the previous hook is in progress.
+  void set_message_hook(std::function<void()> hook);
 
   // Ends every wait: show() throws, watchers' streams close.
   void stop();
@@ -90,6 +96,7 @@ class LiveSession {
   nlohmann::json status_locked() const;   // mu_ held
   nlohmann::json metrics_locked() const;  // mu_ held
   void publish(const std::string& event, const nlohmann::json& data);
+  void notify_watchers();  // hub_cv_ and the message hook; hub_mu_ not held
 
   LiveSessionConfig config_;
   const Clock::time_point epoch_;
@@ -124,6 +131,8 @@ class LiveSession {
   std::deque<std::pair<int64_t, std::string>> ring_;
   int64_t seq_ = 0;
   bool closed_ = false;
+  std::mutex hook_mu_;  // after mu_ in lock order (show() publishes under mu_)
+  std::function<void()> hook_;
 };
 
 }  // namespace gairl

@@ -1,0 +1,300 @@
+// HttpApi: routes, token and Origin checks, Content-Type and JSON bodies, config bounds.
+#include "gairl/server/http_api.h"
+
+#include <arpa/inet.h>
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "gairl/core/error.h"
+#include "gairl/server/json_body.h"
+
+namespace gairl {
+
+namespace {
+
+// The page's files: only these are served (never a listing, never node_modules/).
+const std::map<std::string, std::pair<std::string, std::string>> kHttpStatic = {
+    {"/", {"index.html", "text/html; charset=utf-8"}},
+    {"/index.html", {"index.html", "text/html; charset=utf-8"}},
+    {"/app.js", {"app.js", "text/javascript; charset=utf-8"}},
+    {"/scene.js", {"scene.js", "text/javascript; charset=utf-8"}},
+    {"/style.css", {"style.css", "text/css; charset=utf-8"}},
+};
+
+// Equal-time comparison, so the token cannot be guessed byte by byte from response times.
+bool http_same(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  unsigned char d = 0;
+  for (size_t i = 0; i < a.size(); ++i) d |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return d == 0;
+}
+
+std::string http_lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return out;
+}
+
+std::string_view http_trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+int http_hex(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+// The value of `key` in a query string ("a=1&token=…"), percent-decoded; "" if absent.
+std::string http_query_value(std::string_view query, std::string_view key) {
+  while (!query.empty()) {
+    const size_t amp = query.find('&');
+    const std::string_view pair = query.substr(0, amp);
+    query = amp == std::string_view::npos ? std::string_view() : query.substr(amp + 1);
+    const size_t eq = pair.find('=');
+    if (pair.substr(0, eq) != key || eq == std::string_view::npos) continue;
+    std::string out;
+    const std::string_view v = pair.substr(eq + 1);
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (v[i] == '%' && i + 2 < v.size() && http_hex(v[i + 1]) >= 0 && http_hex(v[i + 2]) >= 0) {
+        out += static_cast<char>(http_hex(v[i + 1]) * 16 + http_hex(v[i + 2]));
+        i += 2;
+      } else {
+        out += v[i] == '+' ? ' ' : v[i];
+      }
+    }
+    return out;
+  }
+  return "";
+}
+
+// application/json exactly (case-insensitive), with at most a charset=utf-8 parameter.
+bool http_is_json_type(std::string_view type) {
+  const size_t semi = type.find(';');
+  if (http_lower(http_trim(type.substr(0, semi))) != "application/json") return false;
+  if (semi == std::string_view::npos) return true;
+  std::string param = http_lower(http_trim(type.substr(semi + 1)));
+  return param == "charset=utf-8" || param == "charset=\"utf-8\"";
+}
+
+std::string http_cut(std::string_view s, size_t n) {
+  return s.size() <= n ? std::string(s) : std::string(s.substr(0, n)) + "…";
+}
+
+HttpReply http_json_reply(int status, const nlohmann::json& j) {
+  HttpReply r;
+  r.status = status;
+  r.content_type = "application/json";
+  r.body = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return r;
+}
+
+}  // namespace
+
+const std::vector<std::pair<std::string, std::string>>& http_common_headers() {
+  static const std::vector<std::pair<std::string, std::string>> h = {
+      {"Cache-Control", "no-store"},
+      {"X-Content-Type-Options", "nosniff"},
+      // The token is in the page's address: never send it on as a Referer.
+      {"Referrer-Policy", "no-referrer"},
+      {"X-Frame-Options", "DENY"},
+  };
+  return h;
+}
+
+HttpReply http_error_reply(int status, const std::string& message) {
+  return http_json_reply(status, {{"error", message}, {"status", status}});
+}
+
+void validate_http_server_config(const HttpServerConfig& c) {
+  auto count = [](const char* name, long long v, long long lo, long long hi) {
+    if (v < lo || v > hi)
+      throw ConfigError(fmt::format("{} must be in [{}, {}] (got {})", name, lo, hi, v));
+  };
+  auto seconds = [](const char* name, double v) {
+    if (!(v > 0 && v <= 3600))
+      throw ConfigError(
+          fmt::format("HttpServerConfig.{} must be in (0, 3600] s (got {})", name, v));
+  };
+  if (c.token.size() < 16)
+    throw ConfigError("HttpServer: the session token must have at least 16 characters");
+  count("--max-watchers", c.max_watchers, 1, 1024);
+  count("HttpServerConfig.max_body", static_cast<long long>(std::min<size_t>(c.max_body, 1 << 30)),
+        0, 1 << 20);
+  count("HttpServerConfig.max_header_bytes",
+        static_cast<long long>(std::min<size_t>(c.max_header_bytes, 1 << 30)), 1024, 64 << 10);
+  count("HttpServerConfig.max_headers", c.max_headers, 1, 1000);
+  count("HttpServerConfig.max_connections", c.max_connections, 1, 8192);
+  if (c.max_connections < c.max_watchers)
+    throw ConfigError(
+        fmt::format("--max-watchers ({}) must not exceed HttpServerConfig.max_connections ({})",
+                    c.max_watchers, c.max_connections));
+  count("HttpServerConfig.max_connections_per_address", c.max_connections_per_address, 1,
+        c.max_connections);
+  count("HttpServerConfig.threads", c.threads, 1, 64);
+  seconds("request_timeout_s", c.request_timeout_s);
+  seconds("idle_timeout_s", c.idle_timeout_s);
+  seconds("write_timeout_s", c.write_timeout_s);
+  seconds("ping_s", c.ping_s);
+}
+
+// Each connection holds a socket: the descriptor limit must allow max_connections of them.
+void reserve_http_descriptors(int max_connections) {
+  const rlim_t need = static_cast<rlim_t>(max_connections) + 64;
+  rlimit rl{};
+  if (getrlimit(RLIMIT_NOFILE, &rl) != 0 || rl.rlim_cur >= need) return;
+  if (rl.rlim_max >= need) {
+    rl.rlim_cur = need;
+    if (setrlimit(RLIMIT_NOFILE, &rl) == 0) return;
+  }
+  throw ConfigError(fmt::format(
+      "HttpServerConfig.max_connections {} needs {} file descriptors; the limit is {} (ulimit -n)",
+      max_connections, need, static_cast<unsigned long long>(rl.rlim_cur)));
+}
+
+bool HttpConnectionLimits::admit(const std::string& address, std::string& why) {
+  std::lock_guard lk(mu_);
+  if (total_ >= max_total_) {
+    why = fmt::format("too many connections (at most {})", max_total_);
+    return false;
+  }
+  auto it = per_address_.try_emplace(address, 0).first;
+  if (it->second >= max_per_address_) {
+    why = fmt::format("too many connections from {} (at most {})", address, max_per_address_);
+    return false;
+  }
+  ++it->second;
+  ++total_;
+  return true;
+}
+
+void HttpConnectionLimits::release(const std::string& address) {
+  std::lock_guard lk(mu_);
+  --total_;
+  auto it = per_address_.find(address);
+  if (it != per_address_.end() && --it->second <= 0) per_address_.erase(it);
+}
+
+HttpApi::HttpApi(LiveSession& session, const HttpServerConfig& config)
+    : session_(session), token_(config.token) {
+  for (const auto& [route, file] : kHttpStatic) {
+    const std::filesystem::path p = config.web_dir / file.first;
+    std::ifstream in(p, std::ios::binary);
+    if (!in) throw IoError(fmt::format("{}: the page's file cannot be read", p.string()));
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    files_[route] = {ss.str(), file.second};
+  }
+}
+
+bool HttpApi::authorised(const HttpRequestView& r, std::string_view query) const {
+  constexpr std::string_view bearer = "Bearer ";
+  if (r.authorization.size() > bearer.size() &&
+      r.authorization.substr(0, bearer.size()) == bearer &&
+      http_same(r.authorization.substr(bearer.size()), token_))
+    return true;
+  return http_same(http_query_value(query, "token"), token_);
+}
+
+// A POST from a page of another origin (a site the user visits that targets this port) is
+// refused; requests without Origin (curl, scripts) carry the token and are allowed.
+bool HttpApi::origin_ok(const HttpRequestView& r) const {
+  if (!r.has_origin) return true;
+  const std::string p = std::to_string(port_.load());
+  if (r.origin == "http://127.0.0.1:" + p || r.origin == "http://localhost:" + p ||
+      r.origin == "http://[::1]:" + p)
+    return true;
+  // Bound to another address on request: the page is then loaded from that host.
+  return !r.host.empty() && r.origin == "http://" + std::string(r.host);
+}
+
+HttpReply HttpApi::handle(const HttpRequestView& r) const {
+  const size_t q = r.target.find('?');
+  const std::string_view path = r.target.substr(0, q);
+  const std::string_view query = q == std::string_view::npos ? "" : r.target.substr(q + 1);
+  const bool get = r.method == "GET" || r.method == "HEAD";
+  if (path.substr(0, 5) == "/api/") {
+    if (!authorised(r, query)) {
+      HttpReply e = http_error_reply(401,
+                                     "a valid session token is required (the token= in the "
+                                     "address gairl serve printed, or Authorization: Bearer …)");
+      e.headers.emplace_back("WWW-Authenticate", "Bearer");
+      return e;
+    }
+    if (!get && !origin_ok(r))
+      return http_error_reply(403,
+                              "requests from origin " + http_cut(r.origin, 100) + " are refused");
+    return route_api(r, path);
+  }
+  if (const auto f = files_.find(std::string(path)); f != files_.end()) {
+    if (!get) return http_error_reply(405, std::string(path) + " answers GET only");
+    HttpReply res;
+    res.content_type = f->second.second;
+    res.body = f->second.first;
+    res.headers.emplace_back("Content-Security-Policy",
+                             "default-src 'self'; img-src 'self' data:; frame-ancestors 'none'");
+    return res;
+  }
+  if (path == "/favicon.ico") {
+    HttpReply res;
+    res.status = 204;
+    return res;
+  }
+  return http_error_reply(404, "no such page: " + http_cut(path, 100));
+}
+
+HttpReply HttpApi::route_api(const HttpRequestView& r, std::string_view path) const {
+  const std::string where = std::string(r.method.substr(0, 8)) + " " + http_cut(path, 40);
+  const bool post = path == "/api/feedback" || path == "/api/control";
+  if (!post && path != "/api/state" && path != "/api/events")
+    return http_error_reply(404, "no such route: " + where);
+  if (post != (r.method == "POST") || (!post && r.method != "GET"))
+    return http_error_reply(405,
+                            std::string(path) + " answers " + (post ? "POST" : "GET") + " only");
+  try {
+    if (path == "/api/events") {
+      HttpReply res;
+      res.events = true;
+      return res;
+    }
+    if (path == "/api/state") return http_json_reply(200, session_.state());
+    if (!http_is_json_type(r.content_type))
+      throw ConfigError(fmt::format(
+          "{}: Content-Type must be application/json (optionally ; charset=utf-8), got '{}'", where,
+          http_cut(r.content_type, 60)));
+    const nlohmann::json body = parse_json_body(r.body, where);
+    return http_json_reply(
+        200, path == "/api/feedback" ? session_.feedback(body) : session_.control(body));
+  } catch (const ConfigError& e) {
+    return http_error_reply(400, e.what());
+  } catch (const InvalidState& e) {
+    return http_error_reply(409, e.what());
+  } catch (const std::exception& e) {
+    return http_error_reply(500, where + ": " + e.what());
+  }
+}
+
+std::string make_session_token() {
+  std::random_device rd;  // /dev/urandom on Linux
+  std::string t;
+  for (int i = 0; i < 4; ++i) t += fmt::format("{:08x}", static_cast<uint32_t>(rd()));
+  return t;
+}
+
+bool is_loopback_address(const std::string& a) {
+  if (a == "localhost" || a == "::1") return true;
+  in_addr v4{};
+  if (inet_pton(AF_INET, a.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  return false;
+}
+
+}  // namespace gairl
