@@ -1,17 +1,15 @@
 // HttpApi: routes, token and Origin checks, Content-Type and JSON bodies, config bounds.
 #include "gairl/server/http_api.h"
 
-#include <arpa/inet.h>
 #include <fmt/format.h>
-#include <sys/resource.h>
 
 #include <cmath>
 #include <fstream>
-#include <random>
 #include <sstream>
 
 #include "gairl/core/error.h"
 #include "gairl/server/json_body.h"
+#include "gairl/server/live_session.h"
 
 namespace gairl {
 
@@ -115,50 +113,67 @@ HttpReply http_error_reply(int status, const std::string& message) {
   return http_json_reply(status, {{"error", message}, {"status", status}});
 }
 
-void validate_http_server_config(const HttpServerConfig& c) {
-  auto count = [](const char* name, long long v, long long lo, long long hi) {
-    if (v < lo || v > hi)
-      throw ConfigError(fmt::format("{} must be in [{}, {}] (got {})", name, lo, hi, v));
-  };
-  auto seconds = [](const char* name, double v) {
-    if (!(v > 0 && v <= 3600))
-      throw ConfigError(
-          fmt::format("HttpServerConfig.{} must be in (0, 3600] s (got {})", name, v));
-  };
-  if (c.token.size() < 16)
-    throw ConfigError("HttpServer: the session token must have at least 16 characters");
-  count("--max-watchers", c.max_watchers, 1, 1024);
-  count("HttpServerConfig.max_body", static_cast<long long>(std::min<size_t>(c.max_body, 1 << 30)),
-        0, 1 << 20);
-  count("HttpServerConfig.max_header_bytes",
-        static_cast<long long>(std::min<size_t>(c.max_header_bytes, 1 << 30)), 1024, 64 << 10);
-  count("HttpServerConfig.max_headers", c.max_headers, 1, 1000);
-  count("HttpServerConfig.max_connections", c.max_connections, 1, 8192);
-  if (c.max_connections < c.max_watchers)
-    throw ConfigError(
-        fmt::format("--max-watchers ({}) must not exceed HttpServerConfig.max_connections ({})",
-                    c.max_watchers, c.max_connections));
-  count("HttpServerConfig.max_connections_per_address", c.max_connections_per_address, 1,
-        c.max_connections);
-  count("HttpServerConfig.threads", c.threads, 1, 64);
-  seconds("request_timeout_s", c.request_timeout_s);
-  seconds("idle_timeout_s", c.idle_timeout_s);
-  seconds("write_timeout_s", c.write_timeout_s);
-  seconds("ping_s", c.ping_s);
+namespace {
+const char* http_reason(int status) {
+  switch (status) {
+    case 200:
+      return "OK";
+    case 204:
+      return "No Content";
+    case 400:
+      return "Bad Request";
+    case 401:
+      return "Unauthorized";
+    case 403:
+      return "Forbidden";
+    case 404:
+      return "Not Found";
+    case 405:
+      return "Method Not Allowed";
+    case 409:
+      return "Conflict";
+    case 413:
+      return "Content Too Large";
+    case 431:
+      return "Request Header Fields Too Large";
+    case 503:
+      return "Service Unavailable";
+    default:
+      return status < 500 ? "Client Error" : "Server Error";
+  }
 }
 
-// Each connection holds a socket: the descriptor limit must allow max_connections of them.
-void reserve_http_descriptors(int max_connections) {
-  const rlim_t need = static_cast<rlim_t>(max_connections) + 64;
-  rlimit rl{};
-  if (getrlimit(RLIMIT_NOFILE, &rl) != 0 || rl.rlim_cur >= need) return;
-  if (rl.rlim_max >= need) {
-    rl.rlim_cur = need;
-    if (setrlimit(RLIMIT_NOFILE, &rl) == 0) return;
-  }
-  throw ConfigError(fmt::format(
-      "HttpServerConfig.max_connections {} needs {} file descriptors; the limit is {} (ulimit -n)",
-      max_connections, need, static_cast<unsigned long long>(rl.rlim_cur)));
+std::string http_head_lines(int status, int minor, const HttpReply& r) {
+  std::string t = fmt::format("HTTP/1.{} {} {}\r\n", minor, status, http_reason(status));
+  for (const auto& [k, v] : http_common_headers()) t += k + ": " + v + "\r\n";
+  for (const auto& [k, v] : r.headers) t += k + ": " + v + "\r\n";
+  if (!r.content_type.empty()) t += "Content-Type: " + r.content_type + "\r\n";
+  return t;
+}
+}  // namespace
+
+std::string http_response_text(const HttpReply& r, int minor, bool keep_alive, bool head) {
+  std::string t = http_head_lines(r.status, minor, r);
+  if (r.status != 204) t += fmt::format("Content-Length: {}\r\n", r.body.size());
+  if (!keep_alive)
+    t += "Connection: close\r\n";
+  else if (minor == 0)
+    t += "Connection: keep-alive\r\n";
+  t += "\r\n";
+  if (!head && r.status != 204) t += r.body;
+  return t;
+}
+
+std::string http_stream_head_text(int minor) {
+  HttpReply r;
+  r.content_type = "text/event-stream";
+  r.headers.emplace_back("X-Accel-Buffering", "no");
+  return http_head_lines(200, minor, r) + (minor >= 1 ? "Transfer-Encoding: chunked\r\n" : "") +
+         "Connection: close\r\n\r\n";
+}
+
+std::string http_chunk(std::string_view data) {
+  return fmt::format("{:x}\r\n{}\r\n", data.size(), data);  // empty: "0\r\n\r\n", the last
 }
 
 bool HttpConnectionLimits::admit(const std::string& address, std::string& why) {
@@ -185,7 +200,7 @@ void HttpConnectionLimits::release(const std::string& address) {
 }
 
 HttpApi::HttpApi(LiveSession& session, const HttpServerConfig& config)
-    : session_(session), token_(config.token) {
+    : session_(session), token_(config.token), max_watchers_(config.max_watchers) {
   for (const auto& [route, file] : kHttpStatic) {
     const std::filesystem::path p = config.web_dir / file.first;
     std::ifstream in(p, std::ios::binary);
@@ -283,18 +298,32 @@ HttpReply HttpApi::route_api(const HttpRequestView& r, std::string_view path) co
   }
 }
 
-std::string make_session_token() {
-  std::random_device rd;  // /dev/urandom on Linux
-  std::string t;
-  for (int i = 0; i < 4; ++i) t += fmt::format("{:08x}", static_cast<uint32_t>(rd()));
-  return t;
+std::string HttpApi::stream_hello(int64_t& cursor) const {
+  std::string out = "retry: 1000\n\n";  // EventSource reconnects one second after a drop
+  for (const std::string& m : session_.hello(cursor)) out += m;
+  return out;
 }
 
-bool is_loopback_address(const std::string& a) {
-  if (a == "localhost" || a == "::1") return true;
-  in_addr v4{};
-  if (inet_pton(AF_INET, a.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
-  return false;
+std::string HttpApi::stream_news(int64_t& cursor, bool& closed) const {
+  std::string out;
+  for (const std::string& m : session_.wait_messages(cursor, std::chrono::milliseconds(0), closed))
+    out += m;
+  return out;
+}
+
+bool HttpApi::add_watcher() const {
+  // Counted before the check so that many clients arriving at once cannot all slip in.
+  if (session_.watchers.fetch_add(1) >= max_watchers_) {
+    session_.watchers.fetch_sub(1);
+    return false;
+  }
+  return true;
+}
+
+void HttpApi::remove_watcher() const { session_.watchers.fetch_sub(1); }
+
+void HttpApi::set_message_hook(std::function<void()> hook) const {
+  session_.set_message_hook(std::move(hook));
 }
 
 }  // namespace gairl

@@ -1,11 +1,13 @@
 // The routes of `gairl serve` without the transport: a parsed request in, a reply out. The page's
 // static files, GET /api/state, the JSON POSTs /api/feedback and /api/control behind the session
 // token (equal-time compare) and the Origin check, and JSON error bodies. The transport
-// (http_server.cc) reads requests within the limits of HttpServerConfig, adds the common headers
+// (http_transport.cc) reads requests within the limits of HttpServerConfig, adds the common headers
 // to every reply and opens the event stream when a reply asks for it.
 #pragma once
 
 #include <atomic>
+#include <cstdint>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -13,9 +15,11 @@
 #include <utility>
 #include <vector>
 
-#include "gairl/server/http_server.h"
+#include "gairl/server/http_config.h"
 
 namespace gairl {
+
+class LiveSession;
 
 // What the routes read of a request (views into the transport's buffers).
 struct HttpRequestView {
@@ -38,13 +42,13 @@ struct HttpReply {
 const std::vector<std::pair<std::string, std::string>>& http_common_headers();
 // {"error": message, "status": status} as application/json.
 HttpReply http_error_reply(int status, const std::string& message);
-// Throws ConfigError naming the field (and --max-watchers by its option name) for a bound that
-// HttpServerConfig's comments document.
-void validate_http_server_config(const HttpServerConfig& config);
-// Raises the soft limit on open files to what max_connections needs (ConfigError when the hard
-// limit is lower).
-void reserve_http_descriptors(int max_connections);
-
+// The bytes of an HTTP/1.`minor` answer: status line, the common headers once, the reply's own,
+// Content-Type and Content-Length (for HEAD without the body), and Connection.
+std::string http_response_text(const HttpReply& reply, int minor, bool keep_alive, bool head);
+// The header of a Server-Sent-Events answer: chunked, or (HTTP/1.0) ended by the close.
+std::string http_stream_head_text(int minor);
+// One chunk of a chunked body ("" gives the last chunk).
+std::string http_chunk(std::string_view data);
 // Connections open, in total and per client address, counted at accept (thread-safe).
 class HttpConnectionLimits {
  public:
@@ -70,6 +74,17 @@ class HttpApi {
   // The port the page is served on (for the Origin check), once bound.
   void set_port(int port) { port_ = port; }
 
+  // The event stream's side of the session, for the transport (which does not see LiveSession):
+  // the first bytes of a new stream ("retry", the state snapshot, the last frame) and the
+  // messages published after `cursor` (both advance it), joined; `closed` once the session
+  // stopped.
+  std::string stream_hello(int64_t& cursor) const;
+  std::string stream_news(int64_t& cursor, bool& closed) const;
+  // Counts a stream in LiveSession::watchers; false (not counted) when max_watchers are open.
+  bool add_watcher() const;
+  void remove_watcher() const;
+  void set_message_hook(std::function<void()> hook) const;
+
  private:
   bool authorised(const HttpRequestView& r, std::string_view query) const;
   bool origin_ok(const HttpRequestView& r) const;
@@ -77,6 +92,7 @@ class HttpApi {
 
   LiveSession& session_;
   std::string token_;
+  int max_watchers_;
   std::map<std::string, std::pair<std::string, std::string>> files_;  // route → body, MIME type
   std::atomic<int> port_{-1};
 };
