@@ -26,5 +26,13 @@ gairl_layer(feedback DEPS gairl_nn gairl_core)
 gairl_layer(pipeline DEPS gairl_imitation gairl_feedback)
 gairl_layer(experiment DEPS gairl_pipeline Threads::Threads)
 gairl_layer(server DEPS gairl_experiment)
-# Only http_server.cc includes Beast/Asio.
+# Only http_transport.cc includes Beast/Asio. It is compiled on its own, outside the unity batches
+# (so the batch of the other server files builds beside it on the second core), and at -O0 in
+# the sanitizer build: ASan + UBSan at -O1 -g1 took it 42 s of CPU, at -O0 -g1 20 s.
 target_link_libraries(gairl_server PRIVATE Boost::headers)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/server/http_transport.cc PROPERTIES
+  SKIP_UNITY_BUILD_INCLUSION ON)
+if(GAIRL_SANITIZE)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/server/http_transport.cc PROPERTIES
+    COMPILE_OPTIONS -O0)
+endif()

@@ -107,7 +107,7 @@ class BeastConnection : public std::enable_shared_from_this<BeastConnection> {
   std::optional<ghttp::request_parser<ghttp::string_body>> parser_;
   std::string out_;  // the bytes being written (one write at a time), then after_write_
   Next after_write_ = nullptr;
-  bool head_ = false, keep_alive_ = false;
+  bool head_ = false;
   size_t drained_ = 0;
   // event stream
   bool watching_ = false, waiting_ = false, chunked_ = true;
