@@ -54,6 +54,24 @@ TEST(JsonText, NestingIsBoundedAndOutOfRangeNumbersAreErrors) {
   EXPECT_EQ(parse_json_text(R"({"a": [1, 2.5, "x"]})")["a"][1], 2.5);
 }
 
+// nlohmann keeps the last of two equal keys ({"value":5,"value":1} reads as 1); with unique_keys
+// that is an error naming the key, in nested objects too, while equal keys in sibling objects
+// are fine. A smaller max_depth is honoured.
+TEST(JsonText, DuplicateKeysAndAShallowerDepthCanBeRefused) {
+  EXPECT_EQ(parse_json_text(R"({"value":5,"value":1})")["value"], 1);
+  try {
+    parse_json_text(R"({"value":5,"value":1})", kMaxJsonDepth, true);
+    ADD_FAILURE() << "duplicate key accepted";
+  } catch (const nlohmann::json::parse_error& e) {
+    EXPECT_NE(std::string(e.what()).find("duplicate key \"value\""), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_json_text(R"({"a":{"b":1,"b":2}})", kMaxJsonDepth, true),
+               nlohmann::json::parse_error);
+  EXPECT_NO_THROW(parse_json_text(R"([{"b":1},{"b":2}])", kMaxJsonDepth, true));
+  EXPECT_NO_THROW(parse_json_text("[[[]]]", 3));
+  EXPECT_THROW(parse_json_text("[[[[]]]]", 3), nlohmann::json::parse_error);
+}
+
 TEST(JsonText, ExcerptIsShortAndSafeOnAnyValue) {
   const nlohmann::json small = nlohmann::json::parse(R"({"a": [1, "x"], "b": null})");
   EXPECT_EQ(json_excerpt(small), R"({"a":[1,"x"],"b":null})");

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -37,17 +38,28 @@ nlohmann::json read_json_file_or_null(const std::filesystem::path& file) {
   }
 }
 
-nlohmann::json parse_json_text(std::string_view text) {
-  return nlohmann::json::parse(
-      text, [](int depth, nlohmann::json::parse_event_t event, nlohmann::json&) {
-        // `depth` counts the arrays and objects around the one that starts here.
-        const bool opens = event == nlohmann::json::parse_event_t::array_start ||
-                           event == nlohmann::json::parse_event_t::object_start;
-        if (opens && depth >= kMaxJsonDepth)
-          throw nlohmann::json::parse_error::create(
-              101, 0, fmt::format("nested more than {} levels deep", kMaxJsonDepth), nullptr);
-        return true;
-      });
+nlohmann::json parse_json_text(std::string_view text, int max_depth, bool unique_keys) {
+  using Event = nlohmann::json::parse_event_t;
+  // The keys of each open object (bounded by max_depth), when duplicates are refused.
+  std::vector<std::set<std::string>> keys;
+  return nlohmann::json::parse(text, [&](int depth, Event event, nlohmann::json& parsed) {
+    // `depth` counts the arrays and objects around the one that starts here.
+    const bool opens = event == Event::array_start || event == Event::object_start;
+    if (opens && depth >= max_depth)
+      throw nlohmann::json::parse_error::create(
+          101, 0, fmt::format("nested more than {} levels deep", max_depth), nullptr);
+    if (!unique_keys) return true;
+    if (event == Event::object_start) {
+      keys.emplace_back();
+    } else if (event == Event::object_end) {
+      keys.pop_back();
+    } else if (event == Event::key &&
+               !keys.back().insert(parsed.get_ref<const std::string&>()).second) {
+      throw nlohmann::json::parse_error::create(
+          101, 0, "duplicate key " + json_excerpt(parsed, 40), nullptr);
+    }
+    return true;
+  });
 }
 
 std::string json_excerpt(const nlohmann::json& value, size_t max_chars) {

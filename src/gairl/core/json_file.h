@@ -23,8 +23,10 @@ nlohmann::json read_json_file_or_null(const std::filesystem::path& file);
 inline constexpr int kMaxJsonDepth = 64;
 
 // Parses `text`; throws nlohmann::json::exception for text that is not JSON, a number out of
-// double's range (1e400) or nesting deeper than kMaxJsonDepth.
-nlohmann::json parse_json_text(std::string_view text);
+// double's range (1e400), nesting deeper than `max_depth` arrays/objects or, with `unique_keys`,
+// a key that appears twice in one object (nlohmann would keep the last silently).
+nlohmann::json parse_json_text(std::string_view text, int max_depth = kMaxJsonDepth,
+                               bool unique_keys = false);
 
 // The value as JSON text for an error message, cut to about `max_chars` (with "…") and never
 // recursing: safe on any value, however deep or large.

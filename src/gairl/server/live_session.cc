@@ -66,7 +66,18 @@ void LiveSession::publish(const std::string& event, const nlohmann::json& data) 
     ring_.emplace_back(++seq_, std::move(text));
     if (ring_.size() > config_.ring) ring_.pop_front();
   }
+  notify_watchers();
+}
+
+void LiveSession::notify_watchers() {
   hub_cv_.notify_all();
+  std::lock_guard lk(hook_mu_);
+  if (hook_) hook_();
+}
+
+void LiveSession::set_message_hook(std::function<void()> hook) {
+  std::lock_guard lk(hook_mu_);
+  hook_ = std::move(hook);
 }
 
 std::vector<std::string> LiveSession::wait_messages(int64_t& cursor,
@@ -235,7 +246,7 @@ void LiveSession::show(const LiveStep& s) {
     if (episodes_.size() > config_.max_episodes) episodes_.erase(episodes_.begin());
     publish("episode", episode);  // under mu_ too: a new watcher's snapshot has it or will get it
   }
-  hub_cv_.notify_all();
+  notify_watchers();
 }
 
 nlohmann::json LiveSession::feedback(const nlohmann::json& body) {
@@ -377,7 +388,7 @@ void LiveSession::stop() {
     std::lock_guard lk(hub_mu_);
     closed_ = true;
   }
-  hub_cv_.notify_all();
+  notify_watchers();
 }
 
 bool LiveSession::stopped() const {
