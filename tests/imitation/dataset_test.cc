@@ -108,13 +108,20 @@ std::string read_error(const fs::path& dir, const Env* env = nullptr) {
   return "(no error)";
 }
 
-// Opens main_data.hdf5 for writing and hands it to `f`.
+nlohmann::json read_json(const fs::path& f) { return nlohmann::json::parse(std::ifstream(f)); }
+void write_json(const fs::path& f, const nlohmann::json& j) { std::ofstream(f) << j.dump(); }
+
+// Opens main_data.hdf5 for writing and hands it to `f`. The result is a file as another writer
+// would make it: without our digest in metadata.json (which would otherwise refuse the change).
 void edit_hdf5(const fs::path& dir, const std::function<void(hid_t)>& f) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t file = H5Fopen((dir / "data/main_data.hdf5").string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   ASSERT_GE(file, 0);
   f(file);
   ASSERT_GE(H5Fclose(file), 0);
+  nlohmann::json meta = read_json(dir / "data/metadata.json");
+  meta["gairl"].erase("sha256");
+  write_json(dir / "data/metadata.json", meta);
 }
 
 void replace_dataset(hid_t file, const std::string& path, hid_t type, std::vector<hsize_t> dims,
@@ -135,9 +142,6 @@ void set_attr(hid_t file, const std::string& group, const std::string& name, int
   H5Aclose(a);
   H5Gclose(g);
 }
-
-nlohmann::json read_json(const fs::path& f) { return nlohmann::json::parse(std::ifstream(f)); }
-void write_json(const fs::path& f, const nlohmann::json& j) { std::ofstream(f) << j.dump(); }
 
 class DatasetTest : public ::testing::Test {
  protected:
@@ -475,6 +479,37 @@ TEST_F(DatasetTest, MalformedMetadata) {
             name() + ": metadata.json says total_steps = 16, the episodes hold 15");
   EXPECT_EQ(read_error(tmp_.path() / "nowhere"),
             (tmp_.path() / "nowhere").string() + ": no such dataset folder");
+}
+
+// metadata.json records the SHA-256 of main_data.hdf5; a change that still reads (one flipped
+// bit in a reward) is an error naming the file and both digests. Without a digest (another
+// writer's dataset) it reads, except in shipped data.
+TEST_F(DatasetTest, DigestCatchesAChangeThatStillReads) {
+  const std::string good = read_json(meta())["gairl"]["sha256"]["main_data.hdf5"];
+  ASSERT_EQ(good.size(), 64u);
+  EXPECT_EQ(read_dataset(dir_, env_).episodes.size(), 3u);
+  Dataset changed = make_dataset(env_, {5, 7, 3});
+  changed.episodes[1].rewards[2] = std::nextafter(changed.episodes[1].rewards[2], 1e9);
+  const fs::path other = tmp_.path() / "other";
+  write_dataset(other, changed);
+  fs::copy_file(other / "data/main_data.hdf5", h5(), fs::copy_options::overwrite_existing);
+  const std::string e = read_error(dir_, &env_);
+  EXPECT_EQ(e.rfind(name() + "/data/main_data.hdf5: SHA-256 is " +
+                        read_json(other / "data/metadata.json")["gairl"]["sha256"]["main_data.hdf5"]
+                            .get<std::string>() +
+                        ", expected " + good + " (recorded in " + name() + "/data/metadata.json)",
+                    0),
+            0u)
+      << e;
+  write_dataset_digest(dir_);
+  EXPECT_EQ(read_dataset(dir_).episodes[1].rewards[2], changed.episodes[1].rewards[2]);
+  nlohmann::json j = read_json(meta());
+  j["gairl"]["sha256"] = "abc";
+  write_json(meta(), j);
+  EXPECT_NE(read_error(dir_).find("gairl.sha256 must be"), std::string::npos) << read_error(dir_);
+  j["gairl"].erase("sha256");
+  write_json(meta(), j);
+  EXPECT_EQ(read_dataset(dir_).episodes.size(), 3u);  // a user's dataset: the digest is optional
 }
 
 TEST(DatasetWrite, ShapeErrorsNameEpisodeAndField) {

@@ -5,9 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 
 #include "gairl/core/error.h"
+#include "gairl/core/sha256.h"
 #include "gairl/nn/safetensors.h"
 #include "gairl/rl/tensor_file.h"
 #include "test_vec.h"
@@ -307,6 +309,79 @@ TEST_F(MalformedPolicy, TruncatedOrGarbledWeightsFile) {
   expect_error("truncated");
   write_text(f, std::string("\x10\x00\x00\x00\x00\x00\x00\x00", 8) + "{{{{{{{{{{{{{{{{");
   expect_error("header is not valid JSON");
+}
+
+// The digests of a policy folder: written at save, checked at load (a flipped bit in the weights
+// that still parses is an error naming the file and both digests), optional for folders written
+// before digests existed, required in shipped data.
+TEST(PolicyDigest, AFlippedBitInTheWeightsIsAnErrorNamingTheFile) {
+  const fs::path dir = policy_dir("digest");
+  Policy p = make(PolicyKind::kDeterministic);
+  TensorMap critic = {{"q1.0.bias", Tensor::from_vec(vals({1.0f, 2.0f}))}};
+  p.save(dir, "critic.safetensors", critic);
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "policy.json"));
+  const fs::path mf = dir / "model.safetensors";
+  const std::string good = sha256_file(mf);
+  EXPECT_EQ(j["sha256"]["model.safetensors"], good);
+  EXPECT_EQ(j["sha256"]["critic.safetensors"], sha256_file(dir / "critic.safetensors"));
+  EXPECT_NO_THROW(Policy::load(dir));
+  // The lowest mantissa bit of the last weight: the file still parses, the policy barely changes.
+  {
+    std::fstream f(mf, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(static_cast<std::streamoff>(fs::file_size(mf) - 4));
+    char c = 0;
+    f.get(c);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(mf) - 4));
+    f.put(static_cast<char>(c ^ 1));
+  }
+  try {
+    Policy::load(dir);
+    ADD_FAILURE() << "a flipped bit passed";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(mf.string() + ": SHA-256 is " + sha256_file(mf) +
+                                              ", expected " + good + " (recorded in " +
+                                              (dir / "policy.json").string() + ")",
+                                          0),
+              0u)
+        << e.what();
+  }
+  // write_policy_digests accepts the folder as it is now.
+  write_policy_digests(dir);
+  EXPECT_NO_THROW(Policy::load(dir));
+  // The critic is checked as well.
+  std::ofstream(dir / "critic.safetensors", std::ios::app) << " ";
+  EXPECT_THROW(Policy::load(dir), IoError);
+  fs::remove_all(dir);
+}
+
+TEST(PolicyDigest, OptionalInAUsersFolderRequiredInShippedData) {
+  const fs::path root = policy_dir("shipped");
+  const fs::path user = root / "user", shipped = root / "data" / "demonstrators" / "X-v0" / "q";
+  for (const fs::path& d : {user, shipped}) {
+    make(PolicyKind::kQGreedy).save(d);
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(d / "policy.json"));
+    j.erase("sha256");  // as a folder written before digests were recorded
+    write_text(d / "policy.json", j.dump(2));
+  }
+  const char* had = std::getenv("GAIRL_DATA_DIR");
+  const std::string before = had ? had : "";
+  ::setenv("GAIRL_DATA_DIR", root.c_str(), 1);  // `root` is now a data root: root/data is shipped
+  EXPECT_NO_THROW(Policy::load(user));
+  try {
+    Policy::load(shipped);
+    ADD_FAILURE() << "a shipped folder without digests passed";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("no 'sha256' field: a shipped policy folder"),
+              std::string::npos)
+        << e.what();
+  }
+  write_policy_digests(shipped);
+  EXPECT_NO_THROW(Policy::load(shipped));
+  if (had)
+    ::setenv("GAIRL_DATA_DIR", before.c_str(), 1);
+  else
+    ::unsetenv("GAIRL_DATA_DIR");
+  fs::remove_all(root);
 }
 
 }  // namespace

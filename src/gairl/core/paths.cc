@@ -47,4 +47,24 @@ fs::path find_data(const std::string& rel) {
                             rel, tried));
 }
 
+bool is_shipped_data(const fs::path& p) {
+  std::vector<fs::path> roots;
+  if (const char* env = std::getenv("GAIRL_DATA_DIR"); env && *env) roots.push_back(env);
+  if (fs::path exe = executable_dir(); !exe.empty())
+    roots.push_back(exe.parent_path() / "share/gairl");
+  roots.push_back(GAIRL_SOURCE_DIR);
+  roots.push_back(GAIRL_INSTALL_DATADIR);
+  std::error_code ec;
+  const fs::path abs = fs::weakly_canonical(p, ec);
+  if (ec) return false;
+  for (const fs::path& r : roots) {
+    const fs::path data = fs::weakly_canonical(r / "data", ec);
+    if (ec) continue;
+    // `abs` is inside `data` when the relative path does not climb out of it.
+    const fs::path rel = abs.lexically_relative(data);
+    if (!rel.empty() && *rel.begin() != "..") return true;
+  }
+  return false;
+}
+
 }  // namespace gairl

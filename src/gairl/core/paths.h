@@ -12,6 +12,11 @@ namespace gairl {
 // "demos/CartPole-v1/optimal". Throws IoError listing every place searched if none has it.
 std::filesystem::path find_data(const std::string& rel);
 
+// Whether `p` lies inside the shipped data (the data/ folder of a place find_data searches:
+// $GAIRL_DATA_DIR/data, share/gairl/data beside the executable, the source tree's data/, the
+// install prefix's): shipped policy and dataset folders must record their files' SHA-256.
+bool is_shipped_data(const std::filesystem::path& p);
+
 // The directory that holds the running executable (empty if unknown).
 std::filesystem::path executable_dir();
 

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "gairl/core/error.h"
+#include "gairl/core/sha256.h"
 #include "gairl/envs/env.h"
 #include "gairl/imitation/dataset_metadata.h"
 #include "gairl/imitation/hdf5_io.h"
@@ -358,6 +359,8 @@ Dataset read_impl(const fs::path& dir, const Env* env) {
   if (steps != d.info.total_steps)
     reader.fail(fmt::format("metadata.json says total_steps = {}, the episodes hold {}",
                             d.info.total_steps, steps));
+  // Last, as in Policy::load: what parses but is not the file that was written fails here.
+  detail::check_data_digest(dir, d.info, name);
   return d;
 }
 
@@ -406,7 +409,9 @@ void write_dataset(const fs::path& dir, const Dataset& d) {
   const fs::path meta_tmp = data / "metadata.json.tmp";
   write_hdf5(h5_tmp, d);
   double size_mb = static_cast<double>(fs::file_size(h5_tmp, ec)) / 1e6;
-  write_text(meta_tmp, detail::metadata_json(d, ec ? 0.0 : size_mb).dump(2) + "\n");
+  nlohmann::json meta = detail::metadata_json(d, ec ? 0.0 : size_mb);
+  meta["gairl"]["sha256"] = {{"main_data.hdf5", sha256_file(h5_tmp)}};
+  write_text(meta_tmp, meta.dump(2) + "\n");
   fs::rename(h5_tmp, data / "main_data.hdf5", ec);
   if (!ec) fs::rename(meta_tmp, data / "metadata.json", ec);
   if (ec)

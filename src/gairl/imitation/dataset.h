@@ -15,7 +15,8 @@
 //     writes it; an object is accepted on reading), env_spec (Gymnasium's EnvSpec JSON as a
 //     string; an object is accepted), algorithm_name, author, author_email, code_permalink,
 //     description, minari_version, dataset_size (MB), and `gairl` (our extras: return_mean,
-//     return_std, episode_returns, plus whatever the recorder adds, e.g. quality and policy).
+//     return_std, episode_returns, sha256 {"main_data.hdf5": hex digest, checked on reading},
+//     plus whatever the recorder adds, e.g. quality and policy).
 //
 // Reading accepts float32 or float64 for Box data and any integer type for Discrete data, any
 // float type for rewards, and enum-of-int8 or (u)int8 for the flags; everything else, and every
@@ -101,6 +102,9 @@ Dataset read_dataset(const std::filesystem::path& dir);
 Dataset read_dataset(const std::filesystem::path& dir, const Env& env);
 // Only metadata.json (fast; for listings and config checks).
 DatasetInfo read_dataset_info(const std::filesystem::path& dir);
+// (Re)writes metadata.json's gairl.sha256, the SHA-256 of data/main_data.hdf5 as it is now, which
+// write_dataset records and read_dataset checks (scripts/write-digests.sh, for shipped datasets).
+void write_dataset_digest(const std::filesystem::path& dir);
 
 // State–action pairs for imitation: observations of steps 0 … T-1 of every episode and the
 // actions taken there, as columns (obs_dim × N and act_dim × N, N = total steps).

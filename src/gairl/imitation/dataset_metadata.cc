@@ -8,6 +8,10 @@
 #include <map>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
+#include "gairl/core/paths.h"
+#include "gairl/core/sha256.h"
+#include "gairl/rl/tensor_file.h"
 
 namespace gairl::detail {
 namespace {
@@ -212,4 +216,37 @@ DatasetInfo parse_metadata(const std::string& text, const std::string& file) {
   return info;
 }
 
+void check_data_digest(const std::filesystem::path& dir, const DatasetInfo& info,
+                       const std::string& name) {
+  const std::string meta = name + "/data/metadata.json";
+  const nlohmann::json* d = nullptr;
+  if (auto s = info.gairl.find("sha256"); s != info.gairl.end()) {
+    if (!s->is_object() || !s->contains("main_data.hdf5") || !(*s)["main_data.hdf5"].is_string())
+      throw IoError(
+          fmt::format("{}: gairl.sha256 must be {{\"main_data.hdf5\": 64 hex digits}} "
+                      "(got {})",
+                      meta, s->dump()));
+    d = &(*s)["main_data.hdf5"];
+  } else if (is_shipped_data(dir)) {
+    throw IoError(
+        fmt::format("{}: no gairl.sha256: a shipped dataset records the SHA-256 of main_data.hdf5 "
+                    "(scripts/write-digests.sh writes it)",
+                    meta));
+  }
+  if (d) check_sha256(dir / "data" / "main_data.hdf5", d->get<std::string>(), meta);
+}
+
 }  // namespace gairl::detail
+
+namespace gairl {
+
+void write_dataset_digest(const std::filesystem::path& dir) {
+  const std::filesystem::path meta = dir / "data" / "metadata.json";
+  nlohmann::json j = read_json_file(meta, "is " + dir.string() + " a Minari dataset folder?");
+  if (!j.is_object() || (j.contains("gairl") && !j["gairl"].is_object()))
+    throw IoError(meta.string() + ": not a dataset's metadata (an object with a `gairl` object)");
+  j["gairl"]["sha256"] = {{"main_data.hdf5", sha256_file(dir / "data" / "main_data.hdf5")}};
+  write_file_atomic(meta, j.dump(2) + "\n");
+}
+
+}  // namespace gairl

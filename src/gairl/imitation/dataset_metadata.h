@@ -2,6 +2,7 @@
 // and env_spec as JSON strings, as Minari writes them). Internal to the dataset reader/writer.
 #pragma once
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -17,6 +18,12 @@ nlohmann::json metadata_json(const Dataset& d, double size_mb);
 // JSON, a missing required key (dataset_id, total_episodes, total_steps, observation_space,
 // action_space, env_spec) or a value of the wrong type.
 DatasetInfo parse_metadata(const std::string& text, const std::string& file);
+
+// Checks data/main_data.hdf5 against the SHA-256 in metadata.json's gairl.sha256 (IoError naming
+// the file and both digests); a dataset without one is accepted unless it is shipped data
+// (core/paths.h). `name` is the folder as the user gave it.
+void check_data_digest(const std::filesystem::path& dir, const DatasetInfo& info,
+                       const std::string& name);
 
 // Minari's space serialisation as text: Space::to_json with infinities as Python's json module
 // writes them (Infinity, -Infinity), so Minari (Python) reads the bounds back as floats.

@@ -12,6 +12,8 @@
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
+#include "gairl/core/paths.h"
+#include "gairl/core/sha256.h"
 #include "gairl/nn/safetensors.h"
 #include "gairl/rl/tensor_file.h"
 
@@ -38,6 +40,41 @@ Eigen::Index argmax(const Vec& v) {
   Eigen::Index i;
   v.maxCoeff(&i);
   return i;
+}
+
+// policy.json's "sha256": {file name: SHA-256 hex} of model.safetensors and of every extra file
+// that extra["files"] lists (TD3's critic.safetensors).
+nlohmann::json policy_file_digests(const fs::path& dir, const nlohmann::json& extra) {
+  nlohmann::json d = {{"model.safetensors", sha256_file(dir / "model.safetensors")}};
+  if (extra.is_object() && extra.contains("files") && extra["files"].is_object())
+    for (const auto& [name, what] : extra["files"].items()) d[name] = sha256_file(dir / name);
+  return d;
+}
+
+// Checks every file policy.json's "sha256" names. A folder without it (written before digests
+// were recorded) loads, unless it is shipped data (paths.h): those must have one.
+void check_policy_digests(const fs::path& dir, const nlohmann::json& j, const std::string& js) {
+  auto it = j.find("sha256");
+  if (it == j.end()) {
+    if (is_shipped_data(dir))
+      throw IoError(fmt::format(
+          "{}: no 'sha256' field: a shipped policy folder records the SHA-256 of its files "
+          "(scripts/write-digests.sh writes them)",
+          js));
+    return;
+  }
+  if (!it->is_object() || !it->contains("model.safetensors"))
+    throw IoError(fmt::format(
+        "{}: 'sha256' must map file names to SHA-256 digests, model.safetensors among them "
+        "(got {})",
+        js, it->dump()));
+  for (const auto& [name, digest] : it->items()) {
+    if (!digest.is_string() || digest.get<std::string>().size() != 64 ||
+        name.find('/') != std::string::npos || name.empty() || name[0] == '.')
+      throw IoError(
+          fmt::format("{}: sha256.{} must be 64 hex digits of a file in the folder", js, name));
+    check_sha256(dir / name, digest.get<std::string>(), js);
+  }
 }
 }  // namespace
 
@@ -190,6 +227,7 @@ void Policy::save(const fs::path& dir, const std::string& extra_file,
   }
   save_tensor_file(dir / "model.safetensors", t, meta);
   const nlohmann::json j = {{"format", kFormat},
+                            {"sha256", policy_file_digests(dir, ex)},
                             {"version", kVersion},
                             {"kind", policy_kind_name(kind_)},
                             {"algo", algo_},
@@ -306,7 +344,19 @@ Policy Policy::load(const fs::path& dir) {
     if (!e->is_object()) throw IoError(fmt::format("{}: extra must be an object", js));
     p.extra = *e;
   }
+  // Last: a damaged file that does not parse gets the more precise message above; one that
+  // parses but is not what was written (a flipped bit in the weights) is caught here.
+  check_policy_digests(dir, j, js);
   return p;
+}
+
+void write_policy_digests(const fs::path& dir) {
+  const fs::path jf = dir / "policy.json";
+  nlohmann::json j = read_json_file(jf, fmt::format("is {} a policy folder?", dir.string()));
+  if (!j.is_object() || j.value("format", "") != kFormat)
+    throw IoError(fmt::format("{}: not a gairl policy (format '{}')", jf.string(), kFormat));
+  j["sha256"] = policy_file_digests(dir, j.value("extra", nlohmann::json::object()));
+  write_file_atomic(jf, j.dump(2) + "\n");
 }
 
 }  // namespace gairl

@@ -5,7 +5,8 @@
 //                       output, output_scale}, "obs_normalizer": bool, "extra": {…}}
 //   model.safetensors  the network as a PyTorch nn.Sequential ("0.weight", "0.bias", …), plus
 //                      "log_std" (Gaussian), "obs_mean"/"obs_std" (when normalising)
-// so that the folder alone, without other input, reproduces the agent.
+// so that the folder alone, without other input, reproduces the agent. policy.json's "sha256"
+// ({file: SHA-256 hex} of model.safetensors and the extra files) is checked at load.
 #pragma once
 
 #include <filesystem>
@@ -62,7 +63,9 @@ class Policy {
   // names "q1.0.weight", …) and records the file in policy.json's extra["files"].
   void save(const std::filesystem::path& dir, const std::string& extra_file,
             const TensorMap& extra_tensors) const;
-  // Throws IoError naming the file and the field at fault for a missing or malformed folder.
+  // Throws IoError naming the file and the field at fault for a missing or malformed folder,
+  // and naming the file with both digests when a file's SHA-256 differs from the one policy.json
+  // records ("sha256", written by save(); optional except in shipped data, core/paths.h).
   static Policy load(const std::filesystem::path& dir);
   // The network input for an observation: obs, or (obs − mean) / std with a normaliser.
   const Vec& net_input(const Vec& obs) const;
@@ -74,6 +77,10 @@ class Policy {
   std::string algo_, env_id_;
   mutable Vec norm_buf_;  // normalised observation (act() allocates nothing else)
 };
+
+// (Re)writes policy.json's "sha256" from the folder's files as they are now (scripts/
+// write-digests.sh, for shipped folders); IoError naming the file for a folder that is not one.
+void write_policy_digests(const std::filesystem::path& dir);
 
 // (Parameters as tensors: mlp_to_tensors / mlp_from_tensors in nn/safetensors.h.)
 // {"sizes", "hidden", "output", "output_scale", "torch"}: the shape part of policy.json.
