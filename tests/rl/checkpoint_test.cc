@@ -194,5 +194,50 @@ TEST(Checkpoint, TrainResumeFromAMidRunCheckpointGivesTheSameRunFolder) {
   fs::remove_all(root);
 }
 
+// A run killed before its first checkpoint (only config.toml and the first rows of its files
+// written) is started afresh by --resume and gives the uninterrupted run's numbers;
+// --checkpoint-every sets the checkpoint interval (run.checkpoint_freq).
+TEST(Checkpoint, TrainResumeBeforeTheFirstCheckpointStartsAfresh) {
+  const fs::path root = ckpt_dir("train_afresh");
+  TrainRequest req;
+  req.algo = "dqn";
+  req.env_id = "CartPole-v1";
+  req.seed = 6;
+  req.steps = 800;
+  req.progress = false;
+  req.out_dir = root / "straight";
+  req.checkpoint_every = 500;
+  req.overrides = {"dqn.net.hidden=[16, 16]",  "dqn.batch_size=16",  "loop.learning_starts=200",
+                   "loop.train_freq=8",        "loop.eval_freq=400", "loop.eval_episodes=2",
+                   "run.keep_checkpoints=true"};
+  const TrainResult a = train_dqn(req);
+  EXPECT_EQ(a.summary.at("config").at("run").at("checkpoint_freq").get<int64_t>(), 500);
+  // One checkpoint past step 500 and the final one (the config's 50,000 would leave only that).
+  const auto kept = std::distance(fs::directory_iterator(a.run_dir / "checkpoints"), {});
+  EXPECT_EQ(kept, 2);
+  const fs::path killed = root / "killed";
+  fs::create_directories(killed);
+  fs::copy_file(a.run_dir / "config.toml", killed / "config.toml");
+  std::ofstream(killed / "monitor.csv") << "#{\"t_start\": 0}\nr,l,t\n9,9,0.1\n";
+  TrainRequest resume;
+  resume.algo = "dqn";
+  resume.resume = killed;
+  resume.progress = false;
+  const TrainResult b = train_dqn(resume);
+  for (const char* k : {"env_steps", "updates", "episodes", "eval", "evaluations", "config"})
+    EXPECT_EQ(a.summary.at(k), b.summary.at(k)) << k;
+  EXPECT_EQ(monitor_rows(a.run_dir / "monitor.csv"), monitor_rows(killed / "monitor.csv"));
+  EXPECT_EQ(read(a.run_dir / "policy" / "model.safetensors"),
+            read(killed / "policy" / "model.safetensors"));
+  // Nothing to resume from at all, and --checkpoint-every with --resume, are refused.
+  resume.resume = root / "empty";
+  fs::create_directories(resume.resume);
+  EXPECT_THROW(train_dqn(resume), ConfigError);
+  resume.resume = killed;
+  resume.checkpoint_every = 100;
+  EXPECT_THROW(train_dqn(resume), ConfigError);
+  fs::remove_all(root);
+}
+
 }  // namespace
 }  // namespace gairl

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <tuple>
 
@@ -184,6 +185,7 @@ OffPolicyRunConfig<Agent> resolve(const TrainRequest& req, ConfigFile& doc) {
   if (!req.env_id.empty()) cfg.env = req.env_id;
   if (req.seed) cfg.seed = static_cast<int64_t>(*req.seed);
   if (req.steps >= 0) cfg.loop.total_steps = req.steps;
+  if (req.checkpoint_every >= 0) cfg.run.checkpoint_freq = req.checkpoint_every;
   if (cfg.env.empty())
     throw ConfigError(
         fmt::format("{}: no environment: give --env ID or env = \"ID\" in the file", doc.name()));
@@ -195,6 +197,9 @@ template <class Agent>
 TrainResult train(const TrainRequest& req) {
   using Learner = typename LearnerOf<Agent>::type;
   const bool resuming = !req.resume.empty();
+  // A run killed before its first checkpoint is started afresh from its config.toml (the same
+  // numbers as if it had never been killed, since the file holds the resolved settings).
+  const bool from_checkpoint = resuming && fs::exists(checkpoint_path(req.resume));
   fs::path dir;
   ConfigFile doc;
   nlohmann::json state;
@@ -202,20 +207,28 @@ TrainResult train(const TrainRequest& req) {
   std::string source;
   if (resuming) {
     if (!req.config.empty() || !req.overrides.empty() || req.steps >= 0 || req.seed ||
-        !req.env_id.empty() || !req.out_dir.empty())
+        !req.env_id.empty() || !req.out_dir.empty() || req.checkpoint_every >= 0)
       throw ConfigError(
-          "--resume continues a run with its saved configuration; it cannot be "
-          "combined with --config, --set, --steps, --seed, --env or --out");
+          "--resume continues a run with its saved configuration; it cannot be combined with "
+          "--config, --set, --steps, --seed, --env, --out or --checkpoint-every");
     dir = req.resume;
-    if (!fs::exists(checkpoint_path(dir)))
-      throw IoError(fmt::format("{}: no checkpoint to resume from ({} is missing)", dir.string(),
-                                checkpoint_path(dir).filename().string()));
+    if (!fs::exists(dir / "config.toml"))
+      throw ConfigError(fmt::format(
+          "--resume {}: nothing to resume (no config.toml, no {}); start a run with --out",
+          dir.string(), checkpoint_path(dir).filename().string()));
     doc = ConfigFile::load(dir / "config.toml");
-    source = checkpoint_path(dir).string();
-    std::tie(tensors, state) = load_state_file(checkpoint_path(dir));
-    if (json_field<std::string>(state, "format", source) != kCheckpointFormat ||
-        json_field<int>(state, "version", source) != kCheckpointVersion)
-      throw IoError(fmt::format("{}: unsupported checkpoint format/version", source));
+    if (from_checkpoint) {
+      source = checkpoint_path(dir).string();
+      std::tie(tensors, state) = load_state_file(checkpoint_path(dir));
+      if (json_field<std::string>(state, "format", source) != kCheckpointFormat ||
+          json_field<int>(state, "version", source) != kCheckpointVersion)
+        throw IoError(fmt::format("{}: unsupported checkpoint format/version", source));
+    } else if (req.progress) {
+      std::fprintf(stderr,
+                   "--resume %s: no checkpoint yet; starting the run afresh from its "
+                   "config.toml\n",
+                   dir.string().c_str());
+    }
   } else {
     if (!req.config.empty()) doc = ConfigFile::load(req.config);
     doc.set_all(req.overrides);
@@ -247,7 +260,7 @@ TrainResult train(const TrainRequest& req) {
 
   const nlohmann::json config_json = settings_to_json(cfg);
   std::unique_ptr<RunRecorder> rec;
-  if (resuming) {
+  if (from_checkpoint) {
     const nlohmann::json& r = state.at("run");
     loop.load_state(tensors, state, source);
     rec = std::make_unique<RunRecorder>(

@@ -141,6 +141,10 @@ ConfigFile load_request_config(const TrainRequest& req, const std::string& algo)
         fmt::format("--resume is not supported for {} (its runs are short; start "
                     "a new run instead)",
                     algo));
+  if (req.checkpoint_every >= 0)
+    throw ConfigError(fmt::format(
+        "--checkpoint-every is not supported for {} (it writes no checkpoints; dqn and td3 do)",
+        algo));
   ConfigFile doc;
   if (!req.config.empty()) doc = ConfigFile::load(req.config);
   doc.set_all(req.overrides);
