@@ -30,6 +30,10 @@ const CommandRegistrar kServe(25, [](CLI::App& root) {
   cmd->add_option("--out", o->out,
                   "serve folder; runs go to OUT/run-0, OUT/run-1 after a reset (default "
                   "runs/{env}__serve__{seed}__{time})");
+  cmd->add_option("--resume", o->resume,
+                  "continue the killed session in this serve folder (an earlier --out): its "
+                  "last run is computed again with the feedback it was given, then goes on "
+                  "live; both feedback logs are appended to; give the same config and --set");
   cmd->add_option("--replay", o->replay,
                   "show a saved policy acting, without training: a policy folder or a run "
                   "folder holding one");

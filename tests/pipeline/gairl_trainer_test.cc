@@ -72,8 +72,63 @@ TEST(GairlTrainer, ReplayFromTheFeedbackLogGivesTheSameHAndNumbers) {
     EXPECT_EQ(ra.summary["agents"][k]["test_runs"], rb.summary["agents"][k]["test_runs"]) << k;
   }
   EXPECT_EQ(ra.summary["feedback"]["events"], rb.summary["feedback"]["events"]);
+  // The replay says how much of its log it delivered: all of it here.
+  const nlohmann::json& replayed = rb.summary["feedback"]["replay"];
+  EXPECT_EQ(replayed["delivered"].get<size_t>(), logged.events.size());
+  EXPECT_EQ(replayed["events"].get<size_t>(), logged.events.size());
+  EXPECT_FALSE(ra.summary["feedback"].contains("replay"));
   fs::remove_all(a);
   fs::remove_all(b);
+}
+
+// A log none of whose events the run reaches fails the run instead of training without feedback;
+// a log of another task is refused before anything runs.
+TEST(GairlTrainer, ReplayOfALogTheRunNeverReachesFails) {
+  const fs::path dir = fresh_dir("replay_unreached"), logs = fresh_dir("replay_logs");
+  FeedbackLogHeader h;
+  h.run = "elsewhere";
+  h.env = "CartPole-v1";
+  h.scale = 2;
+  auto log = FeedbackLog::create(logs / "far.jsonl", h);
+  for (int i = 0; i < 3; ++i) {
+    FeedbackEvent e;
+    e.run = "elsewhere";
+    e.episode = 100000;  // never reached by a tiny run
+    e.step = i;
+    e.value = 1;
+    e.press = i;
+    e.received_at = {100000, i};
+    log->append(e);
+  }
+  std::vector<std::string> replay = tiny();
+  replay.push_back("feedback.source=replay");
+  replay.push_back("feedback.replay_log=\"" + (logs / "far.jsonl").string() + "\"");
+  GairlRunOptions o;
+  o.out_dir = dir;
+  o.gairl_only = true;
+  try {
+    run_gairl(load_gairl_config({}, replay), o);
+    ADD_FAILURE() << "a run that reached none of its replay log's events passed";
+  } catch (const InvalidState& e) {
+    EXPECT_NE(std::string(e.what()).find("far.jsonl: 0 of 3 events delivered"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir / "policies" / "gairl"));
+
+  h.env = "MountainCar-v0";
+  h.scale = feedback_scale(h.env);
+  FeedbackLog::create(logs / "mc.jsonl", h);
+  replay.back() = "feedback.replay_log=\"" + (logs / "mc.jsonl").string() + "\"";
+  try {
+    load_gairl_config({}, replay);
+    ADD_FAILURE() << "a MountainCar log was accepted for CartPole";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("recorded on MountainCar-v0"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+  fs::remove_all(logs);
 }
 
 // What a sweep's baselines_once rests on: only the GAIRL agent depends on α. Two runs that

@@ -230,15 +230,31 @@ std::unique_ptr<FeedbackLog> FeedbackLog::reopen(const fs::path& path, LoadedFee
 
 void FeedbackLog::append(const FeedbackEvent& event) { append(std::vector<FeedbackEvent>{event}); }
 
+void FeedbackLog::expect_again(std::vector<FeedbackEvent> events) {
+  std::lock_guard<std::mutex> lock(mu_);
+  again_ = std::move(events);
+  again_seen_ = 0;
+}
+
 void FeedbackLog::append(const std::vector<FeedbackEvent>& events) {
   if (events.empty()) return;
   std::string text;
-  for (const auto& e : events) {
-    check_event(e, header_.scale);
-    text += to_json(e).dump();
+  for (const auto& e : events) check_event(e, header_.scale);
+  std::lock_guard<std::mutex> lock(mu_);
+  size_t i = 0;  // events[i…] are new
+  for (; i < events.size() && again_seen_ < again_.size(); ++i, ++again_seen_)
+    if (!(events[i] == again_[again_seen_]))
+      throw InvalidState(fmt::format(
+          "{}:{}: the run computed again gave another event here ({} instead of {}): the program, "
+          "its data or the settings changed since the log was written",
+          path_.string(), again_seen_ + 2, to_json(events[i]).dump(),
+          to_json(again_[again_seen_]).dump()));
+  const size_t first_new = i;
+  for (; i < events.size(); ++i) {
+    text += to_json(events[i]).dump();
     text += '\n';
   }
-  std::lock_guard<std::mutex> lock(mu_);
+  if (text.empty()) return;
   if (failed_)
     throw IoError(
         fmt::format("{}: an earlier write failed; the log accepts no more events", path_.string()));
@@ -253,7 +269,7 @@ void FeedbackLog::append(const std::vector<FeedbackEvent>& events) {
         fmt::format("{}: cannot write feedback event: {}", path_.string(), std::strerror(err)));
   }
   bytes_ += static_cast<int64_t>(text.size());
-  events_ += static_cast<int64_t>(events.size());
+  events_ += static_cast<int64_t>(events.size() - first_new);
 }
 
 int64_t FeedbackLog::events() const {

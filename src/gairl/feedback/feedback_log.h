@@ -81,6 +81,12 @@ class FeedbackLog {
   // fsync; all are acknowledged together when it returns.
   void append(const std::vector<FeedbackEvent>& events);
 
+  // A run computed again from the start (`gairl serve --resume`) gives the events the log holds
+  // once more: the next appends are checked against `events` (the log's own, in order) and not
+  // written a second time; InvalidState naming the file and line at the first that differs.
+  // Appends after the last of them are written as usual.
+  void expect_again(std::vector<FeedbackEvent> events);
+
   int64_t events() const;  // events in the log, including those there before reopen()
   const FeedbackLogHeader& header() const { return header_; }
   const std::filesystem::path& path() const { return path_; }
@@ -96,6 +102,8 @@ class FeedbackLog {
   int64_t bytes_ = 0;   // file length after the last acknowledged append
   int64_t events_ = 0;  // events acknowledged
   bool failed_ = false;
+  std::vector<FeedbackEvent> again_;  // expect_again's events
+  size_t again_seen_ = 0;             // of which given again so far
 };
 
 }  // namespace gairl

@@ -18,8 +18,12 @@ namespace gairl {
 class FeedbackReplay : public FeedbackSource {
  public:
   explicit FeedbackReplay(std::vector<FeedbackEvent> events);
-  // Loads the log (a torn last line is left out, as load_feedback_log does; see warning()).
-  static FeedbackReplay from_log(const std::filesystem::path& path);
+  // Loads the log (a torn last line is left out, as load_feedback_log does; see warning()) of a
+  // run on `env`. ConfigError naming the file, the header's environment and `env` when they
+  // differ; IoError naming the file and line when the events are not in the order a writer
+  // appends them (received step non-decreasing) or a line repeats an earlier event (the same
+  // press credited to the same step twice, or an identical line for an event without a press).
+  static FeedbackReplay from_log(const std::filesystem::path& path, const std::string& env);
 
   // Queues the events that arrived at this step in the recorded run, in their recorded order,
   // with `run` set to the new run's id; everything else in them (step, value, times, weight,
@@ -27,6 +31,7 @@ class FeedbackReplay : public FeedbackSource {
   void observe(const ShownStep& step) override;
   std::vector<FeedbackEvent> take_feedback() override;
 
+  int64_t total() const { return total_; }          // events in the log
   int64_t delivered() const { return delivered_; }  // events handed out so far
   int64_t remaining() const { return total_ - delivered_ - static_cast<int64_t>(ready_.size()); }
   const std::string& warning() const { return warning_; }  // the log's torn-tail warning, if any
@@ -38,5 +43,12 @@ class FeedbackReplay : public FeedbackSource {
   int64_t delivered_ = 0;
   std::string warning_;
 };
+
+// The end-of-run account of a replay: "LOG: N of M events delivered" plus, when some were not,
+// why (the run never reached the steps they arrived at). InvalidState with that account when
+// none was delivered (a run that learnt nothing from the log it was given); `partial` is set to
+// true when only some were (the caller warns).
+std::string replay_coverage(const std::string& log, int64_t delivered, int64_t total,
+                            bool* partial);
 
 }  // namespace gairl

@@ -9,6 +9,7 @@
 #include "gairl/core/paths.h"
 #include "gairl/envs/registry.h"
 #include "gairl/feedback/feedback_event.h"
+#include "gairl/feedback/feedback_replay.h"
 #include "gairl/feedback/outcome.h"
 #include "gairl/imitation/dataset.h"
 #include "gairl/pipeline/gairl_trainer.h"
@@ -149,9 +150,16 @@ GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::st
       throw ConfigError(fmt::format("{}: demos = \"{}\": recorded on {}, not {} (env)", name,
                                     c.demos, info.env_id, c.env));
   }
-  if (c.feedback.source == "replay" && !fs::exists(c.feedback.replay_log))
-    throw ConfigError(fmt::format("{}: [feedback] replay_log = \"{}\": no such file", name,
-                                  c.feedback.replay_log));
+  if (c.feedback.source == "replay") {
+    if (!fs::exists(c.feedback.replay_log))
+      throw ConfigError(fmt::format("{}: [feedback] replay_log = \"{}\": no such file", name,
+                                    c.feedback.replay_log));
+    try {
+      (void)FeedbackReplay::from_log(c.feedback.replay_log, c.env);  // its env and order
+    } catch (const Error& e) {
+      throw ConfigError(fmt::format("{}: [feedback] replay_log: {}", name, e.what()));
+    }
+  }
   if (c.feedback.source == "simulated") {
     if (c.feedback.expert.empty())
       c.feedback.expert = fmt::format("data/demonstrators/{}/optimal", c.env);

@@ -57,9 +57,17 @@ std::unique_ptr<FeedbackSource> simulated_trainer(const GairlRunConfig& c, uint6
   return std::make_unique<SimulatedTrainer>(c.env, oracle, t, seed);
 }
 
-std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t seed) {
-  if (c.feedback.source == "replay")
-    return std::make_unique<FeedbackReplay>(FeedbackReplay::from_log(c.feedback.replay_log));
+// The run's own source: a replayed log (also returned in `replay`, for its coverage) or the
+// simulated trainer.
+std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t seed,
+                                            FeedbackReplay** replay) {
+  if (c.feedback.source == "replay") {
+    auto r =
+        std::make_unique<FeedbackReplay>(FeedbackReplay::from_log(c.feedback.replay_log, c.env));
+    if (!r->warning().empty()) std::fprintf(stderr, "warning: %s\n", r->warning().c_str());
+    *replay = r.get();
+    return r;
+  }
   return simulated_trainer(c, seed);
 }
 
@@ -89,22 +97,19 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     throw ConfigError(
         fmt::format("--resume {}: a live session's run (a person's feedback cannot be given again)",
                     o.out_dir.string()));
+  if (o.continue_live && o.source == nullptr)
+    throw InvalidState("run_gairl: continue_live needs the live page's feedback source");
+  if (o.continue_live) check_resumed_settings(o.out_dir, c, "--resume " + o.out_dir.string());
   const bool resuming = o.resume && stages.done("part1");
   if (resuming) {
-    const nlohmann::json was =
-        with_defaults(stages.load("config"), settings_to_json(GairlRunConfig{}));
-    if (was != config_json)
-      throw ConfigError(fmt::format(
-          "--resume {}: the run was started with other settings ('{}' differs); use the same "
-          "config and --set options, or another --out",
-          o.out_dir.string(), first_difference(was, config_json)));
+    check_resumed_settings(o.out_dir, c, "--resume " + o.out_dir.string());
     say(fmt::format("gairl run: resuming {} (Part 1 is computed again; finished agents are kept)",
                     o.out_dir.string()));
   } else {
     if (o.resume) {
       fs::remove(log_path);
       fs::remove_all(stages.dir());
-    } else if (fs::exists(log_path)) {
+    } else if (fs::exists(log_path) && !o.continue_live) {
       throw ConfigError(fmt::format(
           "{}: already holds a run (feedback.jsonl); --resume continues it", o.out_dir.string()));
     }
@@ -135,8 +140,9 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   LabelledPairs b1 = h.make_buffer(), b2 = h.make_buffer();
   b1.add_demonstrations(expert.obs, expert.actions);  // Algorithm 1, lines 1–2
   b2.add_demonstrations(expert.obs, expert.actions);
+  FeedbackReplay* replay = nullptr;  // source = "replay": the log being played back
   std::unique_ptr<FeedbackSource> own_source =
-      o.source ? nullptr : make_source(c, child_seed(seed, 3));
+      o.source ? nullptr : make_source(c, child_seed(seed, 3), &replay);
   FeedbackSource& source = o.source ? *o.source : *own_source;
   FeedbackLogHeader header;
   header.run = run_id;
@@ -151,7 +157,14 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   const AgentCheckpoints gairl_ck = agent_checkpoints(
       stages.dir(), "gairl", source.checkpointable() ? o.checkpoint_every : 0, o.stop_after);
   std::optional<LoadedAgentCheckpoint> gairl_from;
-  if (!resuming) {
+  if (o.continue_live && fs::exists(log_path)) {
+    LoadedFeedbackLog was;
+    flog = FeedbackLog::reopen(log_path, &was);
+    if (was.header.env != c.env)
+      throw IoError(fmt::format("{}: a log of {}, not of this run's {}", log_path.string(),
+                                was.header.env, c.env));
+    flog->expect_again(std::move(was.events));
+  } else if (!resuming) {
     flog = FeedbackLog::create(log_path, header);
   } else {
     part1_record = stages.load("part1");
@@ -324,6 +337,19 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     Part2Result r =
         run_part2(c, reward, child_seed(seed, 10), gairl_curve, part1_steps, ch, log, "gairl",
                   &o.on_step, episode_offset, &ck, gairl_from ? &*gairl_from : nullptr);
+    // The last feedback has been taken: a replay says how much of its log the run reached, and
+    // a run that reached none of it fails here, before its policy and record are saved.
+    nlohmann::json replayed;
+    if (replay) {
+      bool partial = false;
+      const std::string text =
+          replay_coverage(c.feedback.replay_log, replay->delivered(), replay->total(), &partial);
+      if (partial) std::fprintf(stderr, "warning: %s\n", text.c_str());
+      if (!partial) say(text);
+      replayed = {{"log", c.feedback.replay_log},
+                  {"delivered", replay->delivered()},
+                  {"events", replay->total()}};
+    }
     nlohmann::json a = r.final;
     a["env_steps"] = part1_steps + r.env_steps;
     a["wall_s"] = part1_wall + r.wall_s;
@@ -337,9 +363,11 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     r.policy->save(o.out_dir / "policies" / "gairl");
     a["policy"] = "policies/gairl";
     say_return("gairl", a);
-    return nlohmann::json{{"agent", a},
-                          {"feedback", channel.counts()},
-                          {"h_params", to_json_array(h.net().params())}};
+    nlohmann::json record = {{"agent", a},
+                             {"feedback", channel.counts()},
+                             {"h_params", to_json_array(h.net().params())}};
+    if (replay) record["replay"] = replayed;
+    return record;
   });
   fs::remove(gairl_ck.file);  // the stage's record replaces it
   // ---- DQND/TD3D (c_gail only) and DQNH/TD3H (H as Part 1 left it, only) ----
@@ -423,6 +451,7 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   feedback["part1_events"] = part1_counts.events;
   feedback["source"] = c.feedback.source;
   feedback["log"] = "feedback.jsonl";
+  if (gairl_record.contains("replay")) feedback["replay"] = gairl_record["replay"];
   GairlRunResult out;
   out.run_dir = o.out_dir;
   const std::vector<float> hp = gairl_record.at("h_params").get<std::vector<float>>();
@@ -444,6 +473,20 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   // Atomically: a sweep takes a complete summary.json for a finished run.
   write_file_atomic(o.out_dir / "summary.json", out.summary.dump(2) + "\n");
   return out;
+}
+
+void check_resumed_settings(const fs::path& out_dir, const GairlRunConfig& c,
+                            const std::string& what) {
+  const Stages stages(out_dir / "stages");
+  if (!stages.done("config")) return;
+  const nlohmann::json now = settings_to_json(c);
+  const nlohmann::json was =
+      with_defaults(stages.load("config"), settings_to_json(GairlRunConfig{}));
+  if (was != now)
+    throw ConfigError(fmt::format(
+        "{}: the run was started with other settings ('{}' differs); use the same config and "
+        "--set options, or another --out",
+        what, first_difference(was, now)));
 }
 
 std::unique_ptr<FeedbackSource> make_simulated_trainer(const GairlRunConfig& config,

@@ -213,6 +213,12 @@ struct GairlRunOptions {
   // (ConfigError naming the first key that differs). A folder without Part 1's record starts
   // afresh. Without resume a folder holding a feedback log is refused.
   bool resume = false;
+  // The live server's --resume of a killed session's run in out_dir (needs `source`): the run is
+  // computed again from its start (the source gives the recorded feedback again at the steps it
+  // arrived at, then the page's), with the settings it was started with (ConfigError naming the
+  // first key that differs); its feedback.jsonl is reopened and never cut: the events it holds
+  // are checked as the run gives them again (FeedbackLog::expect_again), new ones appended.
+  bool continue_live = false;
   // Ends the run with InvalidState right after this stage's record was saved ("bc", "gairl",
   // "dqnd", "td3d", "dqnh", "td3h", "gail"), or inside an agent right after its first checkpoint
   // at or past env step N ("dqnd@N", "td3d@N", "dqnh@N", "td3h@N"): the tests' stand-in for a
@@ -229,6 +235,12 @@ struct GairlRunResult {
   std::filesystem::path run_dir;
   Vec h_params;  // H after the run (replay test compares these bitwise)
 };
+
+// --resume: ConfigError naming `what` and the first setting that differs when OUT_DIR/stages/
+// config.json (a run's resolved settings; keys it lacks take their defaults) is not `config`.
+// Nothing to compare (no record yet) passes.
+void check_resumed_settings(const std::filesystem::path& out_dir, const GairlRunConfig& config,
+                            const std::string& what);
 
 // Trains the five agents, writes DIR/summary.json, DIR/feedback.jsonl, DIR/curves/<agent>.csv,
 // DIR/stages/ (what --resume continues from) and DIR/policies/gairl.

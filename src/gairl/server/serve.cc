@@ -4,9 +4,13 @@
 #include <fmt/format.h>
 #include <pthread.h>
 #include <signal.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <limits>
@@ -17,6 +21,7 @@
 #include "gairl/core/paths.h"
 #include "gairl/core/rng.h"
 #include "gairl/envs/registry.h"
+#include "gairl/feedback/feedback_replay.h"
 #include "gairl/feedback/oracle.h"
 #include "gairl/feedback/simulated_trainer.h"
 #include "gairl/imitation/controller_demos.h"
@@ -88,36 +93,121 @@ Action random_action(const Space& s, Rng& rng) {
   return Action::box(std::move(a));
 }
 
-// Training runs, one per reset, until the session stops or (exit_when_done) a run ends.
-void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::path& out,
-                    LiveSession& session) {
+// --out of a new session: a folder that does not exist yet (or is empty) and can be created.
+void check_new_serve_folder(const fs::path& out) {
+  std::error_code ec;
+  if (fs::exists(out, ec)) {
+    if (!fs::is_directory(out, ec))
+      throw ConfigError("--out " + out.string() + ": exists and is not a folder");
+    if (!fs::is_empty(out, ec))
+      throw ConfigError("--out " + out.string() +
+                        ": exists and is not empty (a session's folder: --resume " + out.string() +
+                        " continues it); choose another --out");
+  }
+  fs::path p = out;
+  while (!p.empty() && !fs::exists(p, ec)) p = p.parent_path();
+  if (p.empty()) p = ".";
+  if (!fs::is_directory(p, ec))
+    throw ConfigError("--out " + out.string() + ": cannot be created (" + p.string() +
+                      " is not a folder)");
+  if (::access(p.c_str(), W_OK | X_OK) != 0)
+    throw ConfigError(fmt::format("--out {}: cannot be written ({}: {})", out.string(), p.string(),
+                                  std::strerror(errno)));
+}
+
+// --resume DIR: K of DIR/run-K, the session's last run, which must be a live run that has not
+// finished, started with the same settings.
+int killed_serve_run(const fs::path& out, const GairlRunConfig& cfg) {
+  const std::string what = "--resume " + out.string();
+  std::error_code ec;
+  if (!fs::is_directory(out, ec)) throw ConfigError(what + ": no such folder");
+  int last = -1;
+  for (const auto& entry : fs::directory_iterator(out, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() > 4 && name.size() < 10 && name.rfind("run-", 0) == 0 &&
+        name.find_first_not_of("0123456789", 4) == std::string::npos)
+      last = std::max(last, std::stoi(name.substr(4)));
+  }
+  if (last < 0) throw ConfigError(what + ": no run-N folder there (not a gairl serve folder)");
+  const fs::path dir = out / fmt::format("run-{}", last);
+  if (!fs::exists(dir / "feedback-web.jsonl"))
+    throw ConfigError(what + ": " + dir.string() + " has no feedback-web.jsonl (not a live run)");
+  if (fs::exists(dir / "summary.json"))
+    throw ConfigError(what + ": " + dir.string() +
+                      " finished already (summary.json); nothing to resume");
+  check_resumed_settings(dir, cfg, what);
+  return last;
+}
+
+// The page's source for run folder `dir`: a new web log, or (again: --resume) the killed run's,
+// reopened to be appended to, with its earlier presses' numbering continued.
+std::shared_ptr<WebFeedbackSource> web_source(const ServeOptions& o, const GairlRunConfig& cfg,
+                                              const fs::path& dir, bool again,
+                                              const std::vector<FeedbackEvent>& recorded) {
   const CreditConfig credit{credit_mode_from_string(o.credit)};
-  for (int r = 0;; ++r) {
+  FeedbackLogHeader header;
+  header.run = dir.filename().string();  // run_gairl's run id
+  header.env = cfg.env;
+  header.scale = feedback_scale(cfg.env);
+  header.meta = {{"source", "web"},
+                 {"credit", to_string(credit.mode)},
+                 {"fps", o.fps},
+                 {"seed", cfg.seed},
+                 {"simulated", o.simulated}};
+  const fs::path log = dir / "feedback-web.jsonl";
+  auto source = std::make_shared<WebFeedbackSource>(
+      header.run, cfg.env, credit,
+      again ? FeedbackLog::reopen(log) : FeedbackLog::create(log, header),
+      o.simulated ? simulated_source(cfg, static_cast<uint64_t>(cfg.seed) + 3) : nullptr);
+  int64_t next = 0;
+  for (const FeedbackEvent& e : recorded) next = std::max(next, e.press + 1);
+  source->continue_presses(next);
+  return source;
+}
+
+// Training runs, one per reset, until the session stops or (exit_when_done) a run ends; the
+// first is run-`first`, computed again from its recorded feedback when `resume`.
+void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::path& out,
+                    LiveSession& session, int first, bool resume) {
+  for (int r = first;; ++r) {
     const fs::path dir = out / fmt::format("run-{}", r);
-    if (fs::exists(dir / "feedback.jsonl") || fs::exists(dir / "feedback-web.jsonl"))
+    const bool again = resume && r == first;
+    if (!again && (fs::exists(dir / "feedback.jsonl") || fs::exists(dir / "feedback-web.jsonl")))
       throw ConfigError("--out " + out.string() + ": " + dir.string() + " already holds a run");
-    FeedbackLogHeader header;
-    header.run = dir.filename().string();  // run_gairl's run id
-    header.env = cfg.env;
-    header.scale = feedback_scale(cfg.env);
-    header.meta = {{"source", "web"},
-                   {"credit", to_string(credit.mode)},
-                   {"fps", o.fps},
-                   {"seed", cfg.seed},
-                   {"simulated", o.simulated}};
-    auto source = std::make_shared<WebFeedbackSource>(
-        header.run, cfg.env, credit, FeedbackLog::create(dir / "feedback-web.jsonl", header),
-        o.simulated ? simulated_source(cfg, static_cast<uint64_t>(cfg.seed) + 3) : nullptr);
+    std::vector<FeedbackEvent> recorded;
+    if (again) recorded = recorded_session_feedback(dir, cfg.env);
+    auto source = web_source(o, cfg, dir, again, recorded);
+    std::unique_ptr<CatchUpFeedback> catch_up;
+    if (!recorded.empty()) {
+      const StepId last = recorded.back().received_at;
+      const size_t n = recorded.size();
+      catch_up =
+          std::make_unique<CatchUpFeedback>(FeedbackReplay(std::move(recorded)), last, *source);
+      const std::string line = fmt::format(
+          "resuming {}: computing the run again with its {} recorded feedback events up to "
+          "episode {} step {} (not shown), then live",
+          dir.string(), n, last.episode, last.step);
+      std::fprintf(stderr, "%s\n", line.c_str());
+      session.log(line);
+    }
     session.begin_run(source, dir.string());
     GairlRunOptions opt;
     opt.out_dir = dir;
-    opt.source = source.get();
+    opt.source = catch_up ? static_cast<FeedbackSource*>(catch_up.get()) : source.get();
+    opt.continue_live = again;
     opt.gairl_only = true;
     opt.log = [&session](const std::string& line) {
       std::fprintf(stderr, "%s\n", line.c_str());
       session.log(line);
     };
-    opt.on_step = [&session](const LiveStep& s) { session.show(s); };
+    opt.on_step = [&session, c = catch_up.get()](const LiveStep& s) {
+      // Steps the page saw before the kill are computed again at full speed, not shown.
+      if (c && c->catching_up()) {
+        if (session.stopped()) throw SessionInterrupted(true);
+        return;
+      }
+      session.show(s);
+    };
     opt.on_metrics = [&session](const LiveMetrics& m) { session.metrics(m); };
     try {
       const GairlRunResult res = run_gairl(cfg, opt);
@@ -181,6 +271,10 @@ void serve(const ServeOptions& o) {
   if (o.port < 0 || o.port > 65535)
     throw ConfigError(fmt::format("--port must be in [0, 65535] (got {})", o.port));
   if (o.episodes < 0) throw ConfigError("--episodes must be >= 0");
+  if (!o.resume.empty() && (!o.replay.empty() || !o.watch.empty()))
+    throw ConfigError("--resume continues a training session; --replay and --watch train nothing");
+  if (!o.resume.empty() && !o.out.empty() && fs::path(o.out) != fs::path(o.resume))
+    throw ConfigError("--resume DIR continues the session in DIR; leave out --out");
 
   // Everything a run needs is checked before the server starts.
   LiveSessionConfig sc;
@@ -189,6 +283,7 @@ void serve(const ServeOptions& o) {
   std::unique_ptr<Policy> policy;
   std::unique_ptr<Env> env;
   fs::path out;
+  int first_run = 0;  // run-N to start with (--resume: the killed one)
   if (!o.replay.empty()) {
     policy = std::make_unique<Policy>(Policy::load(find_policy_dir(o.replay)));
     sc.mode = "replay";
@@ -202,8 +297,14 @@ void serve(const ServeOptions& o) {
     cfg = load_gairl_config(o.config, o.overrides);
     sc.mode = "train";
     sc.env = cfg.env;
-    out = o.out.empty() ? default_run_dir(cfg.env, "serve", static_cast<uint64_t>(cfg.seed))
-                        : fs::path(o.out);
+    if (!o.resume.empty()) {
+      out = o.resume;
+      first_run = killed_serve_run(out, cfg);
+    } else {
+      out = o.out.empty() ? default_run_dir(cfg.env, "serve", static_cast<uint64_t>(cfg.seed))
+                          : fs::path(o.out);
+      check_new_serve_folder(out);
+    }
     if (o.simulated) (void)simulated_source(cfg, 0);
   }
   LiveSession session(sc);
@@ -239,7 +340,7 @@ void serve(const ServeOptions& o) {
 
   try {
     if (sc.mode == "train")
-      serve_training(o, cfg, out, session);
+      serve_training(o, cfg, out, session, first_run, !o.resume.empty());
     else
       serve_playback(o, *env, policy.get(), session);
   } catch (...) {

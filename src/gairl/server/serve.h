@@ -18,6 +18,10 @@ struct ServeOptions {
   double fps = 15;                     // frame rate the shown steps run at (HIPPO Gym: 15)
   std::string out;                     // serve folder; runs go to OUT/run-0, OUT/run-1 (after a
                                        // reset), …; default runs/{env}__serve__{seed}__{time}
+  std::string resume;                  // serve folder of a killed session: its last run is
+                                       // computed again with the feedback it was given (not
+                                       // shown), then goes on live; the same config and --set
+                                       // as that session's
   std::string replay;                  // policy folder (or a run folder holding one): show it
                                        // acting, no training
   std::string watch;                   // task id: random actions, no training (the drawing)

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <utility>
 
 #include "gairl/core/error.h"
@@ -159,9 +160,55 @@ PressResult WebFeedbackSource::press(const PressRequest& r, double now, double w
   return result;
 }
 
+void WebFeedbackSource::continue_presses(int64_t next) {
+  std::lock_guard serial(press_mu_);
+  std::lock_guard lk(mu_);
+  next_press_ = std::max(next_press_, next);
+}
+
 WebFeedbackStats WebFeedbackSource::stats() const {
   std::lock_guard lk(mu_);
   return stats_;
+}
+
+void CatchUpFeedback::observe(const ShownStep& step) {
+  if (catching_up_ && last_ < step.id()) catching_up_ = false;
+  if (catching_up_)
+    recorded_.observe(step);
+  else
+    live_.observe(step);
+}
+
+std::vector<FeedbackEvent> CatchUpFeedback::take_feedback() {
+  return catching_up_ ? recorded_.take_feedback() : live_.take_feedback();
+}
+
+std::vector<FeedbackEvent> recorded_session_feedback(const std::filesystem::path& run_dir,
+                                                     const std::string& env) {
+  std::vector<FeedbackEvent> out;
+  auto of_env = [&env](const LoadedFeedbackLog& log, const std::filesystem::path& file) {
+    if (log.header.env != env)
+      throw ConfigError(fmt::format("{}: a log of {}, but this session trains {}", file.string(),
+                                    log.header.env, env));
+  };
+  const std::filesystem::path run_log = run_dir / "feedback.jsonl";
+  if (std::filesystem::exists(run_log)) {
+    LoadedFeedbackLog log = load_feedback_log(run_log);
+    of_env(log, run_log);
+    out = std::move(log.events);
+  }
+  std::set<int64_t> taken;
+  for (const FeedbackEvent& e : out) taken.insert(e.press);
+  const std::filesystem::path web_log = run_dir / "feedback-web.jsonl";
+  LoadedFeedbackLog web = load_feedback_log(web_log);
+  of_env(web, web_log);
+  for (FeedbackEvent& e : web.events) {
+    if (taken.count(e.press)) continue;
+    if (!out.empty() && e.received_at < out.back().received_at)
+      e.received_at = out.back().received_at;
+    out.push_back(std::move(e));
+  }
+  return out;
 }
 
 }  // namespace gairl

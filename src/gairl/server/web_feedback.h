@@ -14,6 +14,7 @@
 
 #include "gairl/feedback/credit.h"
 #include "gairl/feedback/feedback_log.h"
+#include "gairl/feedback/feedback_replay.h"
 #include "gairl/feedback/feedback_source.h"
 
 namespace gairl {
@@ -71,6 +72,9 @@ class WebFeedbackSource : public FeedbackSource {
   // cannot be written. `now` is the server steady clock, `wall_now` Unix time (time_received).
   PressResult press(const PressRequest& request, double now, double wall_now);
 
+  // `gairl serve --resume`: presses continue the killed session's numbering from `next`.
+  void continue_presses(int64_t next);
+
   WebFeedbackStats stats() const;
   int scale() const { return scale_; }
   const std::string& run_id() const { return run_; }
@@ -99,5 +103,33 @@ class WebFeedbackSource : public FeedbackSource {
   int64_t last_sim_press_ = -2;
   WebFeedbackStats stats_;
 };
+
+// `gairl serve --resume`: a killed session's run is computed again from its start. Until the run
+// has passed `last` (the step the last recorded event arrived at) the recorded feedback is given
+// again at the steps it arrived at (the run's steps then are not shown: catching_up()); from the
+// next step on, the page's. Run thread only.
+class CatchUpFeedback : public FeedbackSource {
+ public:
+  CatchUpFeedback(FeedbackReplay recorded, StepId last, WebFeedbackSource& live)
+      : recorded_(std::move(recorded)), last_(last), live_(live) {}
+  void observe(const ShownStep& step) override;
+  std::vector<FeedbackEvent> take_feedback() override;
+  bool catching_up() const { return catching_up_; }
+  const FeedbackReplay& recorded() const { return recorded_; }
+
+ private:
+  FeedbackReplay recorded_;
+  StepId last_;
+  WebFeedbackSource& live_;
+  bool catching_up_ = true;
+};
+
+// What a killed session's run RUN_DIR had been given, for CatchUpFeedback: the events of its
+// feedback.jsonl (the run's own log, each at the step the run took it), then the presses of its
+// feedback-web.jsonl that never reached it (acknowledged to the page, not yet taken or logged by
+// the run when it was killed), each at the step it arrived at but not before the last event.
+// IoError naming the file for a log that cannot be read; ConfigError for one of another task.
+std::vector<FeedbackEvent> recorded_session_feedback(const std::filesystem::path& run_dir,
+                                                     const std::string& env);
 
 }  // namespace gairl
