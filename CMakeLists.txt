@@ -48,6 +48,18 @@ endif()
 # Release: -O3 without -march=native so binaries run on any x86-64 CI machine, but with AVX2/FMA
 # when the build machine has them (Eigen's GEMM kernels are several times faster with them).
 include(CheckCXXCompilerFlag)
+# GAIRL_REUSE_LAYERS (layer names, e.g. "core;nn") links those layers' libraries from another
+# build tree, GAIRL_REUSE_DIR, instead of compiling them: the ThreadSanitizer build of the server
+# tests (`make test-tsan`) instruments only the layers whose objects the server's threads share
+# and links the rest as the main build compiled them. The two must compile for the same
+# instruction set (Eigen's inline allocation and alignment depend on it), so GAIRL_NATIVE is
+# taken from that tree.
+set(GAIRL_REUSE_LAYERS "" CACHE STRING "Layers linked from GAIRL_REUSE_DIR instead of built")
+set(GAIRL_REUSE_DIR "" CACHE PATH "Build tree whose layer libraries GAIRL_REUSE_LAYERS takes")
+if(GAIRL_REUSE_LAYERS)
+  load_cache(${GAIRL_REUSE_DIR} READ_WITH_PREFIX GAIRL_REUSED_ GAIRL_NATIVE)
+  set(GAIRL_NATIVE ${GAIRL_REUSED_GAIRL_NATIVE} CACHE BOOL "as in GAIRL_REUSE_DIR" FORCE)
+endif()
 option(GAIRL_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 if(GAIRL_NATIVE)
   check_cxx_compiler_flag(-march=native GAIRL_HAS_MARCH_NATIVE)

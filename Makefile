@@ -1,7 +1,10 @@
 # Thin wrapper: every target installs dependencies, configures and builds before it acts.
 #   make run     the main end-to-end job on its built-in default
-#   make test    Release build with -Werror + CTest, the browser test of the live page, then the
-#                unit tests under ASan + UBSan
+#   make test    Release build with -Werror + CTest, the browser test of the live page, the
+#                unit tests under ASan + UBSan, the fuzz targets for a bounded number of inputs
+#                and the server tests under ThreadSanitizer (docs/performance.md: what each costs)
+#   make fuzz    the libFuzzer targets of fuzz/ for FUZZ_SECONDS each (default 60)
+#   make test-tsan  the server and live-session tests under ThreadSanitizer alone
 #   make bench   benchmarks (figures printed; see docs/performance.md)
 #   make format  clang-format every source file
 # Switches: BUILD=Debug (default Release), SANITIZE=1 (ASan + UBSan for the main build), JOBS=N.
@@ -17,9 +20,14 @@ else
   SAN_FLAG := OFF
 endif
 ASAN_DIR := build/asan-tests
+FUZZ_DIR := build/fuzz
+TSAN_DIR := build/tsan
+FUZZ_RUNS ?= 4000
+FUZZ_SECONDS ?= 60
 GAIRL := $(BUILD_DIR)/apps/gairl
 
-.PHONY: all deps configure build run test test-fast test-asan test-web bench format clean
+.PHONY: all deps configure build run test test-fast test-asan test-web test-fuzz test-tsan \
+  fuzz fuzz-build bench format clean
 
 all: build
 
@@ -41,6 +49,8 @@ test: configure
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 	@scripts/test-web.sh $(BUILD_DIR)
 	@$(MAKE) --no-print-directory test-asan
+	@$(MAKE) --no-print-directory test-fuzz
+	@$(MAKE) --no-print-directory test-tsan
 
 # The browser end-to-end test of `gairl serve` alone (Debian's chromium + playwright-core).
 test-web: build
@@ -59,6 +69,37 @@ test-asan: deps
 	@cmake --build $(ASAN_DIR) -j $(JOBS) --target gairl_all_tests
 	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) -E 'Learns'
+
+# The libFuzzer targets (fuzz/CMakeLists.txt, a project of its own built by Debian's clang 14 with
+# ASan + UBSan; only the library sources they call, in unity batches, -O1 -g1). `make test` runs
+# each on its seed corpus fuzz/corpus/<target>/ for FUZZ_RUNS inputs (seed 1, so the run is the
+# same every time); `make fuzz` for FUZZ_SECONDS each, keeping what it finds in build/fuzz/corpus/.
+fuzz-build: deps
+	@CC=clang-14 CXX=clang++-14 cmake -S fuzz -B $(FUZZ_DIR) >/dev/null
+	@cmake --build $(FUZZ_DIR) -j $(JOBS)
+
+test-fuzz: fuzz-build
+	@scripts/fuzz.sh $(FUZZ_DIR) runs $(FUZZ_RUNS)
+
+fuzz: fuzz-build
+	@scripts/fuzz.sh $(FUZZ_DIR) seconds $(FUZZ_SECONDS)
+
+# The server tests (HTTP threads, SSE watchers, the run thread, the feedback log) under
+# ThreadSanitizer. Only the layers whose objects those threads share (feedback, server) and the
+# tests are compiled, with -fsanitize=thread -O1 -g1; the other layers' libraries are linked from
+# the Release build (GAIRL_REUSE_LAYERS, CMakeLists.txt): compiling them again would cost minutes,
+# and their code runs on one thread at a time. Halts at the first report.
+TSAN_REUSED := core;nn;envs;rl;imitation;pipeline;experiment
+TSAN_FROM := build/$(BUILD)
+test-tsan: deps
+	@cmake -S . -B $(TSAN_FROM) -DCMAKE_BUILD_TYPE=$(BUILD) -DGAIRL_SANITIZE=OFF >/dev/null
+	@cmake --build $(TSAN_FROM) -j $(JOBS) --target gairl_experiment
+	@cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DGAIRL_APPS=OFF -DGAIRL_BENCH=OFF \
+	  -DCMAKE_CXX_FLAGS="-O1 -g1 -fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
+	  -DGAIRL_REUSE_DIR=$(abspath $(TSAN_FROM)) -DGAIRL_REUSE_LAYERS="$(TSAN_REUSED)" >/dev/null
+	@cmake --build $(TSAN_DIR) -j $(JOBS) --target gairl_server_tests
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+	  $(TSAN_DIR)/tests/gairl_server_tests --gtest_filter='-*Learns*'
 
 bench: build
 	@scripts/bench.sh $(BUILD_DIR)

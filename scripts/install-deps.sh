@@ -17,6 +17,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   chromium                      # the browser test of gairl serve (scripts/test-web.sh)
+  clang-14 libclang-rt-14-dev   # the libFuzzer targets (fuzz/): clang and its libFuzzer runtime
 )
 # node and npm run the browser test (playwright-core); a node from elsewhere (e.g. NodeSource,
 # which bundles npm) is fine.

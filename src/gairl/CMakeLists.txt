@@ -1,7 +1,17 @@
 # One static library per layer; dependencies point down the list in docs/architecture.md.
 # Sources are globbed per folder so adding a file needs no edit here.
+# The layers named in GAIRL_REUSE_LAYERS are not compiled: their libraries are taken from the
+# build tree GAIRL_REUSE_DIR (see the top-level CMakeLists.txt).
 function(gairl_layer name)
   cmake_parse_arguments(L "" "" "DEPS" ${ARGN})
+  if(name IN_LIST GAIRL_REUSE_LAYERS)
+    set(lib ${GAIRL_REUSE_DIR}/src/gairl/libgairl_${name}.a)
+    add_library(gairl_${name} STATIC IMPORTED GLOBAL)
+    set_target_properties(gairl_${name} PROPERTIES IMPORTED_LOCATION ${lib})
+    target_include_directories(gairl_${name} INTERFACE ${PROJECT_SOURCE_DIR}/src)
+    target_link_libraries(gairl_${name} INTERFACE ${L_DEPS})
+    return()
+  endif()
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cc)
   if(srcs)
     add_library(gairl_${name} STATIC ${srcs})
@@ -15,7 +25,13 @@ function(gairl_layer name)
 endfunction()
 
 gairl_layer(core DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt tomlplusplus::tomlplusplus)
-target_compile_definitions(gairl_core PUBLIC
+get_target_property(core_imported gairl_core IMPORTED)
+if(core_imported)
+  set(core_scope INTERFACE)
+else()
+  set(core_scope PUBLIC)
+endif()
+target_compile_definitions(gairl_core ${core_scope}
   GAIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GAIRL_INSTALL_DATADIR="${CMAKE_INSTALL_PREFIX}/share/gairl")
 gairl_layer(nn DEPS gairl_core)
