@@ -45,6 +45,19 @@ if(GAIRL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# GAIRL_REUSE_LAYERS (layer names, e.g. "core;nn") links those layers' libraries from another
+# build tree, GAIRL_REUSE_DIR, instead of compiling them: the ThreadSanitizer build of the server
+# tests (`make test-tsan`) instruments only the layers whose objects the server's threads share
+# and links the rest as the main build compiled them. The two must compile for the same
+# instruction set (Eigen's inline allocation and alignment depend on it), so GAIRL_NATIVE and
+# GAIRL_ARCH are taken from that tree.
+set(GAIRL_REUSE_LAYERS "" CACHE STRING "Layers linked from GAIRL_REUSE_DIR instead of built")
+set(GAIRL_REUSE_DIR "" CACHE PATH "Build tree whose layer libraries GAIRL_REUSE_LAYERS takes")
+if(GAIRL_REUSE_LAYERS)
+  load_cache(${GAIRL_REUSE_DIR} READ_WITH_PREFIX GAIRL_REUSED_ GAIRL_NATIVE GAIRL_ARCH)
+  set(GAIRL_NATIVE ${GAIRL_REUSED_GAIRL_NATIVE} CACHE BOOL "as in GAIRL_REUSE_DIR" FORCE)
+  set(GAIRL_ARCH "${GAIRL_REUSED_GAIRL_ARCH}" CACHE STRING "as in GAIRL_REUSE_DIR" FORCE)
+endif()
 # Code generation is fixed, not taken from the build machine, so that one seed gives the same
 # numbers on every x86-64 machine that runs the build: -march=x86-64-v3 (AVX2, FMA, BMI1/2, F16C;
 # Intel Haswell and AMD Zen onwards) for every target. GAIRL_NATIVE=ON switches to -march=native
