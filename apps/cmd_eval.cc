@@ -5,6 +5,7 @@
 
 #include "apps/command.h"
 #include "gairl/core/error.h"
+#include "gairl/core/setting_limits.h"
 #include "gairl/pipeline/expert_judge.h"
 #include "gairl/rl/evaluate.h"
 #include "gairl/rl/policy.h"
@@ -30,7 +31,9 @@ const CommandRegistrar kEval(31, [](CLI::App& root) {
       "mean, std}");
   cmd->add_option("POLICY_DIR", a->policy_dir, "policy folder (policy.json + model.safetensors)")
       ->required();
-  cmd->add_option("--episodes", a->episodes, "episodes (default 10)")->check(CLI::PositiveNumber);
+  cmd->add_option("--episodes", a->episodes, "episodes (default 10)")
+      ->check(CLI::Range(static_cast<int>(limits::kEpisodes.min),
+                         static_cast<int>(limits::kEpisodes.max)));
   cmd->add_option("--seed", a->seed, "seed of the first episode; episode i uses seed + i");
   cmd->add_flag("--returns", a->returns, "also print every episode's return and length");
   cmd->add_option("--judge", a->judge,

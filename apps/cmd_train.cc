@@ -6,6 +6,7 @@
 
 #include "apps/command.h"
 #include "gairl/core/error.h"
+#include "gairl/core/setting_limits.h"
 #include "gairl/core/settings.h"
 #include "gairl/rl/trainers.h"
 
@@ -74,8 +75,13 @@ const CommandRegistrar kTrain(30, [](CLI::App& root) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", args->req.overrides,
                   "override a setting, e.g. --set dqn.learning_rate=1e-3 (repeatable)");
-  cmd->add_option("--steps", args->req.steps, "total environment steps (default: the config's)");
-  cmd->add_option("--seed", args->seed, "the run's seed (default: the config's, 0)");
+  // Without a check, a negative value meant "the config's" (the defaults below are -1).
+  cmd->add_option("--steps", args->req.steps, "total environment steps (default: the config's)")
+      ->check(CLI::Range(static_cast<int64_t>(limits::kSteps.min),
+                         static_cast<int64_t>(limits::kSteps.max)));
+  cmd->add_option("--seed", args->seed, "the run's seed (default: the config's, 0)")
+      ->check(CLI::Range(static_cast<int64_t>(limits::kSeed.min),
+                         static_cast<int64_t>(limits::kSeed.max)));
   cmd->add_option("--out", args->req.out_dir,
                   "run folder (default: runs/{env}__{algo}__{seed}__{YYYYmmdd-HHMMSS})");
   cmd->add_option("--demos", args->req.demos, "demonstration dataset (gail, bc)");

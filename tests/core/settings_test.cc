@@ -44,11 +44,11 @@ struct TestSettings {
   void visit(V& v) {
     v("batch_size", batch_size);
     v("total_steps", total_steps);
-    v("learning_rate", learning_rate);
+    v("learning_rate", learning_rate, limits::kAnyNumber);  // (non-finite round trips below)
     v("tau", tau);
     v("double_q", double_q);
     v("loss", loss);
-    v("schedule", schedule);
+    v("schedule", schedule, limits::kAnyNumber);
     v("tags", tags);
     v("net", net);
   }
@@ -64,6 +64,25 @@ struct Twice {
   void visit(V& v) {
     v("a", a);
     v("a", a);
+  }
+};
+
+// Numbers with limits (setting_limits.h) and without.
+struct LimitedSettings {
+  std::vector<int> hidden = {100};
+  int updates = 20;
+  double lr = 1e-3;
+  double gain = 1;                                            // no limit: must be finite
+  double optimal = std::numeric_limits<double>::quiet_NaN();  // nan = not given
+  int64_t anything = 0;                                       // no limit
+  template <class V>
+  void visit(V& v) {
+    v("hidden", hidden, limits::kWidth);
+    v("updates", updates, limits::kUpdatesOrZero);
+    v("lr", lr, limits::kRate);
+    v("gain", gain);
+    v("optimal", optimal, limits::kOptional);
+    v("anything", anything);
   }
 };
 
@@ -391,6 +410,57 @@ TEST(SettingsTest, TopLevelKeysAreChecked) {
 
 TEST(SettingsTest, DuplicateKeyInVisitIsAProgrammingError) {
   EXPECT_THROW(ConfigFile::parse("[x]\na = 1\n", "t.toml").section<Twice>("x"), std::logic_error);
+}
+
+std::string limit_error(const std::vector<std::string>& sets) {
+  ConfigFile f = ConfigFile::parse("[net]\nhidden = [64]\n", "run.toml");
+  f.set_all(sets);
+  try {
+    f.section<LimitedSettings>("net");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(SettingsTest, LimitsNameTheKeyTheValueAndTheRange) {
+  EXPECT_EQ(limit_error({"net.hidden=[100000, 100000]"}),
+            "--set: [net] hidden[0] must be in [1, 4096] (got 100000)");
+  EXPECT_EQ(limit_error({"net.hidden=[64, 0]"}),
+            "--set: [net] hidden[1] must be in [1, 4096] (got 0)");
+  EXPECT_EQ(limit_error({"net.updates=1000000"}),
+            "--set: [net] updates must be in [0, 10000] (got 1000000)");
+  EXPECT_EQ(limit_error({"net.updates=1e9"}),
+            "--set: [net] updates must be in [0, 10000] (got 1000000000)");
+  EXPECT_EQ(limit_error({"net.lr=inf"}), "--set: [net] lr must be in (0, 1] (got inf)");
+  EXPECT_EQ(limit_error({"net.lr=1e30"}), "--set: [net] lr must be in (0, 1] (got 1e+30)");
+  EXPECT_EQ(limit_error({"net.lr=0"}), "--set: [net] lr must be in (0, 1] (got 0.0)");
+  EXPECT_EQ(limit_error({"net.lr=-1e-3"}), "--set: [net] lr must be in (0, 1] (got -0.001)");
+  EXPECT_EQ(limit_error({"net.lr=nan"}), "--set: [net] lr must be in (0, 1] (got nan)");
+  // Without a limit a float must still be finite; an integer may be anything.
+  EXPECT_EQ(limit_error({"net.gain=-inf"}), "--set: [net] gain must be a finite number (got -inf)");
+  EXPECT_EQ(limit_error({"net.gain=nan"}), "--set: [net] gain must be a finite number (got nan)");
+  EXPECT_EQ(limit_error({"net.anything=-5000000000", "net.gain=-1e300", "net.optimal=nan"}),
+            "(no error)");
+  EXPECT_EQ(limit_error({"net.lr=1", "net.updates=0", "net.hidden=[1, 4096]"}), "(no error)");
+  // The file is named for keys the file gave.
+  try {
+    ConfigFile::parse("[net]\nhidden = [5000]\n", "run.toml").section<LimitedSettings>("net");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "run.toml: [net] hidden[0] must be in [1, 4096] (got 5000)");
+  }
+  // Settings built in code are held to the same limits.
+  LimitedSettings s;
+  s.updates = -1;
+  try {
+    validate_settings(s, SettingsContext{"command line", "net"});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "command line: [net] updates must be in [0, 10000] (got -1)");
+  }
+  EXPECT_EQ(limits::kSteps.text(), "in [1, 100000000]");
+  EXPECT_EQ((Limit{0}).text(), ">= 0");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "gairl/core/error.h"
 #include "gairl/core/paths.h"
@@ -107,6 +108,54 @@ TEST(GairlConfig, MissingReplayLogNamesKey) {
   const std::string m =
       error_of("replay", "[feedback]\nsource = \"replay\"\nreplay_log = \"no/such.jsonl\"\n");
   expect_names(m, "gairl_pipeline_cfg_replay", "replay_log");
+}
+
+// The ConfigError message of the built-in config with `sets`, or "" when it loads.
+std::string set_error(const std::vector<std::string>& sets) {
+  try {
+    load_gairl_config({}, sets);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(GairlConfig, OverrideErrorsNameTheSetNotTheDefaults) {
+  EXPECT_EQ(set_error({"alpha=-1"}), "--set: alpha must be >= 0 (got -1)");
+  const std::string env = set_error({"env=Nope-v0"});
+  EXPECT_EQ(env.rfind("--set: env = \"Nope-v0\": ", 0), 0u) << env;
+  EXPECT_EQ(env.find("built-in"), std::string::npos) << env;
+  const std::string demos = set_error({"demos=no/such/demos"});
+  EXPECT_EQ(demos.rfind("--set: demos = \"no/such/demos\": no such dataset folder", 0), 0u)
+      << demos;
+  EXPECT_EQ(set_error({"feedback.source=replay", "feedback.replay_log=no/such.jsonl"}),
+            "--set: [feedback] replay_log = \"no/such.jsonl\": no such file");
+}
+
+TEST(GairlConfig, AbsurdOrNonFiniteSettingsAreRefusedNamingKeyValueAndRange) {
+  // What made runs endless, exhausted memory, or diverged and saved an all-NaN policy.
+  EXPECT_EQ(set_error({"hrn.updates_per_feedback=1000000"}),
+            "--set: [hrn] updates_per_feedback must be in [0, 10000] (got 1000000)");
+  EXPECT_EQ(set_error({"eval.final_episodes=1e9"}),
+            "--set: [eval] final_episodes must be in [1, 100000] (got 1000000000)");
+  EXPECT_EQ(set_error({"hrn.hidden=[100000, 100000]"}),
+            "--set: [hrn] hidden[0] must be in [1, 4096] (got 100000)");
+  EXPECT_EQ(set_error({"dqn.learning_rate=inf"}),
+            "--set: [dqn] learning_rate must be in (0, 1] (got inf)");
+  EXPECT_EQ(set_error({"dqn.learning_rate=1e30"}),
+            "--set: [dqn] learning_rate must be in (0, 1] (got 1e+30)");
+  EXPECT_EQ(set_error({"dqn.learning_rate=nan"}).rfind("--set: [dqn] learning_rate must be", 0),
+            0u);
+  EXPECT_EQ(set_error({"hrn.lr=-0.1"}).rfind("--set: [hrn] lr must be", 0), 0u);
+  EXPECT_EQ(set_error({"part2.total_steps=1e12"}),
+            "--set: [part2] total_steps must be in [1, 100000000] (got 1000000000000)");
+  EXPECT_EQ(set_error({"gail.trpo.gamma=inf"}).rfind("--set: [gail.trpo] gamma must be", 0), 0u);
+  EXPECT_EQ(set_error({"feedback.min_delay=nan"}).rfind("--set: [feedback] min_delay must be", 0),
+            0u);
+  EXPECT_EQ(set_error({"alpha1=inf"}).rfind("--set: alpha1 must be", 0), 0u);
+  // A file's value is attributed to the file.
+  expect_names(error_of("width", "[dqn.net]\nhidden = [64, 5000]\n"), "gairl_pipeline_cfg_width",
+               "[dqn.net] hidden[1] must be in [1, 4096] (got 5000)");
 }
 
 class ConstReward : public RewardModel {

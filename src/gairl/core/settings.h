@@ -17,6 +17,17 @@
 //     }
 //   };
 //
+// A number's allowed range is the optional third argument, a Limit (the named ones below;
+// docs/gairl.md "Limits" lists them):
+//
+//       v("hidden", hidden, limits::kWidth);   // every element in [1, 4096]
+//
+// It is checked after every load and by validate_settings(), after validate(), with a message
+// naming the key, the value and the range. Every size and count of the program's settings has
+// one (tests/experiment/settings_limits_test.cc checks that every integer field does). A
+// floating-point field must be finite whether or not it has a Limit, unless its Limit allows
+// non-finite values (limits::kAnyNumber, limits::kOptional: nan meaning "not given").
+//
 // Field types: int, int64_t, double, float, bool, std::string, std::vector<int>,
 // std::vector<double>, std::vector<std::string>, and nested structs with their own visit() (a
 // TOML subtable [dqn.net] or inline table; a JSON object). Keys absent from the input keep the
@@ -35,6 +46,8 @@
 #include <string_view>
 #include <type_traits>
 #include <vector>
+
+#include "gairl/core/setting_limits.h"
 
 namespace gairl {
 
@@ -66,7 +79,7 @@ namespace detail {
 struct KeyLister {
   std::vector<std::string> keys;
   template <class F>
-  void operator()(std::string_view key, F&) {
+  void operator()(std::string_view key, F&, const Limit& = {}) {
     keys.emplace_back(key);
   }
 };
@@ -101,6 +114,25 @@ void read_value(const nlohmann::json& j, std::vector<double>& out, const Setting
                 std::string_view k);
 void read_value(const nlohmann::json& j, std::vector<std::string>& out, const SettingsContext& c,
                 std::string_view k);
+
+// ConfigError naming `k` unless every number of `v` is within `limit` (see Limit); no-op for
+// bool and strings.
+void check_limit(int64_t v, const Limit& limit, const SettingsContext& c, std::string_view k);
+void check_limit(double v, const Limit& limit, const SettingsContext& c, std::string_view k);
+void check_limit(const std::vector<int>& v, const Limit& limit, const SettingsContext& c,
+                 std::string_view k);
+void check_limit(const std::vector<double>& v, const Limit& limit, const SettingsContext& c,
+                 std::string_view k);
+template <class F>
+void check_field_limit(const F& v, const Limit& limit, const SettingsContext& c,
+                       std::string_view k) {
+  if constexpr (std::is_same_v<F, int> || std::is_same_v<F, int64_t>)
+    check_limit(static_cast<int64_t>(v), limit, c, k);
+  else if constexpr (std::is_floating_point_v<F>)
+    check_limit(static_cast<double>(v), limit, c, k);
+  else if constexpr (std::is_same_v<F, std::vector<int>> || std::is_same_v<F, std::vector<double>>)
+    check_limit(v, limit, c, k);
+}
 
 nlohmann::json number_json(double v);  // non-finite → "inf" / "-inf" / "nan"
 nlohmann::json number_json(float v);   // shortest decimal of the float, so 0.1f shows as 0.1
@@ -165,7 +197,7 @@ struct JsonReader {
   const nlohmann::json& table;
   const SettingsContext& ctx;
   template <class F>
-  void operator()(std::string_view key, F& field) {
+  void operator()(std::string_view key, F& field, const Limit& = {}) {
     auto it = table.find(key);
     if (it == table.end()) return;
     if constexpr (Visitable<F>) {
@@ -181,10 +213,19 @@ struct JsonReader {
 template <class T>
 void validate_all(const T& s, const SettingsContext& c);
 
+// The Limits of a struct's own numbers (not of its nested structs).
+struct LimitChecker {
+  const SettingsContext& ctx;
+  template <class F>
+  void operator()(std::string_view key, F& field, const Limit& limit = {}) {
+    if constexpr (!Visitable<F>) check_field_limit(field, limit, ctx, key);
+  }
+};
+
 struct Validator {
   const SettingsContext& ctx;
   template <class F>
-  void operator()(std::string_view key, F& field) {
+  void operator()(std::string_view key, F& field, const Limit& = {}) {
     if constexpr (Visitable<F>) validate_all(field, ctx.nested(key));
   }
 };
@@ -194,6 +235,8 @@ void validate_all(const T& s, const SettingsContext& c) {
   Validator v{c};
   const_cast<T&>(s).visit(v);  // Validator only reads
   if constexpr (Validatable<T>) s.validate(c);
+  LimitChecker l{c};
+  const_cast<T&>(s).visit(l);  // so does LimitChecker
 }
 
 template <class T>
@@ -202,12 +245,14 @@ void read_struct(const nlohmann::json& j, T& out, const SettingsContext& c) {
   JsonReader r{j, c};
   out.visit(r);
   if constexpr (Validatable<T>) out.validate(c);
+  LimitChecker l{c};
+  out.visit(l);
 }
 
 struct JsonWriter {
   nlohmann::json& out;
   template <class F>
-  void operator()(std::string_view key, F& field);
+  void operator()(std::string_view key, F& field, const Limit& = {});
 };
 
 struct TomlWriter {
@@ -215,7 +260,7 @@ struct TomlWriter {
   std::string table;  // dotted path of the table being written
   bool subtables;     // false: this table's own values; true: its nested tables
   template <class F>
-  void operator()(std::string_view key, F& field);
+  void operator()(std::string_view key, F& field, const Limit& = {});
 };
 
 }  // namespace detail
@@ -329,6 +374,10 @@ class ConfigFile {
     load_settings(root_, path, out, name_, &origins_);
   }
   bool has(std::string_view path) const;
+  // The context of table `table` of this document: messages name "--set" for overridden keys.
+  SettingsContext context(std::string_view table = "") const {
+    return SettingsContext{name_, std::string(table), &origins_};
+  }
   // Throws ConfigError naming the first top-level key not in `known` (e.g. a misspelt [dqnn]).
   void check_top_level(const std::vector<std::string>& known) const;
 
@@ -365,7 +414,7 @@ void SettingsContext::require(bool ok, std::string_view key, std::string_view ru
 }
 
 template <class F>
-void detail::JsonWriter::operator()(std::string_view key, F& field) {
+void detail::JsonWriter::operator()(std::string_view key, F& field, const Limit&) {
   if constexpr (Visitable<F>)
     out[std::string(key)] = settings_to_json(field);
   else
@@ -373,7 +422,7 @@ void detail::JsonWriter::operator()(std::string_view key, F& field) {
 }
 
 template <class F>
-void detail::TomlWriter::operator()(std::string_view key, F& field) {
+void detail::TomlWriter::operator()(std::string_view key, F& field, const Limit&) {
   if constexpr (Visitable<F>) {
     if (!subtables) return;
     std::string path = table.empty() ? toml_key(key) : table + "." + toml_key(key);

@@ -53,8 +53,8 @@ struct SweepTask {
     v("demos", demos);
     v("alphas", alphas);
     v("set", set);
-    v("optimal", optimal);
-    v("low", low);
+    v("optimal", optimal, limits::kOptional);
+    v("low", low, limits::kOptional);
     v("optimal_source", optimal_source);
   }
   void validate(const SettingsContext& c) const;
@@ -69,7 +69,7 @@ struct SweepProfile {
   template <class V>
   void visit(V& v) {
     v("set", set);
-    v("seeds", seeds);
+    v("seeds", seeds, limits::kSeed);
     v("alphas", alphas);
     v("out", out);
   }
@@ -85,11 +85,11 @@ struct SlurmSettings {
   std::vector<std::string> extra;  // further "#SBATCH" options, e.g. "--account=abc"
   template <class V>
   void visit(V& v) {
-    v("cpus_per_task", cpus_per_task);
+    v("cpus_per_task", cpus_per_task, Limit{1, 1024});
     v("mem", mem);
     v("time", time);
     v("partition", partition);
-    v("max_parallel", max_parallel);
+    v("max_parallel", max_parallel, Limit{0, 100'000});
     v("extra", extra);
   }
   void validate(const SettingsContext& c) const;
@@ -118,7 +118,7 @@ struct SweepSettings {
     v("out", out);
     v("figure", figure);
     v("agents", agents);
-    v("seeds", seeds);
+    v("seeds", seeds, limits::kSeed);
     v("alphas", alphas);
     v("set", set);
     v("baselines_once", baselines_once);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "gairl/core/rng.h"
+#include "gairl/core/setting_limits.h"
 #include "gairl/core/space.h"
 #include "gairl/core/types.h"
 #include "gairl/nn/mlp.h"
@@ -34,11 +35,11 @@ struct HumanRewardNetConfig {
                                   // feedback is overwritten, demonstrations are kept
   template <class V>
   void visit(V& v) {
-    v("hidden", hidden);
-    v("lr", lr);
-    v("batch_size", batch_size);
-    v("updates_per_feedback", updates_per_feedback);
-    v("buffer_size", buffer_size);
+    v("hidden", hidden, limits::kWidth);
+    v("lr", lr, limits::kRate);
+    v("batch_size", batch_size, limits::kBatch);
+    v("updates_per_feedback", updates_per_feedback, limits::kUpdatesOrZero);
+    v("buffer_size", buffer_size, limits::kBuffer);
   }
   void validate(const SettingsContext& c) const;
 };

@@ -8,6 +8,7 @@
 #include <functional>
 #include <string>
 
+#include "gairl/core/setting_limits.h"
 #include "gairl/imitation/expert_data.h"
 #include "gairl/rl/stochastic_policy.h"
 
@@ -30,11 +31,11 @@ struct BcConfig {
   template <class V>
   void visit(V& v) {
     v("policy", policy);
-    v("lr", lr);
-    v("batch_size", batch_size);
-    v("max_epochs", max_epochs);
+    v("lr", lr, limits::kRate);
+    v("batch_size", batch_size, limits::kBatch);
+    v("max_epochs", max_epochs, limits::kEpochs);
     v("validation_fraction", validation_fraction);
-    v("patience", patience);
+    v("patience", patience, limits::kEpochs);
     v("continuous_loss", continuous_loss);
   }
   void validate(const SettingsContext& c) const;

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "gairl/core/rng.h"
+#include "gairl/core/setting_limits.h"
 #include "gairl/core/space.h"
 #include "gairl/nn/mlp.h"
 #include "gairl/nn/optim.h"
@@ -46,8 +47,8 @@ struct DiscriminatorConfig {
 
   template <class V>
   void visit(V& v) {
-    v("hidden", hidden);
-    v("lr", lr);
+    v("hidden", hidden, limits::kWidth);
+    v("lr", lr, limits::kRate);
     v("entropy_coef", entropy_coef);
     v("normalize_obs", normalize_obs);
     v("reward", reward);

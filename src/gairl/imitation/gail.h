@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 
+#include "gairl/core/setting_limits.h"
 #include "gairl/imitation/discriminator.h"
 #include "gairl/imitation/expert_data.h"
 #include "gairl/rl/trpo.h"
@@ -31,11 +32,11 @@ struct GailConfig {
 
   template <class V>
   void visit(V& v) {
-    v("g_steps", g_steps);
-    v("d_steps", d_steps);
+    v("g_steps", g_steps, limits::kIterations);
+    v("d_steps", d_steps, limits::kIterations);
     v("stop_expert_accuracy", stop_expert_accuracy);
     v("stop_generator_accuracy", stop_generator_accuracy);
-    v("total_steps", total_steps);
+    v("total_steps", total_steps, limits::kSteps);
     v("trpo", trpo);
     v("discriminator", discriminator);
   }

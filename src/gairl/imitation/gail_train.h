@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <string>
 
+#include "gairl/core/setting_limits.h"
 #include "gairl/imitation/bc.h"
 #include "gairl/imitation/gail.h"
 #include "gairl/rl/trainers.h"
@@ -41,9 +42,9 @@ struct GailRunConfig {
   void visit(V& v) {
     v("algo", algo);
     v("env", env);
-    v("seed", seed);
+    v("seed", seed, limits::kSeed);
     v("demos", demos);
-    v("demo_episodes", demo_episodes);
+    v("demo_episodes", demo_episodes, limits::kEpisodesOrZero);
     v("gail", gail);
     v("eval", eval);
   }
@@ -63,9 +64,9 @@ struct BcRunConfig {
   void visit(V& v) {
     v("algo", algo);
     v("env", env);
-    v("seed", seed);
+    v("seed", seed, limits::kSeed);
     v("demos", demos);
-    v("demo_episodes", demo_episodes);
+    v("demo_episodes", demo_episodes, limits::kEpisodesOrZero);
     v("bc", bc);
     v("eval", eval);
   }

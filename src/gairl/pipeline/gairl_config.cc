@@ -102,15 +102,16 @@ GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::st
   doc.set_all(overrides);
   GairlRunConfig c = default_gairl_config();
   doc.section("", c);
-  const std::string& name = doc.name();
+  // Messages name the file, or "--set" for a key given there.
+  const SettingsContext top = doc.context(), fb = top.nested("feedback");
   if (doc.has("alpha") && c.alpha < 0)
-    throw ConfigError(fmt::format("{}: alpha must be >= 0 (got {})", name, c.alpha));
+    top.fail("alpha", fmt::format("must be >= 0 (got {})", c.alpha));
   // The env id, N and the goal/failure rules exist for this task.
   try {
     (void)make_env(c.env);
     (void)feedback_scale(c.env);
   } catch (const ConfigError& e) {
-    throw ConfigError(fmt::format("{}: env = \"{}\": {}", name, c.env, e.what()));
+    top.fail("env", fmt::format("= \"{}\": {}", c.env, e.what()));
   }
   if (c.alpha < 0) {
     c.alpha = default_alpha(c.env);
@@ -129,45 +130,44 @@ GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::st
   if (c.demos.empty()) c.demos = fmt::format("data/demos/{}/{}", c.env, c.demo_quality);
   if (c.demos == "builtin") {
     if (c.env != "CartPole-v1")
-      throw ConfigError(fmt::format(
-          "{}: demos = \"builtin\": built-in demonstrations exist only for CartPole-v1; give a "
-          "dataset folder for {} (e.g. data/demos/{}/{})",
-          name, c.env, c.env, c.demo_quality));
+      top.fail("demos",
+               fmt::format("= \"builtin\": built-in demonstrations exist only for CartPole-v1; "
+                           "give a dataset folder for {} (e.g. data/demos/{}/{})",
+                           c.env, c.env, c.demo_quality));
   } else {
     const fs::path dir = locate(c.demos);
     if (!fs::is_directory(dir))
-      throw ConfigError(fmt::format(
-          "{}: demos = \"{}\": no such dataset folder (scripts/make-demonstrators.sh makes them)",
-          name, c.demos));
+      top.fail("demos",
+               fmt::format("= \"{}\": no such dataset folder (scripts/make-demonstrators.sh makes "
+                           "them)",
+                           c.demos));
     DatasetInfo info;
     try {
       info = read_dataset_info(dir);
     } catch (const Error& e) {
-      throw ConfigError(fmt::format("{}: demos = \"{}\": {}", name, c.demos, e.what()));
+      top.fail("demos", fmt::format("= \"{}\": {}", c.demos, e.what()));
     }
     if (info.env_id != c.env)
-      throw ConfigError(fmt::format("{}: demos = \"{}\": recorded on {}, not {} (env)", name,
-                                    c.demos, info.env_id, c.env));
+      top.fail("demos",
+               fmt::format("= \"{}\": recorded on {}, not {} (env)", c.demos, info.env_id, c.env));
   }
   if (c.feedback.source == "replay" && !fs::exists(c.feedback.replay_log))
-    throw ConfigError(fmt::format("{}: [feedback] replay_log = \"{}\": no such file", name,
-                                  c.feedback.replay_log));
+    fb.fail("replay_log", fmt::format("= \"{}\": no such file", c.feedback.replay_log));
   if (c.feedback.source == "simulated") {
     if (c.feedback.expert.empty())
       c.feedback.expert = fmt::format("data/demonstrators/{}/optimal", c.env);
     if (c.feedback.expert == "controller") {
       if (c.env != "CartPole-v1")
-        throw ConfigError(fmt::format(
-            "{}: [feedback] expert = \"controller\": the hand-written controller is CartPole-v1's, "
-            "not {}'s",
-            name, c.env));
+        fb.fail("expert", fmt::format("= \"controller\": the hand-written controller is "
+                                      "CartPole-v1's, not {}'s",
+                                      c.env));
     } else {
       const fs::path dir = locate(c.feedback.expert);
       if (!fs::exists(dir / "policy.json"))
-        throw ConfigError(fmt::format(
-            "{}: [feedback] expert = \"{}\": no policy folder there (the simulated trainer judges "
-            "with the optimal demonstrator; scripts/make-demonstrators.sh makes it)",
-            name, c.feedback.expert));
+        fb.fail("expert", fmt::format("= \"{}\": no policy folder there (the simulated trainer "
+                                      "judges with the optimal demonstrator; "
+                                      "scripts/make-demonstrators.sh makes it)",
+                                      c.feedback.expert));
       c.feedback.expert = dir.string();
     }
   }

@@ -78,15 +78,15 @@ struct FeedbackSettings {
     v("replay_log", replay_log);
     v("expert", expert);
     v("fps", fps);
-    v("train_every", train_every);
+    v("train_every", train_every, limits::kSteps);
     v("part2", part2);
     v("feedback_probability", feedback_probability);
     v("mistake_probability", mistake_probability);
     v("delay", delay);
     v("min_delay", min_delay);
     v("max_delay", max_delay);
-    v("budget", budget);
-    v("part1_budget", part1_budget);
+    v("budget", budget, limits::kBudget);
+    v("part1_budget", part1_budget, limits::kBudget);
     v("margin", margin);
     v("outcome_feedback", outcome_feedback);
     v("outcome_probability", outcome_probability);
@@ -103,11 +103,11 @@ struct PipelineEvalConfig {
   int64_t seed = 1'000'000;   // first evaluation episode's seed (episode i: seed + i)
   template <class V>
   void visit(V& v) {
-    v("final_episodes", final_episodes);
-    v("test_runs", test_runs);
-    v("curve_episodes", curve_episodes);
-    v("curve_freq", curve_freq);
-    v("seed", seed);
+    v("final_episodes", final_episodes, limits::kEpisodes);
+    v("test_runs", test_runs, limits::kEpisodes);
+    v("curve_episodes", curve_episodes, limits::kEpisodes);
+    v("curve_freq", curve_freq, limits::kSteps);
+    v("seed", seed, limits::kSeed);
   }
   void validate(const SettingsContext& c) const;
 };
@@ -133,10 +133,10 @@ struct GairlRunConfig {
   template <class V>
   void visit(V& v) {
     v("env", env);
-    v("seed", seed);
+    v("seed", seed, limits::kSeed);
     v("demos", demos);
     v("demo_quality", demo_quality);
-    v("demo_episodes", demo_episodes);
+    v("demo_episodes", demo_episodes, limits::kEpisodesOrZero);
     v("alpha", alpha);
     v("alpha1", alpha1);
     v("feedback", feedback);

@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "gairl/core/setting_limits.h"
 #include "gairl/nn/optim.h"
 #include "gairl/rl/net_config.h"
 #include "gairl/rl/off_policy.h"
@@ -32,11 +33,11 @@ struct DqnConfig {
 
   template <class V>
   void visit(V& v) {
-    v("learning_rate", learning_rate);
-    v("buffer_size", buffer_size);
-    v("batch_size", batch_size);
+    v("learning_rate", learning_rate, limits::kRate);
+    v("buffer_size", buffer_size, limits::kBuffer);
+    v("batch_size", batch_size, limits::kBatch);
     v("gamma", gamma);
-    v("target_update_interval", target_update_interval);
+    v("target_update_interval", target_update_interval, limits::kSteps);
     v("tau", tau);
     v("exploration_fraction", exploration_fraction);
     v("exploration_initial_eps", exploration_initial_eps);

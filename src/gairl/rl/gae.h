@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "gairl/core/rng.h"
+#include "gairl/core/setting_limits.h"
 #include "gairl/nn/mlp.h"
 #include "gairl/nn/optim.h"
 
@@ -30,10 +31,10 @@ struct ValueFunctionConfig {
 
   template <class V>
   void visit(V& v) {
-    v("hidden", hidden);
-    v("lr", lr);
-    v("epochs", epochs);
-    v("batch_size", batch_size);
+    v("hidden", hidden, limits::kWidth);
+    v("lr", lr, limits::kRate);
+    v("epochs", epochs, limits::kIterationsOrZero);
+    v("batch_size", batch_size, limits::kBatch);
   }
   void validate(const SettingsContext& c) const;
 };

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "gairl/core/setting_limits.h"
 #include "gairl/nn/mlp.h"
 
 namespace gairl {
@@ -17,7 +18,7 @@ struct NetConfig {
 
   template <class V>
   void visit(V& v) {
-    v("hidden", hidden);
+    v("hidden", hidden, limits::kWidth);
     v("activation", activation);
   }
   void validate(const SettingsContext& c) const;

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "gairl/core/rng.h"
+#include "gairl/core/setting_limits.h"
 #include "gairl/core/space.h"
 #include "gairl/nn/tensor.h"
 #include "gairl/rl/evaluate.h"
@@ -49,14 +50,14 @@ struct OffPolicyConfig {
 
   template <class V>
   void visit(V& v) {
-    v("total_steps", total_steps);
-    v("learning_starts", learning_starts);
-    v("train_freq", train_freq);
-    v("gradient_steps", gradient_steps);
-    v("eval_freq", eval_freq);
-    v("eval_episodes", eval_episodes);
-    v("eval_seed", eval_seed);
-    v("recent_episodes", recent_episodes);
+    v("total_steps", total_steps, limits::kSteps);
+    v("learning_starts", learning_starts, limits::kStepsOrZero);
+    v("train_freq", train_freq, limits::kSteps);
+    v("gradient_steps", gradient_steps, Limit{-1, 10'000});
+    v("eval_freq", eval_freq, limits::kStepsOrZero);
+    v("eval_episodes", eval_episodes, limits::kEpisodes);
+    v("eval_seed", eval_seed, limits::kSeed);
+    v("recent_episodes", recent_episodes, limits::kEpisodes);
   }
   void validate(const SettingsContext& c) const;
 };

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <string>
 
+#include "gairl/core/setting_limits.h"
 #include "gairl/rl/dqn.h"
 #include "gairl/rl/off_policy.h"
 #include "gairl/rl/td3.h"
@@ -34,7 +35,7 @@ struct RunConfig {
 
   template <class V>
   void visit(V& v) {
-    v("checkpoint_freq", checkpoint_freq);
+    v("checkpoint_freq", checkpoint_freq, limits::kStepsOrZero);
     v("keep_checkpoints", keep_checkpoints);
     v("save_eval_policies", save_eval_policies);
     v("progress_interval", progress_interval);
@@ -56,7 +57,7 @@ struct OffPolicyRunConfig {
   void visit(V& v) {
     v("algo", algo);
     v("env", env);
-    v("seed", seed);
+    v("seed", seed, limits::kSeed);
     v("loop", loop);
     v(Agent::kSection, agent);
     v("run", run);

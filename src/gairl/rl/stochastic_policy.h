@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gairl/core/rng.h"
+#include "gairl/core/setting_limits.h"
 #include "gairl/core/space.h"
 #include "gairl/nn/mlp.h"
 #include "gairl/rl/policy.h"
@@ -27,7 +28,7 @@ struct StochasticPolicyConfig {
 
   template <class V>
   void visit(V& v) {
-    v("hidden", hidden);
+    v("hidden", hidden, limits::kWidth);
     v("normalize_obs", normalize_obs);
     v("init_log_std", init_log_std);
     v("output_gain", output_gain);

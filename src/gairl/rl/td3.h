@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "gairl/core/setting_limits.h"
 #include "gairl/nn/optim.h"
 #include "gairl/rl/net_config.h"
 #include "gairl/rl/off_policy.h"
@@ -30,12 +31,12 @@ struct Td3Config {
 
   template <class V>
   void visit(V& v) {
-    v("learning_rate", learning_rate);
-    v("buffer_size", buffer_size);
-    v("batch_size", batch_size);
+    v("learning_rate", learning_rate, limits::kRate);
+    v("buffer_size", buffer_size, limits::kBuffer);
+    v("batch_size", batch_size, limits::kBatch);
     v("gamma", gamma);
     v("tau", tau);
-    v("policy_delay", policy_delay);
+    v("policy_delay", policy_delay, limits::kIterations);
     v("target_policy_noise", target_policy_noise);
     v("target_noise_clip", target_noise_clip);
     v("exploration_noise", exploration_noise);

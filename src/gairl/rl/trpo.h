@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "gairl/core/setting_limits.h"
 #include "gairl/envs/env.h"
 #include "gairl/rl/gae.h"
 #include "gairl/rl/reward_model.h"
@@ -40,14 +41,14 @@ struct TrpoConfig {
 
   template <class V>
   void visit(V& v) {
-    v("timesteps_per_batch", timesteps_per_batch);
+    v("timesteps_per_batch", timesteps_per_batch, limits::kRolloutSteps);
     v("max_kl", max_kl);
-    v("cg_iters", cg_iters);
+    v("cg_iters", cg_iters, limits::kIterations);
     v("cg_damping", cg_damping);
     v("gamma", gamma);
     v("lam", lam);
     v("entropy_coef", entropy_coef);
-    v("line_search_steps", line_search_steps);
+    v("line_search_steps", line_search_steps, limits::kIterations);
     v("line_search_shrink", line_search_shrink);
     v("policy", policy);
     v("value", value);

@@ -39,10 +39,10 @@ struct OnPolicyEvalConfig {
 
   template <class V>
   void visit(V& v) {
-    v("eval_freq", eval_freq);
-    v("eval_episodes", eval_episodes);
-    v("eval_seed", eval_seed);
-    v("recent_episodes", recent_episodes);
+    v("eval_freq", eval_freq, limits::kStepsOrZero);
+    v("eval_episodes", eval_episodes, limits::kEpisodes);
+    v("eval_seed", eval_seed, limits::kSeed);
+    v("recent_episodes", recent_episodes, limits::kEpisodes);
     v("progress_interval", progress_interval);
   }
   void validate(const SettingsContext& c) const;
@@ -60,8 +60,8 @@ struct TrpoRunConfig {
   void visit(V& v) {
     v("algo", algo);
     v("env", env);
-    v("seed", seed);
-    v("total_steps", total_steps);
+    v("seed", seed, limits::kSeed);
+    v("total_steps", total_steps, limits::kSteps);
     v("trpo", trpo);
     v("eval", eval);
   }
