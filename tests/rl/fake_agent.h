@@ -34,11 +34,15 @@ class FakeAgent : public OffPolicyAgent {
   }
   std::vector<std::string> stat_names() const override { return {"x"}; }
   std::vector<double> take_stats() override { return {0.0}; }
+  std::string non_finite() const override {
+    return diverge_at >= 0 && updates_ >= diverge_at ? "losses/x is" : "";
+  }
   void save_state(TensorMap&, nlohmann::json& s) const override { s["updates"] = updates_; }
   void load_state(const TensorMap&, const nlohmann::json& s, const std::string&) override {
     updates_ = s.at("updates").get<int64_t>();
   }
 
+  int64_t diverge_at = -1;  // >= 0: non_finite() reports a loss from this many updates on
   int64_t explores = 0;
   int64_t last_step_seen = 0;
   Vec last_rewards, last_env_rewards;

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <limits>
+#include <memory>
 
 #include "fake_agent.h"
 #include "gairl/core/error.h"
@@ -17,8 +20,8 @@
 namespace gairl {
 namespace {
 
-using testing::vals;
 using testing::FakeAgent;
+using testing::vals;
 using testing::WalkEnv;
 
 struct Recorder : LoopObserver {
@@ -126,6 +129,59 @@ TEST(OffPolicyLoop, UpdatesFollowLearningStartsTrainFreqAndGradientSteps) {
   EXPECT_EQ(rec.random_steps, 20);  // steps 1 … 20 act uniformly at random
   EXPECT_EQ(agent.explores, 80);
   EXPECT_EQ(agent.last_step_seen, 100);
+}
+
+TEST(OffPolicyLoop, ADivergedLearnerStopsBeforeItsStateReachesTheObservers) {
+  WalkEnv env(false, 1000, 1e6f), eval_env(false, 1000, 1e6f);
+  FakeAgent agent(env.observation_space(), env.action_space(), Action::discrete(0));
+  agent.diverge_at = 7;  // during the phase ending at step 12 (updates 6 … 8)
+  ReplayBuffer buf(1000, 1, 2);
+  EnvReward reward;
+  Rng rng(1);
+  OffPolicyConfig c = small_loop();
+  c.total_steps = 100;
+  c.train_freq = 4;
+  c.gradient_steps = 3;
+  c.eval_freq = 4;
+  Recorder rec;
+  OffPolicyLoop loop(c, agent, env, eval_env, reward, buf, rng);
+  loop.add_observer(&rec);
+  loop.begin(0);
+  try {
+    loop.run();
+    FAIL() << "no TrainingDiverged";
+  } catch (const TrainingDiverged& e) {
+    EXPECT_STREQ(e.what(),
+                 "fake diverged at env step 12 (update 9): losses/x is not finite; training "
+                 "stopped before saving that state (lower the learning rate)");
+  }
+  // The observers (checkpoints, curves, policies) saw the two finite phases only.
+  EXPECT_EQ(rec.phases, 2);
+  EXPECT_EQ(rec.evals, 2);
+}
+
+TEST(OffPolicyLoop, DqnAndTd3ReportNonFiniteWeights) {
+  for (bool continuous : {false, true}) {
+    WalkEnv env(continuous, 10, 3.0f);
+    Rng rng(3);
+    std::unique_ptr<OffPolicyAgent> agent;
+    if (continuous)
+      agent = std::make_unique<Td3>(Td3Config{}, env.observation_space(), env.action_space(),
+                                    "WalkBox-v0", rng);
+    else
+      agent = std::make_unique<Dqn>(DqnConfig{}, env.observation_space(), env.action_space(),
+                                    "Walk-v0", rng);
+    EXPECT_EQ(agent->non_finite(), "");
+    TensorMap t;
+    nlohmann::json state = nlohmann::json::object();
+    agent->save_state(t, state);
+    Tensor& w = t.at(continuous ? "td3/actor" : "dqn/q");
+    float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(w.data.data(), &nan, sizeof nan);
+    agent->load_state(t, state, "test");
+    EXPECT_EQ(agent->non_finite(),
+              continuous ? "the actor's weights are" : "the Q network's weights are");
+  }
 }
 
 TEST(OffPolicyLoop, GradientStepsMinusOneMeansOnePerCollectedStep) {

@@ -36,6 +36,14 @@ class IoError : public Error {
   using Error::Error;
 };
 
+// A learner whose losses or weights stopped being finite (a learning rate far too high, …); the
+// message names the agent, the step and the quantity. Training stops before anything of the
+// diverged state is saved.
+class TrainingDiverged : public Error {
+ public:
+  using Error::Error;
+};
+
 // Tensor or matrix shapes that do not fit together; the message states both shapes.
 class ShapeError : public Error {
  public:

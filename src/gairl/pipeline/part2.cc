@@ -5,8 +5,10 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <filesystem>
 #include <memory>
 
+#include "gairl/core/error.h"
 #include "gairl/envs/registry.h"
 #include "gairl/rl/dqn.h"
 #include "gairl/rl/replay_buffer.h"
@@ -142,7 +144,14 @@ Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64
     loop.load_state(from->tensors, from->state, ck->file.string());
   else
     loop.begin(child_seed(seed, 7));
-  loop.run();
+  try {
+    loop.run();
+  } catch (const TrainingDiverged& e) {
+    throw TrainingDiverged(fmt::format("agent {}: {}{}", name, e.what(),
+                                       ck && std::filesystem::exists(ck->file)
+                                           ? "; its last checkpoint is kept: " + ck->file.string()
+                                           : ""));
+  }
   if (channel) channel->flush();
   OffPolicyAgent& a = *agent;
   Part2Result r;

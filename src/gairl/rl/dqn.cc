@@ -156,6 +156,12 @@ std::vector<double> Dqn::take_stats() {
   return s;
 }
 
+std::string Dqn::non_finite() const {
+  if (!std::isfinite(loss_sum_)) return "losses/q_loss is";
+  if (!q_.params().allFinite()) return "the Q network's weights are";
+  return "";
+}
+
 void Dqn::save_state(TensorMap& t, nlohmann::json& state) const {
   save_net(t, "dqn/q", q_);
   save_net(t, "dqn/q_target", q_target_);

@@ -67,6 +67,7 @@ class Dqn : public OffPolicyAgent {
   Policy policy() const override;
   std::vector<std::string> stat_names() const override;
   std::vector<double> take_stats() override;
+  std::string non_finite() const override;
   void save_state(TensorMap& tensors, nlohmann::json& state) const override;
   void load_state(const TensorMap& tensors, const nlohmann::json& state,
                   const std::string& source) override;

@@ -127,6 +127,15 @@ int OffPolicyLoop::train_phase(int collected) {
   return n;
 }
 
+void OffPolicyLoop::check_finite() const {
+  const std::string what = agent_.non_finite();
+  if (!what.empty())
+    throw TrainingDiverged(fmt::format(
+        "{} diverged at env step {} (update {}): {} not finite; training stopped before saving "
+        "that state (lower the learning rate)",
+        agent_.algo(), env_steps_, agent_.updates(), what));
+}
+
 EvalResult OffPolicyLoop::evaluate_now() {
   EvalResult r = evaluate(
       eval_env_, [&](const Vec& obs) { return agent_.act(obs); }, config_.eval_episodes,
@@ -153,6 +162,7 @@ bool OffPolicyLoop::run(int64_t stop_at) {
     // A phase may overshoot total_steps (SB3 collects whole train_freq phases the same way).
     for (int k = 0; k < config_.train_freq; ++k) collect_step();
     const int n = train_phase(config_.train_freq);
+    if (n > 0) check_finite();
     // Evaluate before the observers run: a checkpoint written in after_phase then already holds
     // this phase's evaluation, so a resumed run evaluates at the same steps as an unbroken one.
     maybe_evaluate(false);

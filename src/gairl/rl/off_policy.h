@@ -87,6 +87,9 @@ class OffPolicyAgent {
   // call (NaN where no update ran).
   virtual std::vector<std::string> stat_names() const = 0;
   virtual std::vector<double> take_stats() = 0;
+  // The first quantity that is not finite after the updates since take_stats() (a loss by its
+  // stat name, or a network's weights), "" when all are: the loop stops a diverged learner.
+  virtual std::string non_finite() const { return ""; }
   // Everything an update depends on (networks, targets, optimiser moments, counters, schedules).
   virtual void save_state(TensorMap& tensors, nlohmann::json& state) const = 0;
   virtual void load_state(const TensorMap& tensors, const nlohmann::json& state,
@@ -155,6 +158,9 @@ class OffPolicyLoop {
   void begin(uint64_t env_seed);
   // Runs phases until total_steps (or, when stop_at >= 0, until at least stop_at steps), or until
   // an observer requests a stop. Returns whether total_steps was reached. May be called again.
+  // TrainingDiverged (naming the algorithm, the env step and the quantity) when the agent's
+  // losses or weights are not finite after a phase's updates, before that phase is evaluated or
+  // shown to the observers (so no checkpoint or policy of the diverged state is written).
   bool run(int64_t stop_at = -1);
   void request_stop() { stop_requested_ = true; }
   bool finished() const { return env_steps_ >= config_.total_steps; }
@@ -189,6 +195,7 @@ class OffPolicyLoop {
   void start_episode();
   void collect_step();
   int train_phase(int collected);
+  void check_finite() const;
   void maybe_evaluate(bool force);
   Action random_action();
 

@@ -178,6 +178,15 @@ std::vector<double> Td3::take_stats() {
   return s;
 }
 
+std::string Td3::non_finite() const {
+  if (!std::isfinite(q1_loss_sum_)) return "losses/critic1_loss is";
+  if (!std::isfinite(q2_loss_sum_)) return "losses/critic2_loss is";
+  if (!std::isfinite(actor_loss_sum_)) return "losses/actor_loss is";
+  if (!actor_.params().allFinite()) return "the actor's weights are";
+  if (!q1_.params().allFinite() || !q2_.params().allFinite()) return "the critics' weights are";
+  return "";
+}
+
 void Td3::save_state(TensorMap& t, nlohmann::json& state) const {
   save_net(t, "td3/actor", actor_);
   save_net(t, "td3/actor_target", actor_target_);
