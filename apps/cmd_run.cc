@@ -28,15 +28,8 @@ struct RunArgs {
   int64_t checkpoint_every = 100'000;
 };
 
-void run_gairl_command(const RunArgs& a) {
-  // Everything is checked before any training starts.
-  const GairlRunConfig cfg = load_gairl_config(a.config, a.overrides);
-  const std::filesystem::path dir =
-      a.out.empty() ? default_run_dir(cfg.env, "gairl", static_cast<uint64_t>(cfg.seed))
-                    : std::filesystem::path(a.out);
-  if (a.resume && a.out.empty())
-    throw ConfigError("--resume needs --out DIR, the folder of the run to continue");
-  const RunFolderLock lock(dir);  // one process per run folder (two sweeps over one folder)
+// Everything after the folder lock.
+void run_locked(const RunArgs& a, const GairlRunConfig& cfg, const std::filesystem::path& dir) {
   if (!a.resume && std::filesystem::exists(dir / "feedback.jsonl"))
     throw ConfigError("--out " + dir.string() +
                       ": already holds a run (feedback.jsonl); --resume continues it");
@@ -44,6 +37,7 @@ void run_gairl_command(const RunArgs& a) {
     // A finished run: nothing to do but show its table.
     const nlohmann::json s = read_json_file_or_null(dir / "summary.json");
     if (s.is_object() && s.contains("agents") && s.contains("feedback")) {
+      check_resume_config(cfg, dir);  // as for an unfinished run: the same settings or nothing
       std::printf("%s", format_gairl_table(s).c_str());
       std::printf("run folder %s: finished already, nothing to resume\n", dir.string().c_str());
       return;
@@ -62,6 +56,23 @@ void run_gairl_command(const RunArgs& a) {
               static_cast<long long>(r.summary["feedback"]["positive"].get<int64_t>()),
               static_cast<long long>(r.summary["feedback"]["negative"].get<int64_t>()),
               dir.string().c_str());
+}
+
+void run_gairl_command(const RunArgs& a) {
+  // Everything is checked before any training starts.
+  const GairlRunConfig cfg = load_gairl_config(a.config, a.overrides);
+  const std::filesystem::path dir =
+      a.out.empty() ? default_run_dir(cfg.env, "gairl", static_cast<uint64_t>(cfg.seed))
+                    : std::filesystem::path(a.out);
+  if (a.resume && a.out.empty())
+    throw ConfigError("--resume needs --out DIR, the folder of the run to continue");
+  RunFolderLock lock(dir);  // one process per run folder (two sweeps over one folder)
+  try {
+    run_locked(a, cfg, dir);
+  } catch (...) {
+    lock.release_if_unused();  // a run refused before it wrote anything leaves no folder behind
+    throw;
+  }
 }
 
 const CommandRegistrar kRun(20, [](CLI::App& root) {

@@ -2,17 +2,18 @@
 // processes, or writes a Slurm job-array script for them (experiment/sweep_*.h, slurm.h).
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string>
 
 #include "apps/command.h"
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 #include "gairl/experiment/slurm.h"
 #include "gairl/experiment/sweep_config.h"
 #include "gairl/experiment/sweep_runner.h"
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/pipeline/run_stages.h"
+#include "gairl/rl/run_output.h"
 
 namespace gairl::app {
 namespace {
@@ -63,18 +64,21 @@ void sweep_command(const SweepArgs& a) {
   }
   if (a.dry_run) return dry_run(grid);
   if (!a.slurm.empty()) {
-    fs::create_directories(grid.out);
-    {
-      std::ofstream m(grid.out / ("sweep-" + grid.name + ".json"));
-      m << grid.meta.dump(2) << '\n';
-    }
+    // The script first: when it cannot be written, nothing is (no sweep folder, no sweep-*.json).
     const std::string text =
         slurm_script(grid, cfg.settings.slurm, self_executable(), fs::current_path());
-    std::ofstream f(a.slurm);
-    f << text;
-    if (!f) throw IoError(a.slurm + ": cannot be written");
-    f.close();
-    fs::permissions(a.slurm, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+    write_file_atomic(a.slurm, text);
+    std::error_code ec;
+    fs::permissions(a.slurm, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add,
+                    ec);
+    try {
+      if (ec) throw IoError(a.slurm + ": cannot be made executable (" + ec.message() + ")");
+      ensure_dir(grid.out);
+      write_file_atomic(grid.out / ("sweep-" + grid.name + ".json"), grid.meta.dump(2) + "\n");
+    } catch (...) {
+      fs::remove(a.slurm, ec);  // a script for a sweep folder that could not be made
+      throw;
+    }
     std::printf("wrote %s: %zu array tasks into %s; submit with: sbatch %s\n", a.slurm.c_str(),
                 grid.runs.size(), grid.out.string().c_str(), a.slurm.c_str());
     return;

@@ -25,3 +25,19 @@ foreach(layer core nn envs rl imitation feedback pipeline experiment server)
       PROPERTIES TIMEOUT 900)
   endif()
 endforeach()
+
+# The command line (apps/): tests that run the built gairl executable.
+if(GAIRL_APPS)
+  add_executable(gairl_apps_tests ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.cc)
+  target_link_libraries(gairl_apps_tests PRIVATE gairl_pipeline GTest::gtest GTest::gtest_main)
+  target_compile_definitions(gairl_apps_tests PRIVATE GAIRL_EXE="$<TARGET_FILE:gairl>")
+  if(GAIRL_SANITIZE)
+    target_compile_options(gairl_apps_tests PRIVATE -O0)
+  endif()
+  add_dependencies(gairl_apps_tests gairl)
+  add_dependencies(gairl_all_tests gairl_apps_tests)
+  gtest_discover_tests(gairl_apps_tests
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 900)
+endif()

@@ -335,6 +335,18 @@ TEST_F(ReportTest, BadInput) {
   EXPECT_THROW(builtin_reference("Pong-v5"), ConfigError);
   EXPECT_EQ(paper_label("Hopper-v4", "suboptimal"), "HP");
   EXPECT_EQ(builtin_reference("MountainCar-v0").low, -200);
+  // A report folder that cannot be made: IoError naming it (was std::filesystem_error, which
+  // the command line called an internal error).
+  write_file(dir_ / "a-file", "x");
+  try {
+    write_report({}, dir_ / "a-file" / "report");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(
+                  (dir_ / "a-file" / "report").string() + ": cannot create the report folder (", 0),
+              0u)
+        << e.what();
+  }
 }
 
 }  // namespace

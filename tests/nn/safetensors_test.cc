@@ -7,11 +7,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "gairl/core/error.h"
 
@@ -120,7 +123,19 @@ TEST_F(SafetensorsTest, NamedTensorsRoundTripExactly) {
   EXPECT_EQ(c.metadata, m);
   EXPECT_EQ(c.tensors.at("a.f64").to_f64()[1], -1e300);
   EXPECT_EQ(c.tensors.at("m.step").to_i64()[0], -7);
-  EXPECT_FALSE(fs::exists(dir_ / "sub" / "mixed.safetensors.tmp"));
+  // Written through a temporary file (core/json_file.h's write_file_atomic), none left behind,
+  // also when the write fails.
+  auto entries = [&] {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_ / "sub"))
+      names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  EXPECT_EQ(entries(), std::vector<std::string>{"mixed.safetensors"});
+  fs::create_directories(dir_ / "sub" / "blocked.safetensors");  // a folder in the way
+  EXPECT_THROW(write_safetensors(dir_ / "sub" / "blocked.safetensors", t, m), IoError);
+  EXPECT_EQ(entries(), (std::vector<std::string>{"blocked.safetensors", "mixed.safetensors"}));
 }
 
 TEST_F(SafetensorsTest, GoldenFilesAreByteExact) {

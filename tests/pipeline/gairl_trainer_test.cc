@@ -76,6 +76,25 @@ TEST(GairlTrainer, ReplayFromTheFeedbackLogGivesTheSameHAndNumbers) {
   fs::remove_all(b);
 }
 
+TEST(GairlTrainer, ARunRefusedAfterItsConfigLoadedWritesNothing) {
+  // A replay log that exists (so the config loads) but is not a feedback log: found while the
+  // run is set up, before the run folder is written to.
+  const fs::path dir = fresh_dir("late_refusal"), log = fresh_dir("late_refusal.jsonl");
+  std::ofstream(log) << "not a feedback log\n";
+  std::vector<std::string> sets = tiny();
+  sets.push_back("feedback.source=replay");
+  sets.push_back("feedback.replay_log=\"" + log.string() + "\"");
+  const GairlRunConfig c = load_gairl_config({}, sets);
+  GairlRunOptions o;
+  o.out_dir = dir;
+  EXPECT_THROW(run_gairl(c, o), Error);
+  EXPECT_FALSE(fs::exists(dir / "stages")) << "stages/config.json left behind";
+  EXPECT_FALSE(fs::exists(dir / "curves"));
+  EXPECT_FALSE(fs::exists(dir / "feedback.jsonl"));
+  fs::remove(log);
+  fs::remove_all(dir);
+}
+
 // What a sweep's baselines_once rests on: only the GAIRL agent depends on α. Two runs that
 // differ in α alone give BC, GAIL, DQND and DQNH the same numbers; a --gairl-only run trains
 // GAIRL to the same numbers as the full run of its α, and nothing else.

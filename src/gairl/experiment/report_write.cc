@@ -328,7 +328,11 @@ static void remove_stale_figures(const fs::path& out, const ReportFiles& files) 
 }
 
 ReportFiles write_report(const std::vector<GroupAggregate>& groups, const fs::path& out) {
-  fs::create_directories(out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec)
+    throw IoError(
+        fmt::format("{}: cannot create the report folder ({})", out.string(), ec.message()));
   ReportFiles files;
   std::vector<std::pair<std::string, std::string>> figures;  // file, caption
   auto save = [&](const std::string& name, const std::string& svg, const std::string& caption) {

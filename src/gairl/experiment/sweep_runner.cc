@@ -29,13 +29,7 @@ namespace {
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 void write_json(const fs::path& path, const nlohmann::json& j) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << j.dump(2) << '\n';
-    if (!f) throw IoError(fmt::format("{}: cannot be written", tmp.string()));
-  }
-  fs::rename(tmp, path);  // atomic: a reader never sees half a file
+  write_file_atomic(path, j.dump(2) + "\n");  // a reader never sees half a file
 }
 
 // fork + exec with stdout/stderr to `log_path`. The child gets SIGKILL when the sweep dies, so a

@@ -19,6 +19,7 @@
 #include <system_error>
 
 #include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 
 namespace gairl {
 namespace {
@@ -263,20 +264,7 @@ void write_safetensors(const std::filesystem::path& path, const TensorMap& tenso
   if (ec)
     throw IoError(
         fmt::format("cannot create directory {}: {}", path.parent_path().string(), ec.message()));
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw IoError(fmt::format("cannot write {}: {}", tmp.string(), std::strerror(errno)));
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    f.close();
-    if (!f) throw IoError(fmt::format("cannot write {}: {}", tmp.string(), std::strerror(errno)));
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw IoError(fmt::format("cannot write {}: {}", path.string(), ec.message()));
-  }
+  write_file_atomic(path, bytes);
 }
 
 SafetensorsContent read_safetensors(const std::filesystem::path& path) {

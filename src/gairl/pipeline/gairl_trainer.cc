@@ -65,6 +65,17 @@ std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t se
 
 }  // namespace
 
+void check_resume_config(const GairlRunConfig& c, const fs::path& dir) {
+  const nlohmann::json was =
+      with_defaults(Stages(dir / "stages").load("config"), settings_to_json(GairlRunConfig{}));
+  const nlohmann::json now = settings_to_json(c);
+  if (was != now)
+    throw ConfigError(fmt::format(
+        "--resume {}: the run was started with other settings ('{}' differs); use the same "
+        "config and --set options, or another --out",
+        dir.string(), first_difference(was, now)));
+}
+
 GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   const auto t_run = std::chrono::steady_clock::now();
   auto log = o.log;
@@ -89,30 +100,15 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     throw ConfigError(
         fmt::format("--resume {}: a live session's run (a person's feedback cannot be given again)",
                     o.out_dir.string()));
+  // Everything that can be checked is checked before the run folder is written to.
   const bool resuming = o.resume && stages.done("part1");
-  if (resuming) {
-    const nlohmann::json was =
-        with_defaults(stages.load("config"), settings_to_json(GairlRunConfig{}));
-    if (was != config_json)
-      throw ConfigError(fmt::format(
-          "--resume {}: the run was started with other settings ('{}' differs); use the same "
-          "config and --set options, or another --out",
-          o.out_dir.string(), first_difference(was, config_json)));
-    say(fmt::format("gairl run: resuming {} (Part 1 is computed again; finished agents are kept)",
-                    o.out_dir.string()));
-  } else {
-    if (o.resume) {
-      fs::remove(log_path);
-      fs::remove_all(stages.dir());
-    } else if (fs::exists(log_path)) {
-      throw ConfigError(fmt::format(
-          "{}: already holds a run (feedback.jsonl); --resume continues it", o.out_dir.string()));
-    }
-    stages.save("config", config_json);
-  }
+  if (resuming)
+    check_resume_config(c, o.out_dir);
+  else if (!o.resume && fs::exists(log_path))
+    throw ConfigError(fmt::format("{}: already holds a run (feedback.jsonl); --resume continues it",
+                                  o.out_dir.string()));
   auto stage_done = [&](const std::string& name) { return resuming && stages.done(name); };
   nlohmann::json resumed = nlohmann::json::array();  // stages taken from the earlier attempt
-  fs::create_directories(o.out_dir / "curves");
 
   // ---- demonstrations ----
   std::unique_ptr<Env> probe = make_env(c.env);
@@ -143,6 +139,7 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   header.env = c.env;
   header.scale = scale;
   header.meta = {{"seed", c.seed}, {"source", c.feedback.source}};
+  Gail gail(make_env(c.env), expert, c.gail, child_seed(seed, 4));
   std::unique_ptr<FeedbackLog> flog;
   nlohmann::json part1_record;
   // The GAIRL agent checkpoints inside Part 2 too when its feedback source can be saved (the
@@ -152,8 +149,24 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
       stages.dir(), "gairl", source.checkpointable() ? o.checkpoint_every : 0, o.stop_after);
   std::optional<LoadedAgentCheckpoint> gairl_from;
   if (!resuming) {
-    flog = FeedbackLog::create(log_path, header);
+    // A fresh run whose files cannot all be made leaves none of them behind.
+    try {
+      if (o.resume) {  // killed before Part 1 finished: start afresh
+        fs::remove(log_path);
+        fs::remove_all(stages.dir());
+      }
+      stages.save("config", config_json);
+      fs::create_directories(o.out_dir / "curves");
+      flog = FeedbackLog::create(log_path, header);
+    } catch (...) {  // (FeedbackLog::create makes its file whole or not at all)
+      std::error_code ec;
+      fs::remove_all(stages.dir(), ec);
+      fs::remove(o.out_dir / "curves", ec);  // only when empty
+      throw;
+    }
   } else {
+    say(fmt::format("gairl run: resuming {} (Part 1 is computed again; finished agents are kept)",
+                    o.out_dir.string()));
     part1_record = stages.load("part1");
     if (!stage_done("gairl")) {
       // The GAIRL agent's Part 2 runs again, from its checkpoint if it has one: the log goes
@@ -182,7 +195,6 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
 
   // ---- Part 1: GAIL with feedback, TRPO on c_gail + α₁·H ----
   const auto t1 = std::chrono::steady_clock::now();
-  Gail gail(make_env(c.env), expert, c.gail, child_seed(seed, 4));
   HumanRewardModel h_live(h);
   GairlReward part1_reward(gail.c_gail(), h_live, c.alpha1);
   gail.set_policy_reward(&part1_reward);

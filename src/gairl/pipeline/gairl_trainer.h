@@ -234,6 +234,11 @@ struct GairlRunResult {
 // DIR/stages/ (what --resume continues from) and DIR/policies/gairl.
 GairlRunResult run_gairl(const GairlRunConfig& config, const GairlRunOptions& options);
 
+// What --resume checks, finished run or not: ConfigError naming the first differing key unless
+// `config` is the configuration the run in `dir` was started with (DIR/stages/config.json, keys
+// added since taking their defaults); IoError when that record is missing or malformed.
+void check_resume_config(const GairlRunConfig& config, const std::filesystem::path& dir);
+
 // The simulated trainer of `config.feedback` for `config.env`, judging with the expert of
 // [feedback] expert (the optimal demonstrator by default); ConfigError/IoError naming the
 // folder when it is missing. Used by run_gairl and by `gairl serve --simulated`.

@@ -221,6 +221,18 @@ TrainResult train(const TrainRequest& req) {
     doc.set_all(req.overrides);
   }
   const OffPolicyRunConfig<Agent> cfg = resolve<Agent>(resuming ? TrainRequest{} : req, doc);
+
+  // Everything the settings can make fail, before the run folder is written to.
+  std::unique_ptr<Env> env = make_env(cfg.env);
+  std::unique_ptr<Env> eval_env = make_env(cfg.env);
+  Rng rng(static_cast<uint64_t>(cfg.seed));
+  Learner agent(cfg.agent, env->observation_space(), env->action_space(), cfg.env, rng);
+  // Never more slots than the run can fill (a 10^6 default need not be allocated for 10^5 steps).
+  const int64_t fill = cfg.loop.total_steps + cfg.loop.train_freq;
+  ReplayBuffer buffer(static_cast<int>(std::min<int64_t>(cfg.agent.buffer_size, fill)),
+                      env->observation_space().flat_dim(), env->action_space().flat_dim());
+  EnvReward reward;
+  OffPolicyLoop loop(cfg.loop, agent, *env, *eval_env, reward, buffer, rng);
   if (!resuming) {
     dir = req.out_dir.empty() ? default_run_dir(cfg.env, cfg.algo, cfg.seed) : req.out_dir;
     if (fs::exists(checkpoint_path(dir)))
@@ -233,17 +245,6 @@ TrainResult train(const TrainRequest& req) {
                       "# Resolved configuration of this run (gairl train); --resume reads it.\n" +
                           settings_to_toml(cfg));
   }
-
-  std::unique_ptr<Env> env = make_env(cfg.env);
-  std::unique_ptr<Env> eval_env = make_env(cfg.env);
-  Rng rng(static_cast<uint64_t>(cfg.seed));
-  Learner agent(cfg.agent, env->observation_space(), env->action_space(), cfg.env, rng);
-  // Never more slots than the run can fill (a 10^6 default need not be allocated for 10^5 steps).
-  const int64_t fill = cfg.loop.total_steps + cfg.loop.train_freq;
-  ReplayBuffer buffer(static_cast<int>(std::min<int64_t>(cfg.agent.buffer_size, fill)),
-                      env->observation_space().flat_dim(), env->action_space().flat_dim());
-  EnvReward reward;
-  OffPolicyLoop loop(cfg.loop, agent, *env, *eval_env, reward, buffer, rng);
 
   const nlohmann::json config_json = settings_to_json(cfg);
   std::unique_ptr<RunRecorder> rec;

@@ -37,7 +37,9 @@ void ensure_dir(const fs::path& dir) {
   if (ec) throw IoError(fmt::format("{}: cannot create folder ({})", dir.string(), ec.message()));
 }
 
-RunFolderLock::RunFolderLock(const fs::path& dir) {
+RunFolderLock::RunFolderLock(const fs::path& dir) : dir_(dir) {
+  std::error_code ec;
+  made_dir_ = !fs::exists(dir, ec);
   ensure_dir(dir);
   const fs::path file = dir / "run.lock";
   fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -58,6 +60,17 @@ RunFolderLock::RunFolderLock(const fs::path& dir) {
 
 RunFolderLock::~RunFolderLock() {
   if (fd_ >= 0) ::close(fd_);  // closing the only descriptor releases the flock
+}
+
+void RunFolderLock::release_if_unused() {
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir_, ec))
+    if (e.path().filename() != "run.lock") return;
+  if (ec || fd_ < 0) return;
+  fs::remove(dir_ / "run.lock", ec);  // while still held: no other process can take it meanwhile
+  ::close(fd_);
+  fd_ = -1;
+  if (made_dir_) fs::remove(dir_, ec);  // only when empty
 }
 
 nlohmann::json RunSummary::to_json() const {

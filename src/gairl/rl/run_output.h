@@ -35,10 +35,16 @@ class RunFolderLock {
  public:
   explicit RunFolderLock(const std::filesystem::path& dir);
   ~RunFolderLock();
+  // For a command that failed before writing anything: when the folder holds nothing but the
+  // lock file, releases the lock, removes the lock file and, if the lock made the folder, the
+  // folder. Otherwise (something was written) it keeps everything.
+  void release_if_unused();
   RunFolderLock(const RunFolderLock&) = delete;
   RunFolderLock& operator=(const RunFolderLock&) = delete;
 
  private:
+  std::filesystem::path dir_;
+  bool made_dir_ = false;
   int fd_ = -1;
 };
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "gairl/core/json_file.h"  // write_file_atomic, which the tensor files use
 #include "gairl/nn/tensor.h"
 
 namespace gairl {
@@ -29,9 +30,6 @@ void save_state_file(const std::filesystem::path& file, const TensorMap& tensors
 std::pair<TensorMap, nlohmann::json> load_state_file(const std::filesystem::path& file);
 // The "gairl_state" object alone, from the file's header (the tensors are not read).
 nlohmann::json load_state_only(const std::filesystem::path& file);
-
-// Writes `text` to `file` through a temporary file and a rename (IoError naming the file).
-void write_file_atomic(const std::filesystem::path& file, const std::string& text);
 
 // Cuts an append-only file (a log, a curve, monitor.csv) back to `bytes`, its length when a
 // checkpoint was taken. IoError naming the file when it is missing, shorter than that, or cannot
