@@ -1,5 +1,6 @@
 // Reading a JSON file: strictly (the file must exist and parse; the error names it) or leniently
-// (a run folder's record that may be missing or half written while a run is going on).
+// (a run folder's record that may be missing or half written while a run is going on); and the
+// program's one way to write a file whole or not at all.
 #pragma once
 
 #include <filesystem>
@@ -31,5 +32,10 @@ nlohmann::json parse_json_text(std::string_view text, int max_depth = kMaxJsonDe
 // The value as JSON text for an error message, cut to about `max_chars` (with "…") and never
 // recursing: safe on any value, however deep or large.
 std::string json_excerpt(const nlohmann::json& value, size_t max_chars = 60);
+
+// Writes `bytes` to `file` through a temporary file beside it (FILE.tmp<pid>) and a rename, so a
+// reader sees the old file or the new one, never half of one. On any failure the temporary file
+// is removed and IoError names `file` and the reason; an existing `file` is left as it was.
+void write_file_atomic(const std::filesystem::path& file, std::string_view bytes);
 
 }  // namespace gairl

@@ -97,27 +97,17 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     throw ConfigError(
         fmt::format("--resume {}: a live session's run (a person's feedback cannot be given again)",
                     o.out_dir.string()));
+  // Everything that can be checked is checked before the run folder is written to.
   if (o.continue_live && o.source == nullptr)
     throw InvalidState("run_gairl: continue_live needs the live page's feedback source");
-  if (o.continue_live) check_resumed_settings(o.out_dir, c, "--resume " + o.out_dir.string());
   const bool resuming = o.resume && stages.done("part1");
-  if (resuming) {
+  if (o.continue_live || resuming)
     check_resumed_settings(o.out_dir, c, "--resume " + o.out_dir.string());
-    say(fmt::format("gairl run: resuming {} (Part 1 is computed again; finished agents are kept)",
-                    o.out_dir.string()));
-  } else {
-    if (o.resume) {
-      fs::remove(log_path);
-      fs::remove_all(stages.dir());
-    } else if (fs::exists(log_path) && !o.continue_live) {
-      throw ConfigError(fmt::format(
-          "{}: already holds a run (feedback.jsonl); --resume continues it", o.out_dir.string()));
-    }
-    stages.save("config", config_json);
-  }
+  else if (!o.resume && fs::exists(log_path))
+    throw ConfigError(fmt::format("{}: already holds a run (feedback.jsonl); --resume continues it",
+                                  o.out_dir.string()));
   auto stage_done = [&](const std::string& name) { return resuming && stages.done(name); };
   nlohmann::json resumed = nlohmann::json::array();  // stages taken from the earlier attempt
-  fs::create_directories(o.out_dir / "curves");
 
   // ---- demonstrations ----
   std::unique_ptr<Env> probe = make_env(c.env);
@@ -149,6 +139,7 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   header.env = c.env;
   header.scale = scale;
   header.meta = {{"seed", c.seed}, {"source", c.feedback.source}};
+  Gail gail(make_env(c.env), expert, c.gail, child_seed(seed, 4));
   std::unique_ptr<FeedbackLog> flog;
   nlohmann::json part1_record;
   // The GAIRL agent checkpoints inside Part 2 too when its feedback source can be saved (the
@@ -158,6 +149,8 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
       stages.dir(), "gairl", source.checkpointable() ? o.checkpoint_every : 0, o.stop_after);
   std::optional<LoadedAgentCheckpoint> gairl_from;
   if (o.continue_live && fs::exists(log_path)) {
+    stages.save("config", config_json);
+    fs::create_directories(o.out_dir / "curves");
     LoadedFeedbackLog was;
     flog = FeedbackLog::reopen(log_path, &was);
     if (was.header.env != c.env)
@@ -165,8 +158,24 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
                                 was.header.env, c.env));
     flog->expect_again(std::move(was.events));
   } else if (!resuming) {
-    flog = FeedbackLog::create(log_path, header);
+    // A fresh run whose files cannot all be made leaves none of them behind.
+    try {
+      if (o.resume) {  // killed before Part 1 finished: start afresh
+        fs::remove(log_path);
+        fs::remove_all(stages.dir());
+      }
+      stages.save("config", config_json);
+      fs::create_directories(o.out_dir / "curves");
+      flog = FeedbackLog::create(log_path, header);
+    } catch (...) {  // (FeedbackLog::create makes its file whole or not at all)
+      std::error_code ec;
+      fs::remove_all(stages.dir(), ec);
+      fs::remove(o.out_dir / "curves", ec);  // only when empty
+      throw;
+    }
   } else {
+    say(fmt::format("gairl run: resuming {} (Part 1 is computed again; finished agents are kept)",
+                    o.out_dir.string()));
     part1_record = stages.load("part1");
     if (!stage_done("gairl")) {
       // The GAIRL agent's Part 2 runs again, from its checkpoint if it has one: the log goes
@@ -195,7 +204,6 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
 
   // ---- Part 1: GAIL with feedback, TRPO on c_gail + α₁·H ----
   const auto t1 = std::chrono::steady_clock::now();
-  Gail gail(make_env(c.env), expert, c.gail, child_seed(seed, 4));
   HumanRewardModel h_live(h);
   GairlReward part1_reward(gail.c_gail(), h_live, c.alpha1);
   gail.set_policy_reward(&part1_reward);
