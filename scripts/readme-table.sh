@@ -17,12 +17,13 @@ grep -q '<!-- make-run-table begin' README.md && grep -q '<!-- make-run-table en
   { echo "readme-table: README.md lacks the make-run-table markers" >&2; exit 1; }
 work=$(mktemp -d -t gairl-readme.XXXXXX)
 trap 'rm -rf "$work"' EXIT
+# The commit the binary is taken to be built from: HEAD when the run starts.
+commit=$(git rev-parse --short HEAD)
+[ -z "$(git status --porcelain -- src apps CMakeLists.txt)" ] || commit="$commit + local changes"
+cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)
 start=$(date +%s)
 "$gairl" run --out "$work/run" > "$work/stdout.txt"
 minutes=$(( ($(date +%s) - start + 30) / 60 ))
-cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)
-commit=$(git rev-parse --short HEAD)
-[ -z "$(git status --porcelain -- src apps CMakeLists.txt)" ] || commit="$commit + local changes"
 {
   echo "Measured by \`scripts/readme-table.sh\` (commit $commit, $(nproc) cores of an $cpu,"
   echo "about $minutes min; mean ± std of the true return over 100 evaluation episodes):"

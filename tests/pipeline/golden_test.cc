@@ -47,7 +47,10 @@ TEST(Golden, ATinyRunGivesThePinnedNumbers) {
   fs::remove_all(out);
   const fs::path file = fs::path(GAIRL_TEST_DATA_DIR) / "golden" / "tiny-run.json";
   if (std::getenv("GAIRL_UPDATE_GOLDEN")) {
-    std::ofstream(file) << got.dump(1) << "\n";
+    fs::create_directories(file.parent_path());
+    std::ofstream f(file);
+    f << got.dump(1) << "\n";
+    ASSERT_TRUE(f.flush()) << "cannot write " << file;
     GTEST_SKIP() << "wrote " << file;
   }
   const json want = read_json_file(file);
