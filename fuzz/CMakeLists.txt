@@ -37,7 +37,8 @@ add_link_options(-fsanitize=fuzzer,address,undefined -fno-sanitize=vptr)
 set(src ${GAIRL_ROOT}/src/gairl)
 add_library(gairl_fuzz_code STATIC
   ${src}/core/json_file.cc ${src}/core/settings.cc ${src}/core/config_file.cc
-  ${src}/core/space.cc ${src}/core/rng.cc
+  ${src}/core/space.cc ${src}/core/rng.cc ${src}/core/sha256.cc ${src}/core/setting_limits.cc
+  ${src}/core/paths.cc
   ${src}/nn/safetensors.cc ${src}/nn/tensor.cc ${src}/nn/mlp.cc ${src}/nn/activation.cc
   ${src}/nn/init.cc
   ${src}/feedback/feedback_log.cc ${src}/feedback/feedback_event.cc ${src}/feedback/credit.cc
@@ -46,6 +47,9 @@ add_library(gairl_fuzz_code STATIC
   ${src}/envs/scene.cc
   ${src}/server/web_feedback.cc ${src}/server/live_session.cc)
 target_include_directories(gairl_fuzz_code PUBLIC ${GAIRL_ROOT}/src)
+# core/paths.cc finds shipped data beside the sources (dataset_metadata checks their digests).
+target_compile_definitions(gairl_fuzz_code PRIVATE GAIRL_SOURCE_DIR="${GAIRL_ROOT}"
+                           GAIRL_INSTALL_DATADIR="${CMAKE_INSTALL_PREFIX}/share/gairl")
 # Most of the build's time is the headers and their template instantiations, compiled again in
 # every source (at -O0 the build was only 16 % shorter than at -O1): the library's sources are
 # compiled in unity batches of 10 (CPU 229 s → 163 s on the loaded 2-core machine; names at file

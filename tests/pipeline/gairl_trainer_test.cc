@@ -114,23 +114,27 @@ TEST(GairlTrainer, ReplayOfALogTheRunNeverReachesFails) {
   }
   fs::remove_all(dir);
   fs::remove_all(logs);
+}
 
 TEST(GairlTrainer, ARunRefusedAfterItsConfigLoadedWritesNothing) {
-  // A replay log that exists (so the config loads) but is not a feedback log: found while the
-  // run is set up, before the run folder is written to.
+  // A replay log that is not a feedback log is refused with the config, before any folder.
   const fs::path dir = fresh_dir("late_refusal"), log = fresh_dir("late_refusal.jsonl");
   std::ofstream(log) << "not a feedback log\n";
   std::vector<std::string> sets = tiny();
   sets.push_back("feedback.source=replay");
   sets.push_back("feedback.replay_log=\"" + log.string() + "\"");
-  const GairlRunConfig c = load_gairl_config({}, sets);
+  EXPECT_THROW(load_gairl_config({}, sets), ConfigError);
+  fs::remove(log);
+  // A run folder that cannot be set up whole (a file where curves/ goes) is left as it was:
+  // the config record written before the failure is removed again, the user's file is kept.
+  fs::create_directories(dir);
+  std::ofstream(dir / "curves") << "mine\n";
   GairlRunOptions o;
   o.out_dir = dir;
-  EXPECT_THROW(run_gairl(c, o), Error);
+  EXPECT_THROW(run_gairl(load_gairl_config({}, tiny()), o), std::exception);
   EXPECT_FALSE(fs::exists(dir / "stages")) << "stages/config.json left behind";
-  EXPECT_FALSE(fs::exists(dir / "curves"));
+  EXPECT_TRUE(fs::is_regular_file(dir / "curves"));
   EXPECT_FALSE(fs::exists(dir / "feedback.jsonl"));
-  fs::remove(log);
   fs::remove_all(dir);
 }
 

@@ -170,7 +170,8 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     } catch (...) {  // (FeedbackLog::create makes its file whole or not at all)
       std::error_code ec;
       fs::remove_all(stages.dir(), ec);
-      fs::remove(o.out_dir / "curves", ec);  // only when empty
+      if (fs::is_directory(o.out_dir / "curves", ec))
+        fs::remove(o.out_dir / "curves", ec);  // only when empty
       throw;
     }
   } else {
