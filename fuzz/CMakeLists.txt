@@ -43,6 +43,7 @@ add_library(gairl_fuzz_code STATIC
   ${src}/nn/init.cc
   ${src}/feedback/feedback_log.cc ${src}/feedback/feedback_event.cc ${src}/feedback/credit.cc
   ${src}/feedback/simulated_trainer.cc ${src}/feedback/outcome.cc ${src}/feedback/oracle.cc
+  ${src}/feedback/feedback_replay.cc
   ${src}/imitation/dataset_metadata.cc ${src}/imitation/dataset.cc ${src}/imitation/hdf5_io.cc
   ${src}/envs/scene.cc
   ${src}/server/web_feedback.cc ${src}/server/live_session.cc)
