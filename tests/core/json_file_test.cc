@@ -94,6 +94,7 @@ TEST(JsonText, ExcerptIsShortAndSafeOnAnyValue) {
   const std::string cut = json_excerpt(nlohmann::json(accents), 10);
   EXPECT_EQ(cut, "\"éééé…");
   EXPECT_NO_THROW(nlohmann::json(cut).dump());
+}
 
 std::set<std::string> names_in(const fs::path& dir) {
   std::set<std::string> names;
