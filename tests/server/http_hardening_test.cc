@@ -107,10 +107,10 @@ TEST_F(HttpHardeningTest, DeeplyNestedJsonIs400AndTheServerLives) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 400);
   EXPECT_NE(r->body.find("nested more than 16 levels deep"), std::string::npos) << r->body;
-  // A value within the depth is named by its kind, never printed back.
+  // A value within the depth is quoted back only as core's bounded, non-recursive excerpt.
   r = post("/api/feedback", R"({"value":[[[[[[1]]]]]],"step_id":1,"client_time":1.0})");
   EXPECT_EQ(r->status, 400);
-  EXPECT_NE(r->body.find("(got an array)"), std::string::npos) << r->body;
+  EXPECT_NE(r->body.find("(got [[[[[[1]]]]]])"), std::string::npos) << r->body;
   EXPECT_TRUE(alive());
   EXPECT_EQ(logged(), 0u);
 }
