@@ -93,14 +93,17 @@ fuzz: fuzz-build
 # ThreadSanitizer. Only the layers whose objects those threads share (feedback, server) and the
 # tests are compiled, with -fsanitize=thread -O1 -g1; the other layers' libraries are linked from
 # the Release build (GAIRL_REUSE_LAYERS, CMakeLists.txt): compiling them again would cost minutes,
-# and their code runs on one thread at a time. Halts at the first report.
+# and their code runs on one thread at a time. Halts at the first report. Asio's "fenced blocks"
+# (a std::atomic_thread_fence around each handler call) are turned off: GCC refuses the fence under
+# -fsanitize=thread (-Werror=tsan) and TSan would not model it anyway; the hand-off they guard is
+# already ordered by the scheduler's mutex, which TSan does see.
 TSAN_REUSED := core;nn;envs;rl;imitation;pipeline;experiment
 TSAN_FROM := build/$(BUILD)
 test-tsan: deps
 	@cmake -S . -B $(TSAN_FROM) -DCMAKE_BUILD_TYPE=$(BUILD) -DGAIRL_SANITIZE=OFF >/dev/null
 	@cmake --build $(TSAN_FROM) -j $(JOBS) --target gairl_experiment
 	@cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DGAIRL_APPS=OFF -DGAIRL_BENCH=OFF \
-	  -DCMAKE_CXX_FLAGS="-O1 -g1 -fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
+	  -DCMAKE_CXX_FLAGS="-O1 -g1 -fsanitize=thread -DBOOST_ASIO_DISABLE_FENCED_BLOCK" -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
 	  -DGAIRL_REUSE_DIR=$(abspath $(TSAN_FROM)) -DGAIRL_REUSE_LAYERS="$(TSAN_REUSED)" >/dev/null
 	@cmake --build $(TSAN_DIR) -j $(JOBS) --target gairl_server_tests
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
