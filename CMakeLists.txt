@@ -29,8 +29,10 @@ if(GAIRL_UNITY)
 endif()
 
 add_compile_options(-Wall -Wextra)
-# GCC 12 reports false maybe-uninitialized warnings inside Eigen's vectorised reductions when
-# inlined into our code (-march=native with AVX-512); they are not actionable here.
+# GCC 12 reports false (maybe-)uninitialized warnings inside its own vector intrinsics when
+# Eigen's vectorised code is inlined into ours (GCC bug 105593; AVX-512's `__m512 __Y = __Y;`
+# under -march=native): not actionable here. This is the one place that says so; no source file
+# repeats it. -Wuninitialized itself stays on in the portable build, which does not trigger it.
 add_compile_options(-Wno-maybe-uninitialized)
 # GCC 12's -Wrestrict misfires on std::string assignment and concatenation once enough is inlined
 # (GCC bug 105329, fixed in 13): the unity build's -O3 triggers it inside libstdc++'s
@@ -66,7 +68,7 @@ option(GAIRL_NATIVE "Optimise for the build machine's CPU (-march=native; CPU-de
 set(GAIRL_ARCH "x86-64-v3" CACHE STRING "-march= of the portable build (empty: the compiler's default)")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   if(GAIRL_NATIVE)
-    add_compile_options(-march=native)
+    add_compile_options(-march=native -Wno-uninitialized)  # bug 105593, see above
   elseif(GAIRL_ARCH)
     add_compile_options(-march=${GAIRL_ARCH})
     add_compile_definitions(GAIRL_FIXED_CODEGEN=1)  # tests/pipeline/golden_test.cc checks it

@@ -3,8 +3,6 @@
 // and 256, with GFLOP/s and the ratio to the float32 GEMM peak (Eigen 100×100 by 100×256) that
 // BM_GemmPeak measures first in the same run. FLOP counts: see gairl/nn/bench_cases.h.
 // Targets: forward ≤ 3 µs; train step at batch 256 ≥ 60 % of the GEMM peak.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 + Eigen AVX-512 (bug 105593)
-#pragma GCC diagnostic ignored "-Wuninitialized"
 #include <benchmark/benchmark.h>
 
 #include <chrono>

@@ -1,6 +1,5 @@
 // Every shipped policy folder and demonstration dataset records the SHA-256 of each of its files
 // (scripts/write-digests.sh), and loads with them checked.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include <gtest/gtest.h>
 
 #include <filesystem>

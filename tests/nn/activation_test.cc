@@ -1,6 +1,4 @@
 // Activation functions: values, names and finite-difference checks of their backward passes.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 + Eigen AVX-512 (bug 105593)
-#pragma GCC diagnostic ignored "-Wuninitialized"
 #include "gairl/nn/activation.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,5 @@
 // Losses and distribution terms: values against hand-computed numbers, finite-difference checks
 // of every gradient in double precision, numerical stability, and shape errors.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 + Eigen AVX-512 (bug 105593)
-#pragma GCC diagnostic ignored "-Wuninitialized"
 #include "gairl/nn/losses.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,5 @@
 // End-to-end check of forward, MSE, backward and Adam together: the paper's 2×100 tanh network
 // fits a smooth 2-D function, and the same seed gives bitwise-identical weights.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 + Eigen AVX-512 (bug 105593)
-#pragma GCC diagnostic ignored "-Wuninitialized"
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,7 +1,5 @@
 // Mlp: layout, initialisers, forward passes, and finite-difference checks of backward and JVP on
 // random shapes (double precision).
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 + Eigen AVX-512 (bug 105593)
-#pragma GCC diagnostic ignored "-Wuninitialized"
 #include "gairl/nn/mlp.h"
 
 #include <gtest/gtest.h>

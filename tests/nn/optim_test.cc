@@ -1,7 +1,5 @@
 // Optimisers against PyTorch's update formulas evaluated by hand in double precision over several
 // steps; state save/load; clipping by global norm; Polyak averaging and hard copies.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 + Eigen AVX-512 (bug 105593)
-#pragma GCC diagnostic ignored "-Wuninitialized"
 #include "gairl/nn/optim.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,5 @@
 // safetensors: byte layout against the format's reference examples and committed golden files,
 // exact round trips, PyTorch naming of Mlp parameters, and an error for every kind of bad file.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 + Eigen AVX-512 (bug 105593)
-#pragma GCC diagnostic ignored "-Wuninitialized"
 #include "gairl/nn/safetensors.h"
 
 #include <gtest/gtest.h>

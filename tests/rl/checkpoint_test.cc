@@ -1,5 +1,4 @@
 // Checkpoint → fresh objects → resume ends with bitwise the same numbers as an uninterrupted run
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 // (DQN on CartPole, TD3 on InvertedDoublePendulum, mid-episode), and the same through
 // `gairl train --resume` with its run folder files.
 #include <gtest/gtest.h>

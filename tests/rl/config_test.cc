@@ -1,5 +1,4 @@
 // Settings of the off-policy trainers: strict TOML (unknown keys, wrong types, out-of-range
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 // values name file and key), --set overrides, the shipped presets and the zoo benchmark file.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,4 @@
 // Evaluation: seeded episodes are reproducible and independent of what ran before; mean and std
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 // are those of the returns.
 #include "gairl/rl/evaluate.h"
 

@@ -1,5 +1,4 @@
 // Learning thresholds (long; skipped under ASan): DQN with rl-baselines3-zoo's CartPole-v1
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 // setting reaches an evaluation mean >= 475 within 50,000 steps; TD3 with the paper's 2×100
 // networks lifts InvertedDoublePendulum-v4 far above a random policy within 20,000 steps.
 #include <gtest/gtest.h>

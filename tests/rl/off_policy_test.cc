@@ -1,5 +1,4 @@
 // The shared loop's semantics: what is stored at episode ends, when updates run, warm-up actions,
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 // reward relabelling, observers, evaluations; and the bootstrap rule of DQN's and TD3's targets
 // (γ·Q(s') after a truncation, none after a termination).
 #include "gairl/rl/off_policy.h"

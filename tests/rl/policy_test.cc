@@ -1,6 +1,5 @@
 // Policy folders: acting for each kind, save/load round trips, and an error for every malformed
 // piece of a folder.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/rl/policy.h"
 
 #include <gtest/gtest.h>

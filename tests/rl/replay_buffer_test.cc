@@ -1,5 +1,4 @@
 // Replay buffer: ring order, sampling range, the terminated/truncated flags and checkpoint tensors.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/rl/replay_buffer.h"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,4 @@
 // Run folder files: the SB3 Monitor format, progress.csv, resuming them, summary.json and the
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 // default folder name.
 #include "gairl/rl/run_output.h"
 

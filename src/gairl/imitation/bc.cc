@@ -1,7 +1,4 @@
 // Behavioural cloning: split, minibatch Adam on the likelihood of the expert's actions, early stop.
-// GCC 12 reports false maybe-uninitialized errors inside its AVX-512 intrinsics when Eigen's
-// vectorised code is inlined (GCC bug 105593); the pragma must precede the Eigen includes.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "gairl/imitation/bc.h"
 
 #include <fmt/format.h>

@@ -1,7 +1,4 @@
 // Discriminator: inputs, the BCE update with entropy bonus, c_gail, accuracies, RewardModel view.
-// GCC 12 reports false maybe-uninitialized errors inside its AVX-512 intrinsics when Eigen's
-// vectorised code is inlined (GCC bug 105593); the pragma must precede the Eigen includes.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "gairl/imitation/discriminator.h"
 
 #include <fmt/format.h>

@@ -1,7 +1,4 @@
 // The GAIL round (Algorithm 1, Part 1 without feedback), Part 1's stopping rule and the agent loop.
-// GCC 12 reports false maybe-uninitialized errors inside its AVX-512 intrinsics when Eigen's
-// vectorised code is inlined (GCC bug 105593); the pragma must precede the Eigen includes.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "gairl/imitation/gail.h"
 
 #include <fmt/format.h>

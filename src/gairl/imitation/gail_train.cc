@@ -1,5 +1,4 @@
 // From a TrainRequest to a finished GAIL or BC run folder.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/imitation/gail_train.h"
 
 #include <fmt/format.h>

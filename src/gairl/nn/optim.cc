@@ -1,8 +1,4 @@
 // Adam, RMSprop and SGD updates (PyTorch's formulas), state save/load, clipping, Polyak averaging.
-// GCC 12 reports false (maybe-)uninitialized errors inside its AVX-512 intrinsics when Eigen's
-// vectorised code is inlined (GCC bug 105593); the pragma must precede the Eigen includes.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
 #include "gairl/nn/optim.h"
 
 #include <fmt/format.h>

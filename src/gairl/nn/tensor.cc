@@ -1,8 +1,4 @@
 // Tensor construction and conversion (byte copies; the host is little-endian, as checked below).
-// GCC 12 reports false (maybe-)uninitialized errors inside its AVX-512 intrinsics when Eigen's
-// vectorised code is inlined (GCC bug 105593); the pragma must precede the Eigen includes.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
 #include "gairl/nn/tensor.h"
 
 #include <fmt/format.h>

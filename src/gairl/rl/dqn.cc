@@ -1,5 +1,4 @@
 // DQN: ε-greedy acting, target-network schedule and the update of Mnih et al. (2015).
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/rl/dqn.h"
 
 #include <fmt/format.h>

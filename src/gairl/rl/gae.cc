@@ -1,7 +1,4 @@
 // GAE over a batch and the value network's Adam regression.
-// GCC 12 reports false maybe-uninitialized errors inside its AVX-512 intrinsics when Eigen's
-// vectorised code is inlined (GCC bug 105593); the pragma must precede the Eigen includes.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "gairl/rl/gae.h"
 
 #include <fmt/format.h>

@@ -1,5 +1,4 @@
 // The shared off-policy loop: collection phases, training phases, evaluations, checkpoint state.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/rl/off_policy.h"
 
 #include <fmt/format.h>

@@ -1,7 +1,5 @@
 // From a TrainRequest to a finished run folder for DQN and TD3: configuration, recording
 // (monitor/progress/evaluations/checkpoints), resuming and the final policy and summary.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
-#pragma GCC diagnostic ignored "-Wrestrict"  // GCC bug 105329: false positive in std::string +
 #include "gairl/rl/off_policy_train.h"
 
 #include <fmt/format.h>

@@ -1,6 +1,5 @@
 // The policy folder: acting with each kind of policy, and policy.json + model.safetensors I/O
 // with a checked error for every malformed piece.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/rl/policy.h"
 
 #include <fmt/format.h>

@@ -1,5 +1,4 @@
 // Ring-buffer storage, uniform sampling and checkpoint tensors of the replay buffer.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/rl/replay_buffer.h"
 
 #include <fmt/format.h>

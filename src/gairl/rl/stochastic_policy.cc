@@ -1,7 +1,4 @@
 // StochasticPolicy: construction, flat parameters, preprocessing and per-step sampling.
-// GCC 12 reports false maybe-uninitialized errors inside its AVX-512 intrinsics when Eigen's
-// vectorised code is inlined (GCC bug 105593); the pragma must precede the Eigen includes.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "gairl/rl/stochastic_policy.h"
 
 #include <fmt/format.h>

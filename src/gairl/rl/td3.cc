@@ -1,5 +1,4 @@
 // TD3: noisy acting, and the update in the order of Fujimoto et al. (2018), Algorithm 1.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/rl/td3.h"
 
 #include <fmt/format.h>

@@ -1,8 +1,5 @@
 // TRPO: batch collection, the natural-gradient step (conjugate gradient on Fisher-vector
 // products, step scaled to max_kl, backtracking line search) and the value fit.
-// GCC 12 reports false maybe-uninitialized errors inside its AVX-512 intrinsics when Eigen's
-// vectorised code is inlined (GCC bug 105593); the pragma must precede the Eigen includes.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "gairl/rl/trpo.h"
 
 #include <fmt/format.h>

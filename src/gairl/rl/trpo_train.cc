@@ -1,5 +1,4 @@
 // From a TrainRequest to a finished TRPO run folder, and the on-policy run recorder.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in Eigen's AVX-512 code
 #include "gairl/rl/trpo_train.h"
 
 #include <fmt/format.h>
