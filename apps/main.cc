@@ -81,7 +81,9 @@ int main(int argc, char** argv) {
     check_subcommand_words(app, argc, argv);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every usage error (a value out of range, a missing or unknown
+    // option, …) exits 2 like gairl's own errors, not with CLI11's per-kind codes (105, 109, …).
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const gairl::Error& e) {
     std::fprintf(stderr, "gairl: error: %s\n", e.what());
     return 2;

@@ -74,9 +74,15 @@ TEST(Cli, AnUnknownCommandIsAnErrorNamingItAndTheKnownOnes) {
   const CliRun g = gairl_cli({"bench", "nosuch", "--help"});
   EXPECT_EQ(g.rc, 2);
   EXPECT_TRUE(has(g.err, "unknown command 'bench nosuch' (known: ")) << g.err;
-  // Known commands still show their help.
+  // Known commands still show their help; the version is no error either.
   EXPECT_EQ(gairl_cli({"run", "--help"}).rc, 0);
   EXPECT_EQ(gairl_cli({"--help"}).rc, 0);
+  EXPECT_EQ(gairl_cli({"--version"}).rc, 0);
+  // CLI11's own refusals are usage errors too: an unknown option, a missing value.
+  const CliRun u = gairl_cli({"run", "--no-such-option"});
+  EXPECT_EQ(u.rc, 2);
+  EXPECT_TRUE(has(u.err, "--no-such-option")) << u.err;
+  EXPECT_EQ(gairl_cli({"run", "--out"}).rc, 2);
 }
 
 TEST(Cli, TrainRefusesNegativeStepsAndSeedsAndAnUnknownEnvWritesNothing) {
@@ -84,7 +90,7 @@ TEST(Cli, TrainRefusesNegativeStepsAndSeedsAndAnUnknownEnvWritesNothing) {
   for (const char* opt : {"--steps", "--seed"}) {
     const CliRun r = gairl_cli(
         {"train", "--algo", "dqn", "--env", "CartPole-v1", opt, "-5", "--out", dir.string(), "-q"});
-    EXPECT_NE(r.rc, 0) << opt;
+    EXPECT_EQ(r.rc, 2) << opt;  // a usage error, as gairl's own (CLI11's own code was 105)
     EXPECT_TRUE(has(r.err, opt) && has(r.err, "-5")) << r.err;
     EXPECT_FALSE(fs::exists(dir)) << opt;
   }
@@ -99,7 +105,7 @@ TEST(Cli, TrainRefusesNegativeStepsAndSeedsAndAnUnknownEnvWritesNothing) {
 TEST(Cli, EvalRefusesAnEndlessNumberOfEpisodes) {
   const CliRun r =
       gairl_cli({"eval", "data/demonstrators/CartPole-v1/optimal", "--episodes", "1000000000"});
-  EXPECT_NE(r.rc, 0);
+  EXPECT_EQ(r.rc, 2);
   EXPECT_TRUE(has(r.err, "--episodes") && has(r.err, "100000")) << r.err;
 }
 

@@ -360,16 +360,45 @@ TEST(Td3, ActorAndTargetsMoveOnlyEveryPolicyDelayUpdates) {
   c.actor.hidden = {8};
   c.critic.hidden = {8};
   c.policy_delay = 2;
+  c.tau = 0.25;  // large, so the Polyak step is far above float rounding
   Rng rng(3);
   Td3 td3(c, Space::box(1, -10.0f, 10.0f), Space::box(1, -2.0f, 2.0f), "WalkBox-v0", rng);
   const TransitionBatch b = bootstrap_batch(1, false);
   const Vec actor0 = td3.actor().params(), critic0 = td3.critic1().params();
+  const Vec t_actor0 = td3.actor_target().params(), t_q10 = td3.critic1_target().params(),
+            t_q20 = td3.critic2_target().params();
+  // Targets start as copies of their networks.
+  EXPECT_EQ(t_actor0, actor0);
+  EXPECT_EQ(t_q10, critic0);
+  EXPECT_EQ(t_q20, Vec(td3.critic2().params()));
+
+  // Update 1 of 2: both critics learn; the actor and all three targets stay.
   td3.update(b, rng);
   EXPECT_EQ(Vec(td3.actor().params()), actor0);
   EXPECT_NE(Vec(td3.critic1().params()), critic0);
+  EXPECT_EQ(Vec(td3.actor_target().params()), t_actor0);
+  EXPECT_EQ(Vec(td3.critic1_target().params()), t_q10);
+  EXPECT_EQ(Vec(td3.critic2_target().params()), t_q20);
+
+  // Update 2: the actor moves, then every target takes one Polyak step towards its network:
+  // θ' ← τ·θ + (1 − τ)·θ' (Fujimoto et al. 2018, Algorithm 1).
   td3.update(b, rng);
   EXPECT_NE(Vec(td3.actor().params()), actor0);
   EXPECT_EQ(td3.updates(), 2);
+  const float tau = static_cast<float>(c.tau);
+  auto polyak = [tau](const Vec& net, const Vec& target0) -> Vec {
+    return tau * net + (1.0f - tau) * target0;
+  };
+  auto expect_near = [](const Vec& got, const Vec& want, const char* which) {
+    ASSERT_EQ(got.size(), want.size()) << which;
+    EXPECT_LT((got - want).cwiseAbs().maxCoeff(), 1e-6f) << which;
+  };
+  expect_near(td3.actor_target().params(), polyak(td3.actor().params(), t_actor0), "actor");
+  expect_near(td3.critic1_target().params(), polyak(td3.critic1().params(), t_q10), "critic 1");
+  expect_near(td3.critic2_target().params(), polyak(td3.critic2().params(), t_q20), "critic 2");
+  EXPECT_NE(Vec(td3.actor_target().params()), t_actor0);
+  EXPECT_NE(Vec(td3.critic1_target().params()), t_q10);
+  EXPECT_NE(Vec(td3.critic2_target().params()), t_q20);
 }
 
 TEST(Td3, ActionsAreScaledToTheBoxBounds) {

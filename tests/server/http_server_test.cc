@@ -301,6 +301,9 @@ TEST_F(HttpServerTest, ReplaySessionRefusesFeedback) {
   EXPECT_EQ(post("/api/control", R"({"action":"pause"})")->status, 200);
 }
 
+// `gairl serve --watch`: the page is served with the watch session's state, a watcher sees the
+// random episode frame by frame to MountainCar's 200-step limit, presses are refused (nothing
+// trains), and serve() returns after the one episode it was asked for.
 TEST(ServeTest, WatchModeServesAndEnds) {
   ServeOptions o;
   o.watch = "MountainCar-v0";
@@ -309,15 +312,66 @@ TEST(ServeTest, WatchModeServesAndEnds) {
   o.episodes = 1;
   o.exit_when_done = true;
   o.handle_signals = false;
-  std::string url;
-  o.on_ready = [&](const std::string& u, int) { url = u; };
-  const auto t0 = std::chrono::steady_clock::now();
+  std::string url, token, stream;
+  nlohmann::json state;
+  int page_status = 0, feedback_status = 0;
+  std::atomic<bool> connected{false};
+  std::thread watcher;
+  o.on_ready = [&](const std::string& u, int port) {
+    url = u;
+    token = u.substr(u.find("token=") + 6);
+    httplib::Client c("127.0.0.1", port);
+    page_status = c.Get("/")->status;
+    state = nlohmann::json::parse(c.Get(("/api/state?token=" + token).c_str())->body);
+    feedback_status = c.Post("/api/feedback", {{"Authorization", "Bearer " + token}},
+                             R"({"value":1,"step_id":0,"client_time":1.0})", "application/json")
+                          ->status;
+    watcher = std::thread([&, port] {
+      httplib::Client w("127.0.0.1", port);
+      w.set_read_timeout(10, 0);
+      w.Get(("/api/events?token=" + token).c_str(), [&](const char* d, size_t n) {
+        stream.append(d, n);
+        connected = true;
+        return stream.find("event: episode") == std::string::npos;
+      });
+      connected = true;
+    });
+    // The episode starts when this returns: wait for the stream's first event.
+    for (int i = 0; i < 1000 && !connected; ++i) std::this_thread::sleep_for(5ms);
+  };
   serve(o);  // MountainCar's random episode ends by its 200-step limit
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+  watcher.join();
   ASSERT_EQ(url.rfind("http://127.0.0.1:", 0), 0u) << url;
-  const std::string token = url.substr(url.find("token=") + 6);
   EXPECT_EQ(token.size(), 32u);
   EXPECT_EQ(token.find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_EQ(page_status, 200);
+  EXPECT_EQ(state["mode"].get<std::string>(), "watch");
+  EXPECT_EQ(state["env"].get<std::string>(), "MountainCar-v0");
+  EXPECT_EQ(feedback_status, 409);  // a watch session trains nothing
+  // The stream opens with the session's snapshot, before any frame.
+  ASSERT_LT(stream.find("event: state\n"), stream.find("event: frame\n")) << stream.substr(0, 200);
+  // Frames in order up to the episode's end, then the episode record.
+  int64_t frames = 0, last_step = -1;
+  bool truncated = false;
+  for (size_t f = stream.find("event: frame\n"); f != std::string::npos;
+       f = stream.find("event: frame\n", f + 1)) {
+    const size_t d = stream.find("data: ", f) + 6;
+    const auto j = nlohmann::json::parse(stream.substr(d, stream.find('\n', d) - d));
+    EXPECT_GT(j["step"].get<int64_t>(), last_step);
+    last_step = j["step"].get<int64_t>();
+    truncated = j["truncated"].get<bool>();
+    ++frames;
+  }
+  EXPECT_GT(frames, 0);
+  EXPECT_EQ(last_step, 199);
+  EXPECT_TRUE(truncated);
+  const size_t e = stream.find("event: episode\n");
+  ASSERT_NE(e, std::string::npos);
+  const size_t d = stream.find("data: ", e) + 6;
+  const auto episode = nlohmann::json::parse(stream.substr(d, stream.find('\n', d) - d));
+  EXPECT_EQ(episode["length"].get<int>(), 200);
+  EXPECT_FALSE(episode["terminated"].get<bool>());
+  EXPECT_DOUBLE_EQ(episode["return"].get<double>(), -200.0);
 }
 
 TEST(ServeTest, BadOptionsFailBeforeServing) {

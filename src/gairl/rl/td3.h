@@ -73,6 +73,9 @@ class Td3 : public OffPolicyAgent {
   const Mlp& actor() const { return actor_; }
   const Mlp& critic1() const { return q1_; }
   const Mlp& critic2() const { return q2_; }
+  const Mlp& actor_target() const { return actor_target_; }
+  const Mlp& critic1_target() const { return q1_target_; }
+  const Mlp& critic2_target() const { return q2_target_; }
   // Clipped double-Q targets y = r + γ·(1 − terminated)·min_i Q_i'(s', ã) with smoothed target
   // actions ã (draws noise from rng); y is [1, B].
   void targets(const TransitionBatch& batch, Rng& rng, Mat& y);

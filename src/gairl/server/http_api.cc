@@ -322,6 +322,10 @@ bool HttpApi::add_watcher() const {
 
 void HttpApi::remove_watcher() const { session_.watchers.fetch_sub(1); }
 
+int HttpApi::watchers() const { return session_.watchers.load(); }
+
+bool HttpApi::streams_ending() const { return session_.stopped(); }
+
 void HttpApi::set_message_hook(std::function<void()> hook) const {
   session_.set_message_hook(std::move(hook));
 }

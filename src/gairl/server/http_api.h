@@ -83,6 +83,9 @@ class HttpApi {
   // Counts a stream in LiveSession::watchers; false (not counted) when max_watchers are open.
   bool add_watcher() const;
   void remove_watcher() const;
+  int watchers() const;
+  // The session has stopped: every stream is ending by itself (its last messages, then its end).
+  bool streams_ending() const;
   void set_message_hook(std::function<void()> hook) const;
 
  private:

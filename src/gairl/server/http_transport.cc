@@ -134,7 +134,7 @@ class BeastServer : public HttpTransport {
   const HttpServerConfig& cfg;
   HttpApi& api;
   HttpConnectionLimits limits;  // at accept
-  std::atomic<bool> stopping{false};
+  std::atomic<bool> stopping{false};  // connections close; no keep-alive, no more stream writes
 
  private:
   void accept();
@@ -145,6 +145,7 @@ class BeastServer : public HttpTransport {
   std::mutex watch_mu_;
   std::vector<std::weak_ptr<BeastConnection>> watchers_;
   std::atomic<bool> wake_pending_{false};
+  std::atomic<bool> stop_called_{false};
   // Destroyed first (declared last): its pending handlers own the connections.
   gasio::io_context ioc;
   std::optional<GTcp::acceptor> acceptor_;
@@ -319,8 +320,12 @@ void BeastConnection::pump(gbeast::error_code, size_t) {
   if (srv_.stopping) return close();
   bool closed = false;
   std::string text = srv_.api.stream_news(cursor_, closed);
-  if (closed)
-    return chunked_ ? write(http_chunk(""), &BeastConnection::linger_close) : linger_close();
+  if (closed) {  // what was published before the stop still goes out, then the stream's end
+    if (!chunked_)
+      return text.empty() ? linger_close() : write(std::move(text), &BeastConnection::linger_close);
+    return write((text.empty() ? "" : http_chunk(text)) + http_chunk(""),
+                 &BeastConnection::linger_close);
+  }
   if (text.empty()) {
     const auto due = last_write_ + beast_seconds(cfg_.ping_s);
     if (GClock::now() < due) {
@@ -445,7 +450,15 @@ int BeastServer::start() {
 }
 
 void BeastServer::stop() {
-  if (stopping.exchange(true)) return;
+  if (stop_called_.exchange(true)) return;
+  // A session that has stopped ends its streams itself: each watcher is sent what was published
+  // before the stop (the run's or episode's last frames and record) and then the stream's end.
+  // Up to a second for those writes, so that `--exit-when-done` does not cut them off; then
+  // the I/O threads stop whatever is left.
+  if (!threads_.empty() && api.streams_ending())
+    for (int i = 0; i < 100 && api.watchers() > 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  stopping = true;
   api.set_message_hook({});
   ioc.stop();
   for (std::thread& t : threads_) t.join();
