@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "cartpole_demos.h"
 #include "gairl/core/error.h"
@@ -404,27 +406,28 @@ TEST(Gail, BadSettingsAndDataAreRefused) {
   EXPECT_NE(m2.find("CartPole-v1 expects 4"), std::string::npos) << m2;
 }
 
-TEST(GailLearns, CartPoleFromTheShippedOptimalDemonstrations) {
-  auto env = make_env("CartPole-v1");
-  ExpertData x = expert_data(testing::shipped_demos("CartPole-v1", "optimal"), *env, "demos");
+// GAIL alone (no feedback) from the shipped optimal demonstrations, the full 200k-step budget:
+// the median over seeds 0-2 of the generator's final evaluation (its most likely action, 10
+// episodes) reaches 90 % of the demonstrations' return — the final policy, not the best of
+// many evaluations.
+TEST(GailLearns, MedianFinalEvaluationOfThreeSeedsReaches90PercentOfTheDemonstrations) {
+  auto probe = make_env("CartPole-v1");
+  const ExpertData x =
+      expert_data(testing::shipped_demos("CartPole-v1", "optimal"), *probe, "demos");
   const double target = 0.9 * x.return_mean;
-  GailConfig c;
-  c.total_steps = 200'000;
-  Gail gail(std::move(env), std::move(x), c, 0);
-  double best = 0;
-  int64_t at = 0;
-  gail.run([&](const GailRound& r) {
-    if (r.round % 4 == 3) {
-      const double ret = testing::evaluate_mode(gail.generator().policy(), "CartPole-v1", 10);
-      if (ret > best) {
-        best = ret;
-        at = r.total_steps;
-      }
-    }
-    return best < target;
-  });
-  EXPECT_GE(best, target) << "best " << best << " at " << at << " steps";
-  EXPECT_LE(gail.total_steps(), 200'000 + 3 * 1024);
+  std::vector<double> finals;
+  for (uint64_t seed : {0, 1, 2}) {
+    GailConfig c;
+    c.total_steps = 200'000;
+    Gail gail(make_env("CartPole-v1"), x, c, seed);
+    gail.run([](const GailRound&) { return true; });
+    EXPECT_LE(gail.total_steps(), 200'000 + 3 * 1024);
+    finals.push_back(testing::evaluate_mode(gail.generator().policy(), "CartPole-v1", 10));
+  }
+  std::vector<double> sorted = finals;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_GE(sorted[1], target) << "final evaluations of seeds 0-2: " << finals[0] << ", "
+                               << finals[1] << ", " << finals[2] << "; target " << target;
 }
 
 }  // namespace

@@ -1,14 +1,17 @@
 // The GAIRL trainer: a run replayed from its feedback log trains the same H and gives the same
-// numbers; GAIRL on CartPole-v1 from suboptimal demonstrations reaches 475 (*Learns*).
+// numbers; GAIRL on CartPole-v1 from suboptimal demonstrations reaches 475 in the median of
+// three seeds (*Learns*).
 #include "gairl/pipeline/gairl_trainer.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include "gairl/core/error.h"
 #include "gairl/feedback/feedback_log.h"
@@ -372,20 +375,31 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
   fs::remove_all(whole);
 }
 
-TEST(GairlTrainerLearns, CartPoleFromSuboptimalDemosReaches475) {
-  const fs::path d = fresh_dir("learns");
-  GairlRunOptions o;
-  o.out_dir = d;
-  // The GAIRL agent only (its numbers are the full run's: every agent has its own seeded
-  // streams); the four baselines would triple the test's time.
-  o.gairl_only = true;
-  const GairlRunResult r = run_gairl(load_gairl_config({}, {}), o);
-  const double demos = r.summary["demonstrations"]["mean"].get<double>();
-  const double gairl = r.summary["agents"]["gairl"]["eval"]["mean"].get<double>();
+// `gairl run`'s default (CartPole-v1, suboptimal demonstrations, the simulated trainer): over
+// seeds 0-2 the median of the GAIRL agent's final evaluation reaches 475 and beats the
+// demonstrations it learnt from.
+TEST(GairlTrainerLearns, MedianOfThreeSeedsFromSuboptimalDemosReaches475) {
+  std::vector<double> finals;
+  double demos = 0;
+  for (int seed : {0, 1, 2}) {
+    const fs::path d = fresh_dir("learns-" + std::to_string(seed));
+    GairlRunOptions o;
+    o.out_dir = d;
+    // The GAIRL agent only (its numbers are the full run's: every agent has its own seeded
+    // streams); the four baselines would triple the test's time.
+    o.gairl_only = true;
+    const GairlRunResult r =
+        run_gairl(load_gairl_config({}, {"seed=" + std::to_string(seed)}), o);
+    demos = r.summary["demonstrations"]["mean"].get<double>();
+    finals.push_back(r.summary["agents"]["gairl"]["eval"]["mean"].get<double>());
+    fs::remove_all(d);
+  }
+  std::vector<double> sorted = finals;
+  std::sort(sorted.begin(), sorted.end());
   EXPECT_LT(demos, 400.0);  // the demonstrations really are suboptimal
-  EXPECT_GE(gairl, 475.0) << r.summary["agents"].dump();
-  EXPECT_GT(gairl, demos);
-  fs::remove_all(d);
+  EXPECT_GE(sorted[1], 475.0) << "final evaluations of seeds 0-2: " << finals[0] << ", "
+                              << finals[1] << ", " << finals[2];
+  EXPECT_GT(sorted[1], demos);
 }
 
 }  // namespace
