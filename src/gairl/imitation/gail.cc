@@ -21,20 +21,26 @@ void GailConfig::validate(const SettingsContext& c) const {
 }
 
 namespace {
-uint64_t child_seed(uint64_t seed, int k) {
-  Rng r(seed);
-  uint64_t s = 0;
-  for (int i = 0; i <= k; ++i) s = r.next_u64();
-  return s;
-}
+// GAIL's three streams: successive draws of one master Rng(seed).
+struct GailStreams {
+  uint64_t generator;           // TRPO's (its initial weights, actions, episode resets)
+  uint64_t expert_minibatches;  // the demonstrations D is updated against
+  uint64_t discriminator;       // D's initial weights
+  explicit GailStreams(uint64_t seed) {
+    Rng master(seed);
+    generator = master.next_u64();
+    expert_minibatches = master.next_u64();
+    discriminator = master.next_u64();
+  }
+};
 }  // namespace
 
 Gail::Gail(std::unique_ptr<Env> env, ExpertData expert, const GailConfig& config, uint64_t seed)
     : config_((validate_settings(config, SettingsContext{"gail settings", "", nullptr}), config)),
       expert_(std::move(expert)),
-      trpo_(std::move(env), config.trpo, child_seed(seed, 0)),
+      trpo_(std::move(env), config.trpo, GailStreams(seed).generator),
       c_gail_(d_),
-      rng_(child_seed(seed, 1)) {
+      rng_(GailStreams(seed).expert_minibatches) {
   const Env& e = trpo_.env();
   if (expert_.size() == 0) throw ConfigError("gail: the demonstrations hold no steps");
   if (expert_.obs.rows() != e.observation_space().flat_dim() ||
@@ -44,7 +50,7 @@ Gail::Gail(std::unique_ptr<Env> env, ExpertData expert, const GailConfig& config
         "and {}",
         expert_.obs.rows(), expert_.actions.rows(), e.id(), e.observation_space().flat_dim(),
         e.action_space().flat_dim()));
-  Rng d_rng(child_seed(seed, 2));
+  Rng d_rng(GailStreams(seed).discriminator);
   d_ = Discriminator(e.observation_space(), e.action_space(), config_.discriminator, d_rng);
 }
 

@@ -14,6 +14,7 @@
 
 #include "gairl/core/error.h"
 #include "gairl/core/paths.h"
+#include "gairl/core/streams.h"
 #include "gairl/envs/registry.h"
 #include "gairl/feedback/feedback_replay.h"
 #include "gairl/feedback/simulated_trainer.h"
@@ -114,7 +115,8 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   const bool builtin = c.demos == "builtin";
   const std::string demos =
       c.demos.empty() ? fmt::format("data/demos/{}/{}", c.env, c.demo_quality) : c.demos;
-  Dataset ds = builtin ? builtin_demos(c.env, c.demo_quality, c.demo_episodes, child_seed(seed, 1))
+  Dataset ds = builtin ? builtin_demos(c.env, c.demo_quality, c.demo_episodes,
+                                       stream_seed(seed, Stream::kBuiltinDemos))
                        : read_demos(demos, *probe, c.demo_episodes);
   ExpertData expert = expert_data(ds, *probe, builtin ? "built-in demos" : demos);
   std::vector<double> demo_returns;
@@ -126,20 +128,20 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   // ---- H, its buffers, the feedback source and log ----
   const int scale = feedback_scale(c.env);
   HumanRewardNet h(probe->observation_space(), probe->action_space(), scale, c.hrn,
-                   child_seed(seed, 2));
+                   stream_seed(seed, Stream::kHumanRewardNet));
   LabelledPairs b1 = h.make_buffer(), b2 = h.make_buffer();
   b1.add_demonstrations(expert.obs, expert.actions);  // Algorithm 1, lines 1–2
   b2.add_demonstrations(expert.obs, expert.actions);
   FeedbackReplay* replay = nullptr;  // source = "replay": the log being played back
   std::unique_ptr<FeedbackSource> own_source =
-      o.source ? nullptr : make_source(c, child_seed(seed, 3), &replay);
+      o.source ? nullptr : make_source(c, stream_seed(seed, Stream::kFeedbackSource), &replay);
   FeedbackSource& source = o.source ? *o.source : *own_source;
   FeedbackLogHeader header;
   header.run = run_id;
   header.env = c.env;
   header.scale = scale;
   header.meta = {{"seed", c.seed}, {"source", c.feedback.source}};
-  Gail gail(make_env(c.env), expert, c.gail, child_seed(seed, 4));
+  Gail gail(make_env(c.env), expert, c.gail, stream_seed(seed, Stream::kGail));
   std::unique_ptr<FeedbackLog> flog;
   nlohmann::json part1_record;
   // The GAIRL agent checkpoints inside Part 2 too when its feedback source can be saved (the
@@ -305,7 +307,8 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   if (!o.gairl_only)
     stage("bc", [&] {
       const auto t = std::chrono::steady_clock::now();
-      Bc bc(probe->observation_space(), probe->action_space(), c.bc, child_seed(seed, 5));
+      Bc bc(probe->observation_space(), probe->action_space(), c.bc,
+            stream_seed(seed, Stream::kBc));
       bc.fit(expert);
       nlohmann::json a = final_eval(*eval_env, stochastic_act(bc.policy()), c.eval);
       EvalResult point;
@@ -343,9 +346,9 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
       say(fmt::format("gairl: continuing from its checkpoint at step {}", at));
       resumed.push_back(fmt::format("gairl (from its checkpoint at step {})", at));
     }
-    Part2Result r =
-        run_part2(c, reward, child_seed(seed, 10), gairl_curve, part1_steps, ch, log, "gairl",
-                  &o.on_step, episode_offset, &ck, gairl_from ? &*gairl_from : nullptr);
+    Part2Result r = run_part2(c, reward, stream_seed(seed, Stream::kGairlAgent), gairl_curve,
+                              part1_steps, ch, log, "gairl", &o.on_step, episode_offset, &ck,
+                              gairl_from ? &*gairl_from : nullptr);
     // The last feedback has been taken: a replay says how much of its log the run reached, and
     // a run that reached none of it fails here, before its policy and record are saved.
     nlohmann::json replayed;
@@ -382,7 +385,7 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   // ---- DQND/TD3D (c_gail only) and DQNH/TD3H (H as Part 1 left it, only) ----
   // Their reward is fixed, so they checkpoint inside their training too (AgentCheckpoints): a
   // resumed run continues such an agent from its last checkpoint.
-  auto part2_baseline = [&](const RewardModel& reward, uint64_t stream, const std::string& name) {
+  auto part2_baseline = [&](const RewardModel& reward, Stream stream, const std::string& name) {
     const AgentCheckpoints ck =
         agent_checkpoints(stages.dir(), name, o.checkpoint_every, o.stop_after);
     stage(name, [&] {
@@ -395,7 +398,7 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
         resumed.push_back(fmt::format("{} (from its checkpoint at step {})", name, at));
       }
       Curve curve = from ? Curve::reopen(curve_path, from->curve_bytes) : Curve(curve_path);
-      Part2Result r = run_part2(c, reward, child_seed(seed, stream), curve, part1_steps, nullptr,
+      Part2Result r = run_part2(c, reward, stream_seed(seed, stream), curve, part1_steps, nullptr,
                                 log, name, nullptr, 0, &ck, from ? &*from : nullptr);
       nlohmann::json a = r.final;
       a["env_steps"] = part1_steps + r.env_steps;
@@ -406,8 +409,8 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     fs::remove(ck.file);  // the stage's record replaces it
   };
   if (!o.gairl_only) {
-    part2_baseline(d_frozen, 11, rl + "d");
-    part2_baseline(h_frozen, 12, rl + "h");
+    part2_baseline(d_frozen, Stream::kCGailAgent, rl + "d");
+    part2_baseline(h_frozen, Stream::kHAgent, rl + "h");
   }
   // ---- GAIL: TRPO continues on the live c_gail for Part 2's budget ----
   if (!o.gairl_only) {

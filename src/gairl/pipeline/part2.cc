@@ -1,5 +1,5 @@
 // One Part 2 agent's training (GAIRL, DQND/TD3D, DQNH/TD3H) and the helpers the trainer's
-// stages share: stream seeds, the stochastic policies' evaluation action, the final evaluation.
+// stages share: the stochastic policies' evaluation action, the final evaluation.
 #include "gairl/pipeline/part2.h"
 
 #include <fmt/format.h>
@@ -9,20 +9,13 @@
 #include <memory>
 
 #include "gairl/core/error.h"
+#include "gairl/core/streams.h"
 #include "gairl/envs/registry.h"
 #include "gairl/rl/dqn.h"
 #include "gairl/rl/replay_buffer.h"
 #include "gairl/rl/td3.h"
 
 namespace gairl {
-
-// Independent seeds for the run's streams (splitmix64 of seed and stream index).
-uint64_t child_seed(uint64_t seed, uint64_t k) {
-  uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (k + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
 
 ActFn stochastic_act(const StochasticPolicy& pi) {
   auto p = std::make_shared<StochasticPolicy>(pi);
@@ -143,7 +136,7 @@ Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64
   if (from)
     loop.load_state(from->tensors, from->state, ck->file.string());
   else
-    loop.begin(child_seed(seed, 7));
+    loop.begin(stream_seed(seed, Stream::kEnvResets));
   try {
     loop.run();
   } catch (const TrainingDiverged& e) {

@@ -18,8 +18,6 @@
 
 namespace gairl {
 
-// Independent seeds for the run's streams (splitmix64 of seed and stream index).
-uint64_t child_seed(uint64_t seed, uint64_t k);
 // The stochastic policy's evaluation action (its mode), on a copy of the policy.
 ActFn stochastic_act(const StochasticPolicy& pi);
 // The final evaluation: {"eval": mean over final_episodes, "test_runs": variance over test_runs}.
