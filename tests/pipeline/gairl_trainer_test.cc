@@ -7,8 +7,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include "gairl/core/error.h"
 #include "gairl/feedback/feedback_log.h"
@@ -245,82 +247,73 @@ std::string file_text(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-// A run stopped after an agent's stage (a kill's stand-in) and resumed ends with the numbers,
-// curves, feedback log and H of an uninterrupted run: stopped after BC, after the GAIRL agent
-// (kept), and while the GAIRL agent trained (trained again: the log is cut back to Part 1's
-// events), and inside the GAIRL, DQND and GAIL agents (continued from their checkpoints).
-TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
-  // Smaller than tiny(): seven runs and resumes (the ASan pass runs this too).
-  std::vector<std::string> small = tiny();
-  for (const char* s : {"gail.total_steps=1024", "part2.total_steps=800",
-                        "part2.learning_starts=300", "bc.max_epochs=2", "eval.curve_freq=300"})
-    small.push_back(s);
-  const GairlRunConfig c = load_gairl_config({}, small);
-  const fs::path whole = fresh_dir("resume_whole");
-  GairlRunOptions o;
-  o.out_dir = whole;
-  const GairlRunResult full = run_gairl(c, o);
-  // "gairl-mid": stopped after the GAIRL agent, whose record is then removed — a kill while it
-  // trained, after its feedback was logged.
-  // "dqnd@400": killed inside the DQND agent right after its first checkpoint at or past step 400
-  // (512: collection phases are 256 steps; checkpoints every 200), with a curve point written
-  // before it; the resumed run continues the agent from there.
-  // "gairl@400": the same inside the GAIRL agent, whose checkpoint also holds H, B2, the feedback
-  // channel, the simulated trainer and the log's length: the resumed run's H, log and curves are
-  // those of the unbroken run.
-  // "gail@400": inside the GAIL agent's TRPO continuation, after its checkpoint between rounds
-  // at Part 2 step 512 (512-step rounds); the resumed run replays the unfinished episode and
-  // goes on from there.
-  for (const std::string stop : {"bc", "gairl", "gairl-mid", "dqnd@400", "gairl@400", "gail@400"}) {
-    SCOPED_TRACE(stop);
-    const fs::path d = fresh_dir("resume_" + stop.substr(0, stop.find('@')));
+// A run stopped after an agent's stage or inside one (a kill's stand-in) and resumed ends with the
+// numbers, curves, feedback log and H of an uninterrupted run, computed once for every scenario.
+// Each scenario is a test of its own, so a failure names it.
+class GairlTrainerResume : public ::testing::Test {
+ protected:
+  // Smaller than tiny(): seven runs and resumes (the ASan pass runs these too).
+  static std::vector<std::string> small() {
+    std::vector<std::string> s = tiny();
+    for (const char* k : {"gail.total_steps=1024", "part2.total_steps=800",
+                          "part2.learning_starts=300", "bc.max_epochs=2", "eval.curve_freq=300"})
+      s.push_back(k);
+    return s;
+  }
+  static void SetUpTestSuite() {
+    config_ = new GairlRunConfig(load_gairl_config({}, small()));
+    GairlRunOptions o;
+    o.out_dir = fresh_dir("resume_whole");
+    whole_ = new GairlRunResult(run_gairl(*config_, o));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(whole_->run_dir);
+    delete whole_;
+    delete config_;
+  }
+
+  // The first attempt in a fresh folder, checkpointing every 200 steps, ended by `stop_after`.
+  static fs::path stopped_run(const std::string& name, const std::string& stop_after) {
+    const fs::path d = fresh_dir("resume_" + name);
     GairlRunOptions first;
     first.out_dir = d;
     first.checkpoint_every = 200;
-    first.stop_after = stop == "gairl-mid" ? "gairl" : stop;
-    EXPECT_THROW(run_gairl(c, first), InvalidState);
+    first.stop_after = stop_after;
+    EXPECT_THROW(run_gairl(*config_, first), InvalidState);
     EXPECT_FALSE(fs::exists(d / "summary.json"));
-    // What `gairl sweep --dry-run` shows for it.
-    if (stop == "dqnd@400") {
-      EXPECT_EQ(run_progress(d), "part 1, bc, gairl done; dqnd at step 512 of 800");
-    } else if (stop == "gail@400") {
-      EXPECT_EQ(run_progress(d), "part 1, bc, gairl, dqnd, dqnh done; gail at step 512 of 800");
-    } else if (stop == "bc") {
-      EXPECT_EQ(run_progress(d), "part 1, bc done");
-    }
-    if (stop == "gairl-mid") {  // killed inside GAIRL before any checkpoint of it
-      fs::remove(d / "stages" / "gairl.json");
-      fs::remove(d / "stages" / "gairl.checkpoint.safetensors");
-    }
-    // Without --resume the folder is refused; with it the run goes on.
+    return d;
+  }
+
+  // Without --resume the folder is refused; with it (after `prepare`, a scenario's change to the
+  // folder) the run goes on.
+  static GairlRunResult resumed_run(
+      const fs::path& d, const std::function<void(const GairlRunOptions&)>& prepare = {}) {
     GairlRunOptions again;
     again.out_dir = d;
-    EXPECT_THROW(run_gairl(c, again), ConfigError);
+    EXPECT_THROW(run_gairl(*config_, again), ConfigError);
     again.resume = true;
-    if (stop == "bc") {
-      // A record written before a setting existed (gail.discriminator.reward came later) resumes:
-      // the missing setting is its default, which is how that run ran.
-      const fs::path rec = d / "stages" / "config.json";
-      nlohmann::json j = nlohmann::json::parse(file_text(rec));
-      ASSERT_EQ(j["gail"]["discriminator"].erase("reward"), 1u);
-      std::ofstream(rec, std::ios::trunc) << j.dump(1);
+    if (prepare) prepare(again);
+    return run_gairl(*config_, again);
+  }
+
+  // A scenario that only stops and resumes: stopped by `stop_after`, showing `progress` (unless
+  // "") to `gairl sweep --dry-run`, then resumed like the whole run (`continued`: as below).
+  static void stop_and_resume(const std::string& name, const std::string& stop_after,
+                              const std::string& progress, const std::string& continued) {
+    const fs::path d = stopped_run(name, stop_after);
+    if (!progress.empty()) {
+      EXPECT_EQ(run_progress(d), progress);
     }
-    if (stop == "dqnd@400") {
-      // A damaged agent checkpoint is an error naming the file; the intact one then resumes.
-      const fs::path ck = d / "stages" / "dqnd.checkpoint.safetensors";
-      ASSERT_TRUE(fs::exists(ck));
-      const std::string good = file_text(ck);
-      std::ofstream(ck, std::ios::binary | std::ios::trunc) << "not a checkpoint";
-      try {
-        run_gairl(c, again);
-        ADD_FAILURE() << "a damaged checkpoint was accepted";
-      } catch (const IoError& e) {
-        EXPECT_NE(std::string(e.what()).find("dqnd.checkpoint.safetensors"), std::string::npos)
-            << e.what();
-      }
-      std::ofstream(ck, std::ios::binary | std::ios::trunc) << good;
-    }
-    const GairlRunResult r = run_gairl(c, again);
+    expect_like_the_whole_run(d, resumed_run(d), continued, false);
+  }
+
+  // The resumed run `r` in `d` ended like the uninterrupted one; the agent named `continued`
+  // ("" none) went on from its checkpoint; the log was cut back to Part 1's events iff `log_cut`.
+  // Then other settings are refused, naming the key. Removes `d`.
+  static void expect_like_the_whole_run(const fs::path& d, const GairlRunResult& r,
+                                        const std::string& continued, bool log_cut) {
+    const GairlRunResult& full = *whole_;
+    const fs::path whole = full.run_dir;
     for (const char* k : {"gairl", "gail", "dqnd", "dqnh", "bc"}) {
       EXPECT_EQ(full.summary["agents"][k]["eval"], r.summary["agents"][k]["eval"]) << k;
       EXPECT_EQ(full.summary["agents"][k]["test_runs"], r.summary["agents"][k]["test_runs"]) << k;
@@ -337,19 +330,21 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
       ASSERT_EQ(la.events[i].step_id(), lb.events[i].step_id()) << i;
     EXPECT_GE(r.summary["resumed"].size(), 2u);  // Part 1 and at least BC
     for (const std::string agent : {"dqnd", "gairl", "gail"}) {
-      const bool from_checkpoint = stop == agent + "@400";
       EXPECT_EQ(r.summary["resumed"].dump().find(agent + " (from its checkpoint at step 512") !=
                     std::string::npos,
-                from_checkpoint)
+                agent == continued)
           << r.summary["resumed"].dump();
       // Removed when the agent is done.
       EXPECT_FALSE(fs::exists(d / "stages" / (agent + ".checkpoint.safetensors")));
     }
     // The log was cut back to Part 1's events only there; the whole first log is kept aside.
-    EXPECT_EQ(fs::exists(d / "stages" / "feedback-attempt-1.jsonl"), stop == "gairl-mid");
+    EXPECT_EQ(fs::exists(d / "stages" / "feedback-attempt-1.jsonl"), log_cut);
     // Other settings are refused, naming the key.
     fs::remove(d / "summary.json");
-    std::vector<std::string> other = small;
+    GairlRunOptions again;
+    again.out_dir = d;
+    again.resume = true;
+    std::vector<std::string> other = small();
     other.push_back("alpha=0.25");
     try {
       run_gairl(load_gairl_config({}, other), again);
@@ -358,7 +353,7 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
       EXPECT_NE(std::string(e.what()).find("'alpha'"), std::string::npos) << e.what();
     }
     // A nested setting is named by its whole path.
-    other = small;
+    other = small();
     other.push_back("gail.discriminator.reward=logit");
     try {
       run_gairl(load_gairl_config({}, other), again);
@@ -369,7 +364,76 @@ TEST(GairlTrainer, AKilledRunResumesToTheNumbersOfAnUninterruptedOne) {
     }
     fs::remove_all(d);
   }
-  fs::remove_all(whole);
+
+  static GairlRunConfig* config_;
+  static GairlRunResult* whole_;
+};
+GairlRunConfig* GairlTrainerResume::config_ = nullptr;
+GairlRunResult* GairlTrainerResume::whole_ = nullptr;
+
+// Stopped after BC. Its settings record was written before a setting existed
+// (gail.discriminator.reward came later): the missing setting is its default, which is how that
+// run ran, so it resumes.
+TEST_F(GairlTrainerResume, AfterBcWithASettingMissingFromItsRecord) {
+  const fs::path d = stopped_run("bc", "bc");
+  EXPECT_EQ(run_progress(d), "part 1, bc done");  // what `gairl sweep --dry-run` shows
+  const GairlRunResult r = resumed_run(d, [&](const GairlRunOptions&) {
+    const fs::path rec = d / "stages" / "config.json";
+    nlohmann::json j = nlohmann::json::parse(file_text(rec));
+    ASSERT_EQ(j["gail"]["discriminator"].erase("reward"), 1u);
+    std::ofstream(rec, std::ios::trunc) << j.dump(1);
+  });
+  expect_like_the_whole_run(d, r, "", false);
+}
+
+// Stopped after the GAIRL agent's stage: its record is kept.
+TEST_F(GairlTrainerResume, AfterTheGairlAgent) { stop_and_resume("gairl", "gairl", "", ""); }
+
+// Killed while the GAIRL agent trained, before any checkpoint of it, after its feedback was
+// logged (its record removed): it trains again, and the log is cut back to Part 1's events.
+TEST_F(GairlTrainerResume, InsideTheGairlAgentBeforeItsCheckpoint) {
+  const fs::path d = stopped_run("gairl-mid", "gairl");
+  fs::remove(d / "stages" / "gairl.json");
+  fs::remove(d / "stages" / "gairl.checkpoint.safetensors");
+  expect_like_the_whole_run(d, resumed_run(d), "", true);
+}
+
+// Killed inside the DQND agent right after its first checkpoint at or past step 400 (512:
+// collection phases are 256 steps; checkpoints every 200), with a curve point written before it;
+// the resumed run continues the agent from there. A damaged checkpoint is an error naming the
+// file; the intact one then resumes.
+TEST_F(GairlTrainerResume, InsideDqndFromItsCheckpoint) {
+  const fs::path d = stopped_run("dqnd", "dqnd@400");
+  EXPECT_EQ(run_progress(d), "part 1, bc, gairl done; dqnd at step 512 of 800");
+  const GairlRunResult r = resumed_run(d, [&](const GairlRunOptions& again) {
+    const fs::path ck = d / "stages" / "dqnd.checkpoint.safetensors";
+    ASSERT_TRUE(fs::exists(ck));
+    const std::string good = file_text(ck);
+    std::ofstream(ck, std::ios::binary | std::ios::trunc) << "not a checkpoint";
+    try {
+      run_gairl(*config_, again);
+      ADD_FAILURE() << "a damaged checkpoint was accepted";
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find("dqnd.checkpoint.safetensors"), std::string::npos)
+          << e.what();
+    }
+    std::ofstream(ck, std::ios::binary | std::ios::trunc) << good;
+  });
+  expect_like_the_whole_run(d, r, "dqnd", false);
+}
+
+// The same inside the GAIRL agent, whose checkpoint also holds H, B2, the feedback channel, the
+// simulated trainer and the log's length: the resumed run's H, log and curves are those of the
+// unbroken run.
+TEST_F(GairlTrainerResume, InsideTheGairlAgentFromItsCheckpoint) {
+  stop_and_resume("gairl-ck", "gairl@400", "part 1, bc done; gairl at step 512 of 800", "gairl");
+}
+
+// Inside the GAIL agent's TRPO continuation, after its checkpoint between rounds at Part 2 step
+// 512 (512-step rounds); the resumed run replays the unfinished episode and goes on from there.
+TEST_F(GairlTrainerResume, InsideGailFromItsCheckpoint) {
+  stop_and_resume("gail", "gail@400", "part 1, bc, gairl, dqnd, dqnh done; gail at step 512 of 800",
+                  "gail");
 }
 
 TEST(GairlTrainerLearns, CartPoleFromSuboptimalDemosReaches475) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "../pipeline/tiny_run.h"
 #include "gairl/core/error.h"
 #include "gairl/feedback/feedback_log.h"
 #include "gairl/server/serve.h"
@@ -35,22 +36,10 @@ fs::path serve_test_dir(const std::string& name) {
   return d;
 }
 
-// A run of a few seconds at 500 fps (as in the pipeline tests).
+// A run of a few seconds at 500 fps (the pipeline tests' tiny run).
 ServeOptions serve_test_options() {
   ServeOptions o;
-  o.overrides = {"gail.total_steps=2048",
-                 "gail.g_steps=1",
-                 "gail.trpo.timesteps_per_batch=512",
-                 "part2.total_steps=1500",
-                 "part2.learning_starts=500",
-                 "dqn.buffer_size=5000",
-                 "dqn.net.hidden=[32, 32]",
-                 "eval.final_episodes=3",
-                 "eval.test_runs=2",
-                 "eval.curve_freq=1000",
-                 "eval.curve_episodes=1",
-                 "feedback.train_every=100",
-                 "hrn.updates_per_feedback=5"};
+  o.overrides = testing::tiny_run_settings();
   o.port = 0;
   o.fps = 500;
   o.credit = "shown";

@@ -1,4 +1,4 @@
-// FeedbackChannel: steps to the feedback source, feedback to the log, the buffer and H.
+// FeedbackChannel: steps to the feedback source, feedback to the log and the buffer.
 #include "gairl/pipeline/feedback_channel.h"
 
 #include <fmt/format.h>
@@ -29,12 +29,11 @@ void from_json(const nlohmann::json& j, FeedbackCounts& c) {
   c.h_updates = j.at("h_updates").get<int64_t>();
 }
 
-FeedbackChannel::FeedbackChannel(std::string run_id, FeedbackSource& source, HumanRewardNet& h,
+FeedbackChannel::FeedbackChannel(std::string run_id, FeedbackSource& source,
                                  const Space& action_space, FeedbackLog* log, double fps,
                                  int train_every)
     : run_(std::move(run_id)),
       source_(source),
-      h_(h),
       act_space_(action_space),
       log_(log),
       dt_(1.0 / fps),
@@ -67,12 +66,10 @@ void FeedbackChannel::observe(int episode, int step, const Vec& obs, const Actio
   }
   source_.observe(s);
   for (FeedbackEvent& e : source_.take_feedback()) pending_.push_back(std::move(e));
-  if (shown_ % train_every_ == 0) flush();
 }
 
-void FeedbackChannel::flush() {
-  if (pending_.empty()) return;
-  if (buffer_ == nullptr) throw InvalidState("FeedbackChannel: no buffer to store feedback in");
+bool FeedbackChannel::store_feedback(LabelledPairs& buffer) {
+  if (pending_.empty()) return false;
   if (log_ != nullptr) log_->append(pending_);  // durable before it is learnt from
   for (const FeedbackEvent& e : pending_) {
     if (e.press < 0 || e.press != last_press_) {
@@ -86,14 +83,11 @@ void FeedbackChannel::flush() {
       ++counts_.unresolved;
       continue;
     }
-    buffer_->add(it->second.obs, it->second.action, e.value, e.weight);
+    buffer.add(it->second.obs, it->second.action, e.value, e.weight);
     ++counts_.labels;
   }
   pending_.clear();
-  // Algorithm 1: feedback received → sample minibatches from the buffer → RMSprop on L_hrn.
-  const HumanRewardTrainStats st = h_.train(*buffer_);
-  counts_.h_updates += st.updates;
-  if (on_train_) on_train_(st);
+  return true;
 }
 
 void FeedbackChannel::save_state(TensorMap& tensors, nlohmann::json& state,

@@ -1,14 +1,14 @@
-// FeedbackChannel: what connects an agent's environment steps to the human reward net in both
-// parts of Algorithm 1. Every step goes to the feedback source (simulated trainer, replayed log
-// or a person) as it would be shown on a display at `fps`; arriving feedback is resolved to the
-// (s, a) it names, and every `train_every` steps the batch that arrived is appended to the
-// feedback log (one durable write per batch), stored as labelled pairs in the current buffer (B1
-// in Part 1, B2 in Part 2) and followed by the net's RMSprop updates.
+// FeedbackChannel: what connects an agent's environment steps to the feedback R_h in both parts of
+// Algorithm 1. Every step goes to the feedback source (simulated trainer, replayed log or a
+// person) as it would be shown on a display at `fps`; arriving feedback is kept, and when a batch
+// is due (every `train_every` steps) store_feedback appends it to the feedback log (one durable
+// write per batch) and stores it as labelled pairs, resolved to the (s, a) each event names, in
+// the part's buffer (B1 in Part 1, B2 in Part 2). H's update on that buffer is the caller's
+// (algorithm1.cc: update_h).
 #pragma once
 
 #include <cstdint>
 #include <deque>
-#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -38,24 +38,27 @@ void from_json(const nlohmann::json& j, FeedbackCounts& c);
 class FeedbackChannel {
  public:
   // Keeps references; all must outlive the channel. `log` may be null (no log written).
-  FeedbackChannel(std::string run_id, FeedbackSource& source, HumanRewardNet& h,
-                  const Space& action_space, FeedbackLog* log, double fps, int train_every);
+  FeedbackChannel(std::string run_id, FeedbackSource& source, const Space& action_space,
+                  FeedbackLog* log, double fps, int train_every);
 
   // Where the next feedback is logged (null: not logged; a resumed run's Part 1).
   void set_log(FeedbackLog* log) { log_ = log; }
-  // The buffer the next labels go to (B1, then B2).
-  void set_buffer(LabelledPairs* buffer) { buffer_ = buffer; }
   // Episodes are numbered across the whole run: the source sees episode offset + local episode,
   // so Part 2's first episode follows Part 1's last.
   void start_part(int episode_offset) { offset_ = episode_offset; }
   int next_episode() const { return max_episode_ + 1; }
 
-  // One environment step (local episode index and 0-based step inside it).
+  // One environment step (local episode index and 0-based step inside it): shown to the source,
+  // whose feedback that arrived is kept for store_feedback.
   void observe(int episode, int step, const Vec& obs, const Action& action, const Vec& next_obs,
                double reward, bool terminated, bool truncated);
-  // Stores and learns from what arrived since the last flush (called every train_every steps
-  // and at the end of a part).
-  void flush();
+  // After the step that completes a batch: every train_every steps shown.
+  bool batch_due() const { return shown_ % train_every_ == 0; }
+  // Logs the feedback that arrived since the last call and stores it in `buffer` as labelled
+  // pairs; false (and nothing done) when none arrived.
+  bool store_feedback(LabelledPairs& buffer);
+  // H's RMSprop steps taken on the stored feedback, for counts().h_updates.
+  void count_h_updates(int64_t n) { counts_.h_updates += n; }
 
   const FeedbackCounts& counts() const { return counts_; }
 
@@ -65,10 +68,6 @@ class FeedbackChannel {
   void save_state(TensorMap& tensors, nlohmann::json& state, const std::string& prefix) const;
   void load_state(const TensorMap& tensors, const nlohmann::json& state, const std::string& prefix,
                   const std::string& source);
-  // Called after each round of H updates with its stats (the live page's loss).
-  void set_on_train(std::function<void(const HumanRewardTrainStats&)> f) {
-    on_train_ = std::move(f);
-  }
 
  private:
   struct Pair {
@@ -77,12 +76,10 @@ class FeedbackChannel {
   };
   std::string run_;
   FeedbackSource& source_;
-  HumanRewardNet& h_;
   const Space& act_space_;
   FeedbackLog* log_;
   double dt_;
   int train_every_;
-  LabelledPairs* buffer_ = nullptr;
   int offset_ = 0;
   int max_episode_ = -1;
   int64_t shown_ = 0;
@@ -91,7 +88,6 @@ class FeedbackChannel {
   std::vector<FeedbackEvent> pending_;
   int64_t last_press_ = -2;
   FeedbackCounts counts_;
-  std::function<void(const HumanRewardTrainStats&)> on_train_;
 };
 
 }  // namespace gairl

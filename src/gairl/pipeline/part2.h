@@ -1,5 +1,6 @@
-// One Part 2 agent's training and the helpers the GAIRL trainer's stages share (internal to the
-// pipeline layer: gairl_trainer.cc is the user).
+// One off-policy agent's training on a given reward (the GAIRL agent of Algorithm 1's Part 2 and
+// the DQND/TD3D and DQNH/TD3H baselines) and the helpers the run's agents share: the stochastic
+// policies' evaluation action, the final evaluation, one step's reward for the live page.
 #pragma once
 
 #include <cstdint>
@@ -7,11 +8,12 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
-#include "gairl/pipeline/feedback_channel.h"
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/pipeline/run_stages.h"
 #include "gairl/rl/evaluate.h"
+#include "gairl/rl/off_policy.h"
 #include "gairl/rl/policy.h"
 #include "gairl/rl/reward_model.h"
 #include "gairl/rl/stochastic_policy.h"
@@ -20,28 +22,49 @@ namespace gairl {
 
 // The stochastic policy's evaluation action (its mode), on a copy of the policy.
 ActFn stochastic_act(const StochasticPolicy& pi);
-// The final evaluation: {"eval": mean over final_episodes, "test_runs": variance over test_runs}.
-nlohmann::json final_eval(Env& env, const ActFn& act, const PipelineEvalConfig& c);
+
+// The final evaluation of an agent: the paper's metric, the mean true return over
+// eval.final_episodes, and its stability analysis, eval.test_runs further episodes.
+struct FinalEval {
+  EvalResult eval;
+  EvalResult test_runs;
+};
+FinalEval final_eval(Env& env, const ActFn& act, const PipelineEvalConfig& c);
+// As an agent's summary entry holds it: {"eval": {episodes, mean, std}, "test_runs": {runs,
+// mean, variance, returns}}.
+nlohmann::json final_eval_json(const FinalEval& e);
+
 // One step's reward under `model`: the live page's per-step GAIRL reward.
 double step_reward(const RewardModel& model, const Vec& obs, const Vec& action_flat,
                    const Vec& next_obs, double env_reward);
 
+// What one off-policy agent's training is given. The references must outlive run_part2.
+struct Part2Context {
+  const GairlRunConfig& config;
+  const RewardModel& reward;  // what the agent optimises
+  uint64_t seed = 0;          // the agent's stream (stream_seed(run seed, Stream::k…Agent))
+  std::string name = "";      // "gairl", "dqnd", …: in progress lines and errors
+  Curve& curve;               // a point every eval.curve_freq env steps …
+  int64_t offset = 0;         // … at Part 1's env steps + the agent's
+  std::function<void(const std::string&)> log = {};  // progress lines; may be empty
+  const AgentCheckpoints* checkpoints = nullptr;     // in-training checkpoints; null: none
+  const LoadedAgentCheckpoint* from = nullptr;       // continue from this one of them
+  // See every step before the curve and the live hook do (the GAIRL agent: its feedback).
+  std::vector<LoopObserver*> observers = {};
+  // The live page's hook (the GAIRL agent), with the episodes numbered from `episode_offset`.
+  const std::function<void(const LiveStep&)>* live = nullptr;
+  int episode_offset = 0;
+};
+
 struct Part2Result {
-  nlohmann::json final;
+  FinalEval final;
   int64_t env_steps = 0;
   double wall_s = 0;             // training and final evaluation, over every attempt
   std::optional<Policy> policy;  // the final policy (kept for the GAIRL agent)
 };
 
-// Trains a DQN (discrete actions) or TD3 agent for part2.total_steps on `reward`: curve points
-// every eval.curve_freq steps (shifted by `offset`, Part 1's steps), steps to `channel` when
-// given (the GAIRL agent's feedback), the live hook with episodes numbered from
-// `episode_offset`, checkpoints per `ck`, continuing from `from` when given.
-Part2Result run_part2(const GairlRunConfig& c, const RewardModel& reward, uint64_t seed,
-                      Curve& curve, int64_t offset, FeedbackChannel* channel,
-                      const std::function<void(const std::string&)>& log, const std::string& name,
-                      const std::function<void(const LiveStep&)>* live = nullptr,
-                      int episode_offset = 0, const AgentCheckpoints* ck = nullptr,
-                      const LoadedAgentCheckpoint* from = nullptr);
+// Trains a DQN (discrete actions) or TD3 agent for part2.total_steps on `p.reward`, then its
+// final evaluation. TrainingDiverged names the agent (and its kept checkpoint).
+Part2Result run_part2(const Part2Context& p);
 
 }  // namespace gairl

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -36,6 +37,10 @@ template struct OffPolicyRunConfig<DqnConfig>;
 template struct OffPolicyRunConfig<Td3Config>;
 
 fs::path checkpoint_path(const fs::path& run_dir) { return run_dir / "checkpoint.safetensors"; }
+
+int replay_capacity(int buffer_size, const OffPolicyConfig& loop) {
+  return static_cast<int>(std::min<int64_t>(buffer_size, loop.total_steps + loop.train_freq));
+}
 
 namespace {
 constexpr const char* kCheckpointFormat = "gairl-checkpoint";
@@ -238,9 +243,7 @@ TrainResult train(const TrainRequest& req) {
   std::unique_ptr<Env> eval_env = make_env(cfg.env);
   Rng rng(static_cast<uint64_t>(cfg.seed));
   Learner agent(cfg.agent, env->observation_space(), env->action_space(), cfg.env, rng);
-  // Never more slots than the run can fill (a 10^6 default need not be allocated for 10^5 steps).
-  const int64_t fill = cfg.loop.total_steps + cfg.loop.train_freq;
-  ReplayBuffer buffer(static_cast<int>(std::min<int64_t>(cfg.agent.buffer_size, fill)),
+  ReplayBuffer buffer(replay_capacity(cfg.agent.buffer_size, cfg.loop),
                       env->observation_space().flat_dim(), env->action_space().flat_dim());
   EnvReward reward;
   OffPolicyLoop loop(cfg.loop, agent, *env, *eval_env, reward, buffer, rng);

@@ -67,6 +67,12 @@ struct OffPolicyRunConfig {
 using DqnRunConfig = OffPolicyRunConfig<DqnConfig>;
 using Td3RunConfig = OffPolicyRunConfig<Td3Config>;
 
+// The replay capacity for a run of `loop`: the agent's `buffer_size`, but never more slots than the
+// run can fill (a 10^6 default need not be allocated for 10^5 steps). The numbers are those of the
+// uncapped buffer: where the cap applies, the buffer never wraps. `gairl train` and the GAIRL
+// run's Part 2 agents (pipeline/part2.cc) size their buffers with it.
+int replay_capacity(int buffer_size, const OffPolicyConfig& loop);
+
 // The trainers registered as "dqn" and "td3".
 TrainResult train_dqn(const TrainRequest& req);
 TrainResult train_td3(const TrainRequest& req);
