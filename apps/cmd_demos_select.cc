@@ -9,7 +9,9 @@
 // where "random" is the mean return of uniformly random actions over the same evaluation
 // episodes, so the rule also works for tasks with negative returns. Each is re-evaluated over
 // --episodes seeded episodes and written with extra.quality and the figures to OUT/optimal and
-// OUT/suboptimal. One JSON line per policy.
+// OUT/suboptimal; the optimal one also with extra.reference_eval, its return over
+// --reference-episodes (100) episodes from --reference-seed (4000000), which `gairl report`
+// normalises by. One JSON line per policy.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -36,13 +38,18 @@ struct SelectArgs {
   double fraction = 0.6;
   int episodes = 20;
   uint64_t seed = 2'000'000;
+  // The optimal policy's measured return, which `gairl report` normalises by
+  // (extra.reference_eval; docs/reproduction.md "Optimal").
+  int reference_episodes = 100;
+  uint64_t reference_seed = 4'000'000;
 };
 
 void copy_policy(const fs::path& from, const fs::path& to, const std::string& quality,
-                 const nlohmann::json& facts) {
+                 const nlohmann::json& facts, const nlohmann::json& reference) {
   Policy p = Policy::load(from);
   p.extra["quality"] = quality;
   p.extra["selection"] = facts;
+  if (!reference.is_null()) p.extra["reference_eval"] = reference;
   TensorMap critic;
   if (fs::exists(from / "critic.safetensors"))
     critic = load_tensor_file(from / "critic.safetensors").first;
@@ -127,8 +134,17 @@ void run_select(const SelectArgs& a) {
                                    "<= {}",
                                    a.fraction)},
         {"eval", {{"episodes", r.episodes}, {"mean", r.mean}, {"std", r.std}, {"seed", a.seed}}}};
-    copy_policy(p.from, out / p.quality, p.quality, facts);
+    nlohmann::json reference;
+    if (p.quality == "optimal") {
+      const EvalResult ref = evaluate(pol, a.reference_episodes, a.reference_seed);
+      reference = {{"episodes", ref.episodes},
+                   {"mean", ref.mean},
+                   {"std", ref.std},
+                   {"seed", a.reference_seed}};
+    }
+    copy_policy(p.from, out / p.quality, p.quality, facts, reference);
     nlohmann::json line = facts;
+    if (!reference.is_null()) line["reference_eval"] = reference;
     line["quality"] = p.quality;
     line["policy"] = (out / p.quality).string();
     std::printf("%s\n", line.dump().c_str());
@@ -147,6 +163,12 @@ const CommandRegistrar kSelect(41, [](CLI::App& root) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--episodes", a->episodes, "re-evaluation episodes (default 20)");
   cmd->add_option("--seed", a->seed, "seed of the re-evaluation episodes");
+  cmd->add_option("--reference-episodes", a->reference_episodes,
+                  "episodes of the optimal policy's measured return, the report's reference "
+                  "(default 100)")
+      ->check(CLI::Range(1, 1'000'000));
+  cmd->add_option("--reference-seed", a->reference_seed,
+                  "seed of those episodes (default 4000000)");
   cmd->callback([a] { run_select(*a); });
 });
 

@@ -45,7 +45,7 @@ add_library(gairl_fuzz_code STATIC
   ${src}/feedback/simulated_trainer.cc ${src}/feedback/outcome.cc ${src}/feedback/oracle.cc
   ${src}/feedback/feedback_replay.cc
   ${src}/imitation/dataset_metadata.cc ${src}/imitation/dataset.cc ${src}/imitation/hdf5_io.cc
-  ${src}/envs/scene.cc
+  ${src}/envs/scene.cc ${src}/envs/task_profile.cc
   ${src}/server/web_feedback.cc ${src}/server/live_session.cc)
 target_include_directories(gairl_fuzz_code PUBLIC ${GAIRL_ROOT}/src)
 # core/paths.cc finds shipped data beside the sources (dataset_metadata checks their digests).

@@ -169,5 +169,32 @@ TEST(Cli, ASlurmScriptThatCannotBeWrittenLeavesNoSweepFiles) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, DemosSelectRecordsTheOptimalPolicysMeasuredReturnForTheReport) {
+  // A short CartPole run that keeps its evaluation policies (its best evaluation beats random).
+  const fs::path dir = scratch("select");
+  CliRun r = gairl_cli({"train", "--algo", "dqn", "--config", "configs/dqn/CartPole-v1.toml",
+                        "--steps", "4000", "--set", "loop.eval_freq=1000", "--set",
+                        "run.save_eval_policies=true", "--out", (dir / "run").string(), "-q"});
+  ASSERT_EQ(r.rc, 0) << r.err;
+  r = gairl_cli({"demos", "select", (dir / "run").string(), "--fraction", "1", "--episodes", "2",
+                 "--reference-episodes", "3", "--reference-seed", "7", "--out",
+                 (dir / "sel").string()});
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto extra = [&](const char* quality) {
+    return nlohmann::json::parse(slurp(dir / "sel" / quality / "policy.json")).at("extra");
+  };
+  // The record is what `gairl eval` measures over the same episodes.
+  r = gairl_cli({"eval", (dir / "sel" / "optimal").string(), "--episodes", "3", "--seed", "7"});
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json eval = nlohmann::json::parse(r.out);
+  const nlohmann::json rec = extra("optimal").at("reference_eval");
+  EXPECT_EQ(rec.at("episodes"), 3);
+  EXPECT_EQ(rec.at("seed"), 7);
+  EXPECT_EQ(rec.at("mean"), eval.at("mean"));
+  EXPECT_EQ(rec.at("std"), eval.at("std"));
+  EXPECT_FALSE(extra("suboptimal").contains("reference_eval"));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace gairl

@@ -4,6 +4,7 @@
 // per task, and report.json with every number shown.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -23,9 +24,23 @@ struct TaskReference {
   double optimal_variance = -1;  // variance of the optimal policy over 10 test runs; < 0 unknown
 };
 
-// The built-in reference of a task (docs/reproduction.md explains each); ConfigError if none.
+// The measured return of a shipped optimal demonstrator: data/demonstrators/<env>/optimal's
+// policy.json, extra.reference_eval (`gairl demos select` writes it). IoError naming the file
+// when the folder, the record or one of its numbers is missing.
+struct DemonstratorReturn {
+  double mean = 0;
+  double std = 0;
+  int episodes = 0;
+  uint64_t seed = 0;
+};
+DemonstratorReturn demonstrator_return(const std::string& env);
+
+// The built-in reference of a task: its row's `reference` in envs/task_profile.cc, with the
+// demonstrator's measured return where the row names it (docs/reproduction.md explains each).
+// ConfigError if the task has no row; IoError as demonstrator_return.
 TaskReference builtin_reference(const std::string& env);
-// The paper's short label: CO / CS (CartPole optimal / suboptimal), MC, LL, IDP, HP, HC.
+// The paper's short label (the task's row): CO / CS (CartPole optimal / suboptimal), MC, LL, IDP,
+// HP, HC; "<env>-<quality>" for an id without a row.
 std::string paper_label(const std::string& env, const std::string& quality);
 
 // One finished run.

@@ -10,6 +10,8 @@
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
+#include "gairl/core/paths.h"
+#include "gairl/envs/task_profile.h"
 #include "gairl/experiment/report.h"
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/pipeline/run_stages.h"
@@ -30,48 +32,64 @@ std::string agent_title(const std::string& a) {
   return t;
 }
 
+DemonstratorReturn demonstrator_return(const std::string& env) {
+  const fs::path file = find_data(fmt::format("data/demonstrators/{}/optimal", env)) / "policy.json";
+  const nlohmann::json j = read_json_file(file);
+  const nlohmann::json* rec = nullptr;
+  if (j.is_object() && j.contains("extra") && j["extra"].is_object())
+    if (auto it = j["extra"].find("reference_eval"); it != j["extra"].end()) rec = &*it;
+  if (!rec || !rec->is_object())
+    throw IoError(fmt::format(
+        "{}: no extra.reference_eval (the demonstrator's measured return, written by `gairl demos "
+        "select`): the report normalises {} by it",
+        file.string(), env));
+  auto number = [&](const char* key) {
+    auto it = rec->find(key);
+    if (it == rec->end() || !it->is_number() || !std::isfinite(it->get<double>()))
+      throw IoError(fmt::format("{}: extra.reference_eval.{} must be a finite number (got {})",
+                                file.string(), key,
+                                it == rec->end() ? std::string("nothing") : json_excerpt(*it)));
+    return it->get<double>();
+  };
+  DemonstratorReturn d;
+  d.mean = number("mean");
+  d.std = number("std");
+  const nlohmann::json episodes = rec->value("episodes", nlohmann::json()),
+                       seed = rec->value("seed", nlohmann::json());
+  if (!episodes.is_number_unsigned() || episodes.get<uint64_t>() < 1 ||
+      episodes.get<uint64_t>() > INT32_MAX || !seed.is_number_unsigned() || d.std < 0)
+    throw IoError(fmt::format(
+        "{}: extra.reference_eval needs integers episodes >= 1 and seed >= 0, and std >= 0",
+        file.string()));
+  d.episodes = episodes.get<int>();
+  d.seed = seed.get<uint64_t>();
+  return d;
+}
+
 TaskReference builtin_reference(const std::string& env) {
   // The paper normalizes with "optimal performance as 1": the return of the optimal
-  // demonstrator (DQN/TD3 trained on the true reward). These are the shipped optimal
-  // demonstrators (data/demonstrators/<env>/optimal), each evaluated over 100 episodes with
-  // `gairl eval data/demonstrators/<env>/optimal --episodes 100 --seed 4000000`; re-measure them
-  // when scripts/make-demonstrators.sh retrains one. Hopper-v4's demonstrator (100k TD3 steps,
-  // 934.3) mostly stands still, so Gymnasium's reward_threshold stays its stand-in.
-  if (env == "CartPole-v1")
-    return {500, 0,
-            "maximum return (500 steps); the optimal DQN demonstrator reaches it in every "
-            "evaluation episode",
-            0};
-  if (env == "MountainCar-v0")
-    return {-102.4, -200,
-            "optimal DQN demonstrator, 100 episodes (-102.4 ± 12.3); 0 = -200, an episode that "
-            "never reaches the flag",
-            -1};
-  if (env == "LunarLander-v2")
-    return {205.5, 0, "optimal DQN demonstrator, 100 episodes (205.5 ± 85.8)", -1};
-  if (env == "LunarLanderContinuous-v2")
-    return {200, 0, "Gymnasium reward_threshold 200 (stand-in)", -1};
-  if (env == "InvertedDoublePendulum-v4")
-    return {9359.5, 0, "optimal TD3 demonstrator, 100 episodes (9359.5 ± 0.2)", -1};
-  if (env == "Hopper-v4")
-    return {3800, 0,
-            "Gymnasium reward_threshold 3800 (stand-in: the shipped demonstrator reaches 934.3)",
-            -1};
-  if (env == "HalfCheetah-v4")
-    return {4052.9, 0, "optimal TD3 demonstrator, 100 episodes (4052.9 ± 671.2)", -1};
-  throw ConfigError(
-      fmt::format("report: no reference (optimal return) for {}; give the task's "
-                  "`optimal` in the sweep config",
-                  env));
+  // demonstrator (DQN/TD3 trained on the true reward), read from the shipped demonstrator's own
+  // record, or a fixed value where the task's row says so (envs/task_profile.cc).
+  const NormalisationReference& r =
+      task_profile(env,
+                   "report: no reference (optimal return); give the task's `optimal` in the sweep "
+                   "config")
+          .reference;
+  TaskReference out{r.optimal, r.low, r.note, r.optimal_variance};
+  const size_t slot = r.note.find("{}");
+  if (r.kind == ReferenceKind::kDemonstrator || slot != std::string::npos) {
+    const DemonstratorReturn d = demonstrator_return(env);
+    if (r.kind == ReferenceKind::kDemonstrator) out.optimal = d.mean;
+    if (slot != std::string::npos)
+      out.source.replace(slot, 2,
+                         fmt::format("{:.1f} ± {:.1f} over {} episodes", d.mean, d.std, d.episodes));
+  }
+  return out;
 }
 
 std::string paper_label(const std::string& env, const std::string& quality) {
-  if (env == "CartPole-v1") return quality == "optimal" ? "CO" : "CS";
-  if (env == "MountainCar-v0") return "MC";
-  if (env == "LunarLander-v2" || env == "LunarLanderContinuous-v2") return "LL";
-  if (env == "InvertedDoublePendulum-v4") return "IDP";
-  if (env == "Hopper-v4") return "HP";
-  if (env == "HalfCheetah-v4") return "HC";
+  if (const TaskProfile* task = find_task_profile(env))
+    return quality == "optimal" ? task->label_optimal : task->label_suboptimal;
   return env + "-" + quality;
 }
 
@@ -142,15 +160,18 @@ void read_sweep_meta(const fs::path& p, LoadedResults& out) {
   for (const auto& t : j["tasks"]) {
     const std::string label = t.value("label", "");
     const std::string env = t.value("env", "");
-    TaskReference ref;
-    try {
-      ref = builtin_reference(env);
-    } catch (const ConfigError&) {
-      ref = {NAN, 0, "", -1};
-    }
     const double opt = json_number(t.value("optimal", nlohmann::json()));
     const double low = json_number(t.value("low", nlohmann::json()));
-    if (!std::isnan(opt)) {
+    // The built-in reference only where the sweep gives no `optimal` (a demonstrator's record is
+    // not read for a task that overrides it).
+    TaskReference ref{NAN, 0, "", -1};
+    if (std::isnan(opt)) {
+      try {
+        ref = builtin_reference(env);
+      } catch (const ConfigError&) {
+      }
+    } else {
+      if (const TaskProfile* task = find_task_profile(env)) ref.low = task->reference.low;
       ref.optimal = opt;
       ref.source = t.value("optimal_source", "");
       if (ref.source.empty()) ref.source = "the sweep config's `optimal`";

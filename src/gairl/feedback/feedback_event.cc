@@ -5,10 +5,10 @@
 
 #include <array>
 #include <cmath>
-#include <utility>
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
+#include "gairl/envs/task_profile.h"
 
 namespace gairl {
 
@@ -24,23 +24,7 @@ FeedbackOrigin feedback_origin_from_string(const std::string& s) {
 }
 
 int feedback_scale(const std::string& env_id) {
-  // Paper, Section IV, definition of R_h.
-  static const std::array<std::pair<const char*, int>, 7> kScales = {{
-      {"CartPole-v1", 2},
-      {"MountainCar-v0", 6},
-      {"InvertedDoublePendulum-v4", 4},
-      {"LunarLander-v2", 5},
-      {"LunarLanderContinuous-v2", 5},
-      {"Hopper-v4", 5},
-      {"HalfCheetah-v4", 5},
-  }};
-  std::string known;
-  for (const auto& [id, n] : kScales) {
-    if (env_id == id) return n;
-    known += known.empty() ? id : std::string(", ") + id;
-  }
-  throw ConfigError(
-      fmt::format("no human-feedback scale N for environment '{}'; known: {}", env_id, known));
+  return task_profile(env_id, "human-feedback scale N").feedback_scale;
 }
 
 double feedback_value(FeedbackKind kind, int n) {

@@ -43,8 +43,8 @@ struct FeedbackEvent {
   bool operator==(const FeedbackEvent&) const = default;
 };
 
-// N of the task (paper, Section IV): CartPole-v1 2, MountainCar-v0 6, InvertedDoublePendulum-v4 4,
-// LunarLander-v2, LunarLanderContinuous-v2, Hopper-v4, HalfCheetah-v4 5. Unknown id: ConfigError.
+// N of the task (paper, Section IV): its row's feedback_scale in envs/task_profile.cc (2 for
+// CartPole-v1 … 6 for MountainCar-v0). Unknown id: ConfigError listing the known ids.
 int feedback_scale(const std::string& env_id);
 
 // +n, +1, -1 or -n.

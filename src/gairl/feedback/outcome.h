@@ -10,19 +10,13 @@ namespace gairl {
 
 enum class StepOutcome { kNone, kGoal, kFailure };
 
-// Rules, by environment id (a step with info {"goal": true} / {"failure": true} overrides them):
-//   CartPole-v1                  failure: terminated (pole fell or cart left) before the limit;
-//                                goal: truncated (the 500-step limit reached balanced)
-//   MountainCar-v0               goal: terminated (the car reached the flag)
-//   LunarLander-v2, …Continuous  goal: terminated with last reward +100 (at rest);
-//                                failure: terminated with last reward -100 (crashed or out)
-//   InvertedDoublePendulum-v4,   failure: terminated (pendulum fell / body unhealthy)
-//   Hopper-v4
-//   HalfCheetah-v4               neither (it never terminates)
-// A step that is both terminated and truncated counts as terminated. Unknown id: ConfigError.
+// A task's rules are the `outcome` of its row in envs/task_profile.cc (the table there lists
+// them, e.g. CartPole-v1: terminated = failure, truncated at the limit = goal); a step with info
+// {"goal": true} / {"failure": true} overrides them. A step that is both terminated and
+// truncated counts as terminated. Unknown id: ConfigError.
 StepOutcome step_outcome(const std::string& env_id, const ShownStep& step);
 
-// Throws ConfigError for an id without rules (the same ids as feedback_scale).
+// Throws ConfigError for an id without a row in the task table.
 void check_outcome_rules(const std::string& env_id);
 
 }  // namespace gairl

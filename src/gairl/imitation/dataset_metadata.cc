@@ -5,12 +5,12 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <map>
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
 #include "gairl/core/paths.h"
 #include "gairl/core/sha256.h"
+#include "gairl/envs/task_profile.h"
 #include "gairl/rl/tensor_file.h"
 
 namespace gairl::detail {
@@ -19,23 +19,6 @@ namespace {
 void replace_all(std::string& s, std::string_view from, std::string_view to) {
   for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
     s.replace(p, from.size(), to);
-}
-
-// Gymnasium's entry points of the tasks we implement, so that Minari's recover_environment()
-// can build the environment from env_spec (a fact of the Gymnasium registry).
-std::string entry_point(const std::string& env_id) {
-  static const std::map<std::string, std::string> kEntryPoints = {
-      {"CartPole-v1", "gymnasium.envs.classic_control.cartpole:CartPoleEnv"},
-      {"MountainCar-v0", "gymnasium.envs.classic_control.mountain_car:MountainCarEnv"},
-      {"LunarLander-v2", "gymnasium.envs.box2d.lunar_lander:LunarLander"},
-      {"LunarLanderContinuous-v2", "gymnasium.envs.box2d.lunar_lander:LunarLander"},
-      {"InvertedDoublePendulum-v4",
-       "gymnasium.envs.mujoco.inverted_double_pendulum_v4:InvertedDoublePendulumEnv"},
-      {"Hopper-v4", "gymnasium.envs.mujoco.hopper_v4:HopperEnv"},
-      {"HalfCheetah-v4", "gymnasium.envs.mujoco.half_cheetah_v4:HalfCheetahEnv"},
-  };
-  auto it = kEntryPoints.find(env_id);
-  return it == kEntryPoints.end() ? "" : it->second;
 }
 
 // Gymnasium's EnvSpec.to_json() fields (Gymnasium 1.0 names).
@@ -52,8 +35,12 @@ std::string env_spec_text(const DatasetInfo& info) {
       {"additional_wrappers", nlohmann::json::array()},
       {"vector_entry_point", nullptr},
   };
-  if (std::string ep = entry_point(info.env_id); !ep.empty()) spec["entry_point"] = ep;
-  if (info.env_id == "LunarLanderContinuous-v2") spec["kwargs"] = {{"continuous", true}};
+  // Gymnasium's entry point and kwargs of the task, so that Minari's recover_environment() can
+  // build the environment from env_spec (null for an id without a row in the task table).
+  if (const TaskProfile* task = find_task_profile(info.env_id)) {
+    spec["entry_point"] = task->entry_point;
+    spec["kwargs"] = task->entry_kwargs;
+  }
   if (info.reward_threshold != 0) spec["reward_threshold"] = info.reward_threshold;
   if (info.max_episode_steps > 0) spec["max_episode_steps"] = info.max_episode_steps;
   return spec.dump();

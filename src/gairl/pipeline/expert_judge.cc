@@ -12,6 +12,7 @@
 #include "gairl/core/paths.h"
 #include "gairl/core/rng.h"
 #include "gairl/envs/registry.h"
+#include "gairl/envs/task_profile.h"
 #include "gairl/imitation/controller_demos.h"
 #include "gairl/rl/evaluate.h"
 #include "gairl/rl/policy.h"
@@ -44,11 +45,7 @@ std::shared_ptr<Oracle> make_expert_oracle(const std::string& env_id, const std:
 }
 
 double default_judgement_margin(const std::string& env_id) {
-  // An action within 0.25 (RMS, action units; MuJoCo actions span [-1, 1]) of the expert's is
-  // good. With margin 0 the distance oracle would call every continuous action bad (a Hopper
-  // smoke run got 31 good of 823 presses).
-  constexpr double kContinuousMargin = 0.25;
-  return make_env(env_id)->action_space().is_discrete() ? 0.0 : kContinuousMargin;
+  return task_profile(env_id, "feedback.margin").judgement_margin;
 }
 
 nlohmann::json JudgeResult::to_json() const {

@@ -20,8 +20,9 @@ class Policy;
 // ConfigError when the expert belongs to another task.
 std::shared_ptr<Oracle> make_expert_oracle(const std::string& env_id, const std::string& expert);
 
-// feedback.margin's default (-1 in the config): 0 for discrete actions (only the expert's choice
-// is good), 0.25 RMS action units for continuous ones.
+// feedback.margin's default (-1 in the config): the task's judgement_margin in
+// envs/task_profile.cc (0 for discrete actions: only the expert's choice is good; 0.25 RMS action
+// units for continuous ones). Unknown id: ConfigError.
 double default_judgement_margin(const std::string& env_id);
 
 struct JudgeOptions {

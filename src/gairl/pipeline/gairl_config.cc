@@ -8,6 +8,7 @@
 #include "gairl/core/error.h"
 #include "gairl/core/paths.h"
 #include "gairl/envs/registry.h"
+#include "gairl/envs/task_profile.h"
 #include "gairl/feedback/feedback_event.h"
 #include "gairl/feedback/feedback_replay.h"
 #include "gairl/feedback/outcome.h"
@@ -62,12 +63,7 @@ void GairlRunConfig::validate(const SettingsContext& c) const {
 }
 
 double default_alpha(const std::string& env_id) {
-  if (env_id == "CartPole-v1" || env_id == "MountainCar-v0" || env_id == "LunarLander-v2" ||
-      env_id == "LunarLanderContinuous-v2")
-    return 1.0;
-  if (env_id == "InvertedDoublePendulum-v4" || env_id == "Hopper-v4" || env_id == "HalfCheetah-v4")
-    return 0.5;
-  throw ConfigError(fmt::format("alpha: no task default for {}; set alpha", env_id));
+  return task_profile(env_id, "alpha: no task default (set alpha)").default_alpha;
 }
 
 GairlRunConfig default_gairl_config() {
@@ -107,10 +103,10 @@ GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::st
   const SettingsContext top = doc.context(), fb = top.nested("feedback");
   if (doc.has("alpha") && c.alpha < 0)
     top.fail("alpha", fmt::format("must be >= 0 (got {})", c.alpha));
-  // The env id, N and the goal/failure rules exist for this task.
+  // The env exists and has its row of per-task facts (N, the goal/failure rules, α, …).
   try {
     (void)make_env(c.env);
-    (void)feedback_scale(c.env);
+    (void)task_profile(c.env);
   } catch (const ConfigError& e) {
     top.fail("env", fmt::format("= \"{}\": {}", c.env, e.what()));
   }
