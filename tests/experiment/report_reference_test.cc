@@ -125,5 +125,24 @@ TEST(ReportReferenceTest, AMissingOrBadRecordIsAnIoErrorNamingTheFile) {
   fs::remove_all(root);
 }
 
+TEST(ReportReferenceTest, ASweepsOwnOptimumNeedsNoDemonstratorRecord) {
+  // The record is read only where the built-in reference is used: a sweep that gives the task's
+  // `optimal` reports it even when the demonstrator's folder lacks the record.
+  const fs::path root = testing::fresh_dir("sweep-optimum");
+  testing::write_file(root / "data/demonstrators/LunarLander-v2/optimal/policy.json", "{}");
+  testing::write_file(root / "runs/sweep-x.json",
+                      R"({"tasks": [{"label": "LL", "env": "LunarLander-v2", "optimal": 250},
+                                   {"label": "MC", "env": "MountainCar-v0", "optimal": -90}]})");
+  testing::write_file(root / "runs/LL__s0/summary.json",
+                      R"({"env": "LunarLander-v2", "seed": 0, "agents": {}})");
+  ScopedDataDir data(root);
+  const LoadedResults loaded = load_results({root / "runs"});
+  EXPECT_EQ(loaded.references.at("LL").optimal, 250);
+  EXPECT_EQ(loaded.references.at("LL").low, 0);
+  EXPECT_EQ(loaded.references.at("MC").low, -200);  // the task's low stays with its optimum
+  EXPECT_THROW(builtin_reference("LunarLander-v2"), IoError);
+  fs::remove_all(root);
+}
+
 }  // namespace
 }  // namespace gairl
