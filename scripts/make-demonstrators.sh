@@ -3,7 +3,9 @@
 # (docs/demonstrations.md says how each was made and what it scores). Usage:
 #   scripts/make-demonstrators.sh BUILD_DIR [ENV_ID …]      (default: all six tasks)
 # Writes runs/demonstrators/<env>/ (training runs), data/demonstrators/<env>/{optimal,suboptimal}/
-# (policy folders, TD3 ones with critic.safetensors) and data/demos/<env>/{optimal,suboptimal}/.
+# (policy folders, TD3 ones with critic.safetensors; `demos select` also records the optimal one's
+# return over 100 episodes, extra.reference_eval, which `gairl report` normalises by) and
+# data/demos/<env>/{optimal,suboptimal}/.
 set -euo pipefail
 build=${1:-build/Release}
 shift || true
