@@ -32,6 +32,15 @@ ShownStep step_at(int64_t k, int action, int episode_len = 1000000) {
   return s;
 }
 
+// The trainer these tests were written for: an attentive person judging 0.3 of the steps (the
+// run's default is 0.1), a discrete task's margin 0 (the run resolves its -1 so).
+SimulatedTrainerConfig attentive() {
+  SimulatedTrainerConfig c;
+  c.feedback_probability = 0.3;
+  c.margin = 0;
+  return c;
+}
+
 // Feeds n ordinary steps (no goal, no failure) with the given action and collects the events.
 std::vector<FeedbackEvent> run(SimulatedTrainer& t, int n, int action) {
   std::vector<FeedbackEvent> all;
@@ -51,7 +60,7 @@ void expect_rate(int64_t hits, int64_t trials, double p) {
 
 TEST(SimulatedTrainerTest, FeedbackAndMistakeRatesMatchTheKnobs) {
   for (auto [p_feedback, p_mistake] : {std::pair{0.3, 0.05}, std::pair{0.1, 0.2}}) {
-    SimulatedTrainerConfig c;
+    SimulatedTrainerConfig c = attentive();
     c.feedback_probability = p_feedback;
     c.mistake_probability = p_mistake;
     c.budget = -1;
@@ -80,7 +89,7 @@ TEST(SimulatedTrainerTest, FeedbackAndMistakeRatesMatchTheKnobs) {
 }
 
 TEST(SimulatedTrainerTest, BudgetIsRespected) {
-  SimulatedTrainerConfig c;
+  SimulatedTrainerConfig c = attentive();
   c.budget = 50;
   SimulatedTrainer t("CartPole-v1", prefers_one(), c, 3);
   std::vector<FeedbackEvent> events = run(t, 2000, 1);
@@ -101,7 +110,7 @@ TEST(SimulatedTrainerTest, BudgetIsRespected) {
 // part1_budget keeps the rest of the budget for Part 2: presses stop at it until start_part2(),
 // then go on to the whole budget; a checkpoint keeps the part.
 TEST(SimulatedTrainerTest, Part1BudgetKeepsTheRestForPart2) {
-  SimulatedTrainerConfig c;
+  SimulatedTrainerConfig c = attentive();
   c.budget = 50;
   c.part1_budget = 20;
   c.delay = DelayKind::kNone;
@@ -129,7 +138,7 @@ TEST(SimulatedTrainerTest, Part1BudgetKeepsTheRestForPart2) {
 }
 
 TEST(SimulatedTrainerTest, DelayIsUniformAndPressesArriveWhenDue) {
-  SimulatedTrainerConfig c;
+  SimulatedTrainerConfig c = attentive();
   c.budget = -1;
   SimulatedTrainer t("CartPole-v1", prefers_one(), c, 5);
   std::vector<FeedbackEvent> events = run(t, 20000, 1);
@@ -162,7 +171,7 @@ TEST(SimulatedTrainerTest, DelayIsUniformAndPressesArriveWhenDue) {
 }
 
 TEST(SimulatedTrainerTest, CreditAttributionSplitsEachPressOverTheWindow) {
-  SimulatedTrainerConfig c;
+  SimulatedTrainerConfig c = attentive();
   c.budget = -1;
   c.attribution = Attribution::kCredit;
   SimulatedTrainer t("CartPole-v1", prefers_one(), c, 9);
@@ -186,7 +195,7 @@ TEST(SimulatedTrainerTest, CreditAttributionSplitsEachPressOverTheWindow) {
 }
 
 TEST(SimulatedTrainerTest, GoalAndFailureGivePlusMinusN) {
-  SimulatedTrainerConfig c;
+  SimulatedTrainerConfig c = attentive();
   c.feedback_probability = 0;  // only outcomes
   c.delay = DelayKind::kNone;
   SimulatedTrainer t("CartPole-v1", prefers_one(), c, 1);
@@ -224,7 +233,7 @@ TEST(SimulatedTrainerTest, GoalAndFailureGivePlusMinusN) {
 }
 
 TEST(SimulatedTrainerTest, SameSeedSameEventsAndReplayMatches) {
-  SimulatedTrainerConfig c;
+  SimulatedTrainerConfig c = attentive();
   c.attribution = Attribution::kCredit;
   SimulatedTrainer a("CartPole-v1", prefers_one(), c, 77), b("CartPole-v1", prefers_one(), c, 77),
       other("CartPole-v1", prefers_one(), c, 78);
@@ -255,7 +264,7 @@ TEST(SimulatedTrainerTest, MarginAndQAdvantage) {
   EXPECT_NEAR(q->advantage(Vec::Zero(1), Action::discrete(0)), 0.0, 1e-6);
   EXPECT_NEAR(q->advantage(Vec::Zero(1), Action::discrete(3)), -0.3, 1e-6);
   EXPECT_THROW(q->advantage(Vec::Zero(1), Action::discrete(4)), InvalidAction);
-  SimulatedTrainerConfig c;
+  SimulatedTrainerConfig c = attentive();
   c.feedback_probability = 1;
   c.mistake_probability = 0;
   c.delay = DelayKind::kNone;
@@ -274,29 +283,63 @@ TEST(SimulatedTrainerTest, BadConfigAndMisuse) {
   auto make = [](SimulatedTrainerConfig c) {
     return SimulatedTrainer("CartPole-v1", prefers_one(), c, 0);
   };
-  SimulatedTrainerConfig c;
+  SimulatedTrainerConfig c = attentive();
   c.feedback_probability = 1.5;
   EXPECT_THROW(make(c), ConfigError);
-  c = {};
+  c = attentive();
   c.mistake_probability = -0.1;
   EXPECT_THROW(make(c), ConfigError);
-  c = {};
+  c = attentive();
   c.max_delay = 0.1;
   EXPECT_THROW(make(c), ConfigError);
-  c = {};
+  c = attentive();
   c.budget = -2;
   EXPECT_THROW(make(c), ConfigError);
-  c = {};
+  c = attentive();
   c.margin = NAN;
   EXPECT_THROW(make(c), ConfigError);
-  EXPECT_THROW(SimulatedTrainer("Pong-v5", prefers_one(), {}, 0), ConfigError);
-  EXPECT_THROW(SimulatedTrainer("CartPole-v1", nullptr, {}, 0), ConfigError);
-  SimulatedTrainer t = make({});
+  EXPECT_THROW(SimulatedTrainer("Pong-v5", prefers_one(), attentive(), 0), ConfigError);
+  EXPECT_THROW(SimulatedTrainer("CartPole-v1", nullptr, attentive(), 0), ConfigError);
+  SimulatedTrainer t = make(attentive());
   t.observe(step_at(10, 1));
   EXPECT_THROW(t.observe(step_at(9, 1)), InvalidState);  // shown times must not go back
-  EXPECT_EQ(delay_kind_from_string("none"), DelayKind::kNone);
+  EXPECT_EQ(setting_from_name<DelayKind>("none"), DelayKind::kNone);
   EXPECT_EQ(attribution_from_string("credit"), Attribution::kCredit);
   EXPECT_THROW(attribution_from_string("guess"), ConfigError);
+}
+
+// One list of checks (SimulatedTrainerSettings::validate, which a run's [feedback] table also
+// passes), with messages naming the field; the task's default margin (-1) must be resolved
+// before a trainer is built.
+TEST(SimulatedTrainerTest, ConfigErrorsNameTheField) {
+  auto error = [](SimulatedTrainerConfig c) -> std::string {
+    try {
+      SimulatedTrainer("CartPole-v1", prefers_one(), c, 0);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  SimulatedTrainerConfig c = attentive();
+  c.feedback_probability = 1.5;
+  EXPECT_EQ(error(c), "simulated trainer: feedback_probability must be in [0, 1] (got 1.5)");
+  c = attentive();
+  c.min_delay = 2;
+  EXPECT_EQ(error(c), "simulated trainer: min_delay must be in [0, max_delay] (got 2.0)");
+  c = attentive();
+  c.max_delay = INFINITY;
+  EXPECT_EQ(error(c), "simulated trainer: max_delay must be a finite number (got inf)");
+  c = attentive();
+  c.margin = -1;
+  EXPECT_EQ(error(c),
+            "simulated trainer: margin must be >= 0 (the task's default, -1, is resolved before: "
+            "default_judgement_margin) (got -1.0)");
+  EXPECT_EQ(error(SimulatedTrainerConfig{}).find("simulated trainer: margin"), 0u);
+  // The settings alone take -1 (a run's [feedback] margin); below that they do not.
+  SimulatedTrainerSettings s;
+  EXPECT_NO_THROW(validate_settings(s, SettingsContext{"cfg", "feedback", nullptr}));
+  s.margin = -2;
+  EXPECT_THROW(validate_settings(s, SettingsContext{"cfg", "feedback", nullptr}), ConfigError);
 }
 
 TEST(ActionDistanceOracleTest, ContinuousIsMinusRms) {

@@ -10,6 +10,7 @@
 
 #include "cartpole_demos.h"
 #include "gairl/core/error.h"
+#include "gairl/core/settings.h"
 
 namespace gairl {
 namespace {
@@ -60,7 +61,7 @@ TEST(Bc, MseFitsTheMeanAndSetsSigmaFromResiduals) {
   const ExpertData train = linear_expert(2000, 0.05, 4), test = linear_expert(500, 0.05, 5);
   BcConfig c;
   c.max_epochs = 60;
-  c.continuous_loss = "mse";
+  c.continuous_loss = BcContinuousLoss::kMse;
   Bc bc(Space::box(3, -10, 10), Space::box(2, -5, 5), c, 6);
   bc.fit(train);
   EXPECT_LT(mse_on(bc.policy(), test), 4 * 2 * 0.0025);
@@ -96,9 +97,14 @@ TEST(Bc, RefusesDataThatDoesNotFitThePolicy) {
     EXPECT_NE(m.find("3-value observations"), std::string::npos) << m;
     EXPECT_NE(m.find("(4,)"), std::string::npos) << m;
   }
-  BcConfig bad;
-  bad.continuous_loss = "l1";
-  EXPECT_THROW(Bc(Space::box(3, -1, 1), Space::box(2, -1, 1), bad, 1), ConfigError);
+  // A loss that is none is refused where the settings are read.
+  try {
+    settings_from_json<BcConfig>({{"continuous_loss", "l1"}},
+                                 SettingsContext{"bc.json", "", nullptr});
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "bc.json: continuous_loss must be \"nll\" or \"mse\" (got \"l1\")");
+  }
 }
 
 TEST(Bc, SavedPolicyActsAsTheTrainedOne) {

@@ -12,6 +12,7 @@
 
 #include "cartpole_demos.h"
 #include "gairl/core/error.h"
+#include "gairl/core/settings.h"
 #include "gairl/nn/losses.h"
 
 namespace gairl {
@@ -138,11 +139,11 @@ TEST(Discriminator, TheRewardSettingPicksTheFormOfCgail) {
   const Pairs e = expert_pairs(x, 0, 256, false), g = expert_pairs(x, 0, 256, true);
   // Three discriminators with the same seed and updates have the same logits; only the
   // reward they define differs.
-  auto trained = [&](const std::string& form) {
+  auto trained = [&](const char* form) {
     Rng rng(3);
     DiscriminatorConfig c;
     c.lr = 1e-3;
-    c.reward = form;
+    c.reward = *setting_from_name<GailReward>(form);
     Discriminator d(env->observation_space(), env->action_space(), c, rng);
     d.update_obs_stats(x.obs);
     for (int i = 0; i < 100; ++i) d.update(g.obs, g.act, e.obs, e.act);
@@ -170,14 +171,13 @@ TEST(Discriminator, TheRewardSettingPicksTheFormOfCgail) {
   }
   EXPECT_GT(pos, 0);  // the signed form takes both signs here
   EXPECT_GT(neg, 0);
-  DiscriminatorConfig bad;
-  bad.reward = "gail";
-  Rng rng(1);
-  const std::string m =
-      message_of([&] { Discriminator(env->observation_space(), env->action_space(), bad, rng); });
-  EXPECT_NE(m.find("reward"), std::string::npos) << m;
-  EXPECT_NE(m.find("\"logit\""), std::string::npos) << m;
-  EXPECT_NE(m.find("gail"), std::string::npos) << m;
+  // The name is checked where the settings are read, once.
+  const std::string m = message_of([] {
+    settings_from_json<DiscriminatorConfig>({{"reward", "gail"}},
+                                            SettingsContext{"gail.json", "", nullptr});
+  });
+  EXPECT_EQ(m, "gail.json: reward must be \"paper\", \"logit\" or \"negative\" (got \"gail\")");
+  EXPECT_EQ(settings_to_json(DiscriminatorConfig{})["reward"], "paper");
 }
 
 TEST(Discriminator, EntropyBonusKeepsLogitsSmaller) {

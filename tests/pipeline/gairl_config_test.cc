@@ -47,7 +47,7 @@ TEST(GairlConfig, BuiltInDefaultIsCartPoleSuboptimalSimulated) {
   const GairlRunConfig c = load_gairl_config({}, {});
   EXPECT_EQ(c.env, "CartPole-v1");
   EXPECT_EQ(c.demo_quality, "suboptimal");
-  EXPECT_EQ(c.feedback.source, "simulated");
+  EXPECT_EQ(c.feedback.source, FeedbackSourceKind::kSimulated);
   EXPECT_DOUBLE_EQ(c.alpha, 1.0);  // the task's α (paper)
   EXPECT_LT(c.alpha1, c.alpha);
 }

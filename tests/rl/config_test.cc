@@ -60,17 +60,17 @@ TEST(RlConfig, OverridesApplyAfterTheFile) {
   const auto c = doc.section<DqnRunConfig>("");
   EXPECT_EQ(c.agent.batch_size, 128);
   EXPECT_EQ(c.agent.net.hidden, (std::vector<int>{64, 64}));
-  EXPECT_EQ(c.agent.net.activation, "relu");
+  EXPECT_EQ(c.agent.net.activation, Activation::kRelu);
 }
 
 TEST(RlConfig, DefaultsArePaperNetworksAndSb3Values) {
   const DqnRunConfig d;
   EXPECT_EQ(d.agent.net.hidden, (std::vector<int>{100, 100}));
-  EXPECT_EQ(d.agent.net.activation, "tanh");
+  EXPECT_EQ(d.agent.net.activation, Activation::kTanh);
   EXPECT_EQ(d.agent.batch_size, 32);
   const Td3RunConfig t;
   EXPECT_EQ(t.agent.actor.hidden, (std::vector<int>{100, 100}));
-  EXPECT_EQ(t.agent.critic.activation, "tanh");
+  EXPECT_EQ(t.agent.critic.activation, Activation::kTanh);
   EXPECT_DOUBLE_EQ(t.agent.tau, 0.005);
   EXPECT_EQ(t.agent.policy_delay, 2);
 }
@@ -91,8 +91,8 @@ TEST(RlConfig, ZooBenchmarkFileHasTheZooValues) {
   EXPECT_DOUBLE_EQ(c.agent.exploration_fraction, 0.16);
   EXPECT_DOUBLE_EQ(c.agent.exploration_final_eps, 0.04);
   EXPECT_EQ(c.agent.net.hidden, (std::vector<int>{256, 256}));
-  EXPECT_EQ(c.agent.net.activation, "relu");
-  EXPECT_EQ(c.agent.loss, "huber");
+  EXPECT_EQ(c.agent.net.activation, Activation::kRelu);
+  EXPECT_EQ(c.agent.loss, DqnLoss::kHuber);
   EXPECT_DOUBLE_EQ(c.agent.max_grad_norm, 10);
 }
 

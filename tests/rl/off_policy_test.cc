@@ -420,7 +420,7 @@ TEST(Dqn, UpdatesFitQOfTheTakenActionToItsTarget) {
   c.net.hidden = {16};
   c.learning_rate = 1e-2;
   c.gamma = 0.9;
-  c.loss = "mse";
+  c.loss = DqnLoss::kMse;
   Rng rng(6);
   Dqn dqn(c, Space::box(1, -10.0f, 10.0f), Space::discrete(2), "Walk-v0", rng);
   TransitionBatch b = bootstrap_batch(2, true);

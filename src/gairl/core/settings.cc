@@ -213,11 +213,42 @@ std::string type_name(const toml::node& n) {
   }
 }
 
+void fail_setting_name(const nlohmann::json& j, const std::vector<std::string_view>& names,
+                       const SettingsContext& c, std::string_view k) {
+  const std::string typed = j.is_string() ? j.get<std::string>() : std::string();
+  c.fail(k, unknown_setting_name_message(names, value_text(j), typed));
+}
+
 }  // namespace detail
 
 using detail::is_bare_key;
 using detail::type_name;
 using detail::unknown_key_message;
+
+// ---- enum settings (setting_names.h) ----
+
+std::string setting_names_text(const std::vector<std::string_view>& names) {
+  std::string s;
+  for (size_t i = 0; i < names.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + fmt::format("\"{}\"", names[i]);
+  return s;
+}
+
+std::string unknown_setting_name_message(const std::vector<std::string_view>& names,
+                                         const std::string& got, std::string_view typed) {
+  std::string s = "must be " + setting_names_text(names) + " (got " + got;
+  if (!typed.empty()) {
+    if (auto m = close_match(typed, std::vector<std::string>(names.begin(), names.end())))
+      s += "; did you mean \"" + *m + "\"?";
+  }
+  return s + ")";
+}
+
+void throw_unknown_setting_name(std::string_view what, const std::vector<std::string_view>& names,
+                                std::string_view name) {
+  throw ConfigError(std::string(what) + " " +
+                    unknown_setting_name_message(names, fmt::format("\"{}\"", name), name));
+}
 
 // ---- SettingsContext ----
 

@@ -29,7 +29,8 @@
 // non-finite values (limits::kAnyNumber, limits::kOptional: nan meaning "not given").
 //
 // Field types: int, int64_t, double, float, bool, std::string, std::vector<int>,
-// std::vector<double>, std::vector<std::string>, and nested structs with their own visit() (a
+// std::vector<double>, std::vector<std::string>, enums with setting_names() (setting_names.h: the
+// file gives one of the enum's names, a string), and nested structs with their own visit() (a
 // TOML subtable [dqn.net] or inline table; a JSON object). Keys absent from the input keep the
 // struct's defaults. An int is accepted for a double; a float for an int only when integral
 // (so `total_steps = 1e6` works). Non-finite numbers are written to JSON as "inf", "-inf" and
@@ -48,6 +49,7 @@
 #include <vector>
 
 #include "gairl/core/setting_limits.h"
+#include "gairl/core/setting_names.h"
 
 namespace gairl {
 
@@ -93,7 +95,7 @@ concept Validatable = requires(const T& t, const SettingsContext& c) {
   t.validate(c);
 };
 template <class T>
-concept SettingsScalar = std::is_same_v<T, int> || std::is_same_v<T, int64_t> ||
+concept SettingsScalar = SettingEnum<T> || std::is_same_v<T, int> || std::is_same_v<T, int64_t> ||
     std::is_same_v<T, double> || std::is_same_v<T, float> || std::is_same_v<T, bool> ||
     std::is_same_v<T, std::string> || std::is_same_v<T, std::vector<int>> ||
     std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>;
@@ -114,6 +116,17 @@ void read_value(const nlohmann::json& j, std::vector<double>& out, const Setting
                 std::string_view k);
 void read_value(const nlohmann::json& j, std::vector<std::string>& out, const SettingsContext& c,
                 std::string_view k);
+// An enum setting: one of its names (ConfigError listing them for anything else).
+[[noreturn]] void fail_setting_name(const nlohmann::json& j,
+                                    const std::vector<std::string_view>& names,
+                                    const SettingsContext& c, std::string_view k);
+template <SettingEnum E>
+void read_value(const nlohmann::json& j, E& out, const SettingsContext& c, std::string_view k) {
+  std::optional<E> v;
+  if (j.is_string()) v = setting_from_name<E>(j.get_ref<const std::string&>());
+  if (!v) fail_setting_name(j, setting_name_list<E>(), c, k);
+  out = *v;
+}
 
 // ConfigError naming `k` unless every number of `v` is within `limit` (see Limit); no-op for
 // bool and strings.
@@ -170,6 +183,8 @@ template <class V>
 nlohmann::json write_value(const V& v) {
   if constexpr (std::is_same_v<V, bool>) {
     return v;
+  } else if constexpr (SettingEnum<V>) {
+    return std::string(setting_name(v));
   } else if constexpr (std::is_floating_point_v<V>) {
     return number_json(v);
   } else if constexpr (std::is_arithmetic_v<V>) {
@@ -431,6 +446,8 @@ void detail::TomlWriter::operator()(std::string_view key, F& field, const Limit&
     if (subtables) return;
     if constexpr (std::is_same_v<F, int>)
       text += toml_key(key) + " = " + toml_value(static_cast<int64_t>(field)) + "\n";
+    else if constexpr (SettingEnum<F>)
+      text += toml_key(key) + " = " + toml_value(std::string(setting_name(field))) + "\n";
     else
       text += toml_key(key) + " = " + toml_value(field) + "\n";
   }

@@ -71,9 +71,6 @@ void SlurmSettings::validate(const SettingsContext& c) const {
 void SweepSettings::validate(const SettingsContext& c) const {
   if (!is_name(name))
     c.fail("name", fmt::format("must be letters, digits, '-' or '_' (got \"{}\")", name));
-  if (figure != "alpha" && figure != "curves" && figure != "variance")
-    c.fail("figure",
-           fmt::format("must be \"alpha\", \"curves\" or \"variance\" (got \"{}\")", figure));
   static const std::set<std::string> kAgents = {"gairl", "gail", "dqnd", "td3d",
                                                 "dqnh",  "td3h", "bc"};
   for (const std::string& a : agents)

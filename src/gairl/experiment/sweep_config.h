@@ -95,11 +95,20 @@ struct SlurmSettings {
   void validate(const SettingsContext& c) const;
 };
 
+// The figure a sweep is for.
+enum class SweepFigure { kAlpha, kCurves, kVariance };
+inline SettingNames<SweepFigure> setting_names(SweepFigure) {
+  static constexpr SettingName<SweepFigure> names[] = {{SweepFigure::kAlpha, "alpha"},
+                                                       {SweepFigure::kCurves, "curves"},
+                                                       {SweepFigure::kVariance, "variance"}};
+  return names;
+}
+
 // The top-level keys (the [[tasks]] array is read separately).
 struct SweepSettings {
   std::string name;                    // sweep name: letters, digits, '-', '_'
   std::string out;                     // run folders' parent; "" = runs/<name>
-  std::string figure = "curves";       // the figure it is for: "alpha", "curves" or "variance"
+  SweepFigure figure = SweepFigure::kCurves;  // "alpha", "curves" or "variance"
   std::vector<std::string> agents;     // agents the figure shows; [] = all five
   std::vector<int> seeds = {0, 1, 2};  // the paper's three seeds
   std::vector<double> alphas;          // [] = per task

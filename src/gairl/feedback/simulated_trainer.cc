@@ -12,15 +12,6 @@
 
 namespace gairl {
 
-std::string to_string(DelayKind k) { return k == DelayKind::kNone ? "none" : "uniform"; }
-
-DelayKind delay_kind_from_string(const std::string& s) {
-  if (s == "none") return DelayKind::kNone;
-  if (s == "uniform") return DelayKind::kUniform;
-  throw ConfigError(
-      fmt::format("simulated trainer: delay must be \"none\" or \"uniform\" (got \"{}\")", s));
-}
-
 std::string to_string(Attribution a) { return a == Attribution::kJudged ? "judged" : "credit"; }
 
 Attribution attribution_from_string(const std::string& s) {
@@ -30,40 +21,24 @@ Attribution attribution_from_string(const std::string& s) {
       "simulated trainer: attribution must be \"judged\" or \"credit\" (got \"{}\")", s));
 }
 
-void validate(const SimulatedTrainerConfig& c) {
-  auto probability = [](double p, const char* key) {
-    if (!(p >= 0 && p <= 1))
-      throw ConfigError(fmt::format("simulated trainer: {} must be in [0, 1] (got {})", key, p));
-  };
-  probability(c.feedback_probability, "feedback_probability");
-  probability(c.mistake_probability, "mistake_probability");
-  if (c.delay == DelayKind::kUniform) {
-    if (!std::isfinite(c.min_delay) || c.min_delay < 0)
-      throw ConfigError(
-          fmt::format("simulated trainer: min_delay must be a finite number >= 0 s "
-                      "(got {})",
-                      c.min_delay));
-    if (!std::isfinite(c.max_delay) || c.max_delay < c.min_delay)
-      throw ConfigError(fmt::format(
-          "simulated trainer: max_delay must be finite and >= min_delay = {} s (got {})",
-          c.min_delay, c.max_delay));
-  }
-  if (c.budget < -1)
-    throw ConfigError(fmt::format(
-        "simulated trainer: budget must be >= 0 presses, or -1 for unlimited (got {})", c.budget));
-  if (!(c.outcome_probability >= 0 && c.outcome_probability <= 1))
-    throw ConfigError(
-        fmt::format("simulated trainer: outcome_probability must be in [0, 1] (got {})",
-                    c.outcome_probability));
-  if (c.part1_budget < -1)
-    throw ConfigError(fmt::format(
-        "simulated trainer: part1_budget must be >= 0 presses, or -1 for no limit of its own (got "
-        "{})",
-        c.part1_budget));
-  if (!std::isfinite(c.margin) || c.margin < 0)
-    throw ConfigError(
-        fmt::format("simulated trainer: margin must be a finite number >= 0 (got {})", c.margin));
-  if (c.attribution == Attribution::kCredit) validate(c.credit);
+void SimulatedTrainerSettings::validate(const SettingsContext& c) const {
+  c.require(feedback_probability >= 0 && feedback_probability <= 1, "feedback_probability",
+            "in [0, 1]", feedback_probability);
+  c.require(mistake_probability >= 0 && mistake_probability <= 1, "mistake_probability",
+            "in [0, 1]", mistake_probability);
+  c.require(min_delay >= 0 && min_delay <= max_delay, "min_delay", "in [0, max_delay]", min_delay);
+  c.require(budget >= -1, "budget", ">= -1 (-1: unlimited)", budget);
+  c.require(outcome_probability >= 0 && outcome_probability <= 1, "outcome_probability",
+            "in [0, 1]", outcome_probability);
+  c.require(part1_budget >= -1, "part1_budget", ">= -1 (-1: no limit of its own)", part1_budget);
+  c.require(margin >= 0 || margin == -1, "margin", ">= 0 (or -1: the task's default)", margin);
+}
+
+void SimulatedTrainerConfig::validate(const SettingsContext& c) const {
+  SimulatedTrainerSettings::validate(c);
+  c.require(margin >= 0, "margin",
+            ">= 0 (the task's default, -1, is resolved before: default_judgement_margin)", margin);
+  if (attribution == Attribution::kCredit) gairl::validate(credit);
 }
 
 SimulatedTrainer::SimulatedTrainer(std::string env_id, std::shared_ptr<Oracle> oracle,
@@ -73,7 +48,7 @@ SimulatedTrainer::SimulatedTrainer(std::string env_id, std::shared_ptr<Oracle> o
       config_(config),
       scale_(feedback_scale(env_id_)),
       rng_(seed) {
-  validate(config_);
+  validate_settings(config_, SettingsContext{"simulated trainer", "", nullptr});
   check_outcome_rules(env_id_);
   if (!oracle_) throw ConfigError("simulated trainer: no oracle given");
 }

@@ -11,47 +11,79 @@
 #include <vector>
 
 #include "gairl/core/rng.h"
+#include "gairl/core/settings.h"
 #include "gairl/feedback/credit.h"
 #include "gairl/feedback/feedback_source.h"
 #include "gairl/feedback/oracle.h"
 
 namespace gairl {
 
+// Reaction delay from a step appearing to the press about it: none, or uniform on
+// [min_delay, max_delay].
 enum class DelayKind { kNone, kUniform };
+inline SettingNames<DelayKind> setting_names(DelayKind) {
+  static constexpr SettingName<DelayKind> names[] = {{DelayKind::kNone, "none"},
+                                                     {DelayKind::kUniform, "uniform"}};
+  return names;
+}
 // kJudged: the event names the step the trainer judged (it knows; isolates feedback quality
 // from credit assignment). kCredit: the step is inferred from the press time with assign_credit,
 // as the live server must do for a person.
 enum class Attribution { kJudged, kCredit };
 
-std::string to_string(DelayKind k);                         // "none" | "uniform"
-DelayKind delay_kind_from_string(const std::string& s);     // throws ConfigError
 std::string to_string(Attribution a);                       // "judged" | "credit"
 Attribution attribution_from_string(const std::string& s);  // throws ConfigError
 
-// Defaults imitate an attentive person; docs/feedback.md gives the reasoning for each.
-struct SimulatedTrainerConfig {
-  double feedback_probability = 0.3;  // chance of judging an ordinary shown step (+1 / -1); at the
-                                      // page's 15 fps about 4.5 presses/s, a busy trainer
+// The simulated trainer's knobs, as a run's [feedback] table sets them (FeedbackSettings in
+// pipeline/gairl_trainer.h is these plus the source's own keys): listed, defaulted and checked
+// here only. The defaults are `gairl run`'s; docs/feedback.md gives the reasoning for each.
+struct SimulatedTrainerSettings {
+  double feedback_probability = 0.1;  // chance of judging an ordinary shown step (+1 / -1); at the
+                                      // page's 15 fps about 1.5 presses/s, so that the 4000-press
+                                      // budget lasts into Part 2 of a default-sized run
   double mistake_probability = 0.05;  // chance a +1 / -1 judgement has the wrong sign (slips,
                                       // misreading the scene); ±N outcomes are never flipped
   DelayKind delay = DelayKind::kUniform;  // reaction delay from a step appearing to the press
   double min_delay = 0.2;  // s, uniform delay's lower end: simple visual reaction time
   double max_delay = 1.0;  // s, upper end: time to judge, then press; inside Deep TAMER's window
-  Attribution attribution = Attribution::kJudged;  // how a press becomes events (see above)
-  CreditConfig credit;        // the credit assignment used when attribution is kCredit
-  int64_t budget = 4000;      // presses in the whole run; -1 = unlimited. 4000 ≈ 15 minutes (Deep
-                              // TAMER's training sessions) at 0.3 × 15 fps
-  int64_t part1_budget = -1;  // presses in Part 1 at most, so that the rest of `budget` is left
-                              // for Part 2 (until start_part2()); -1 = no limit of its own
-  double margin = 0.0;        // good iff advantage >= -margin, in the oracle's units (0: an action
-                              // the oracle ranks below the expert's is bad)
+  int64_t budget = 4000;   // presses in the whole run; -1 = unlimited. 4000 ≈ 15 minutes (Deep
+                           // TAMER's training sessions) of a busy trainer at 0.3 × 15 fps
+  // Presses in Part 1 at most, the rest of `budget` kept for Part 2 (until start_part2(); in tasks
+  // with frequent failures the −N presses at the short early episodes spend everything in Part 1);
+  // -1 = no limit of its own (the whole budget is first come, first served).
+  int64_t part1_budget = -1;
+  // Good iff the oracle's advantage >= -margin, in its units. -1 = the task's default, which the
+  // caller resolves (default_judgement_margin, pipeline/expert_judge.h): 0 for discrete actions
+  // (an action the expert ranks below its own is bad), 0.25 for continuous ones (the RMS distance
+  // to the expert's action, in action units; with 0 no continuous action is ever good).
+  double margin = -1;
   bool outcome_feedback = true;      // give +N at the task's goal and -N at its failure
   double outcome_probability = 1.0;  // chance of pressing ±N at an outcome it sees; a missed one
                                      // gets no press (a sparse watcher misses most falls)
+  template <class V>
+  void visit(V& v) {
+    v("feedback_probability", feedback_probability);
+    v("mistake_probability", mistake_probability);
+    v("delay", delay);
+    v("min_delay", min_delay);
+    v("max_delay", max_delay);
+    v("budget", budget, limits::kBudget);
+    v("part1_budget", part1_budget, limits::kBudget);
+    v("margin", margin);
+    v("outcome_feedback", outcome_feedback);
+    v("outcome_probability", outcome_probability);
+  }
+  void validate(const SettingsContext& c) const;
 };
 
-// Throws ConfigError naming the field and the allowed range.
-void validate(const SimulatedTrainerConfig& config);
+// What a SimulatedTrainer is built with: the settings (margin resolved to a value >= 0) and how
+// presses become events, which only code sets (tests and measurements).
+struct SimulatedTrainerConfig : SimulatedTrainerSettings {
+  Attribution attribution = Attribution::kJudged;  // how a press becomes events (see above)
+  CreditConfig credit;  // the credit assignment used when attribution is kCredit
+  // SimulatedTrainerSettings' checks, margin >= 0, and `credit` when it is used.
+  void validate(const SettingsContext& c) const;
+};
 
 struct SimulatedTrainerStats {
   int64_t observed = 0;   // steps observed
@@ -68,7 +100,8 @@ struct SimulatedTrainerStats {
 
 class SimulatedTrainer : public FeedbackSource {
  public:
-  // `env_id` selects N (feedback_scale) and the goal/failure rules; unknown id: ConfigError.
+  // `env_id` selects N (feedback_scale) and the goal/failure rules; unknown id: ConfigError, as
+  // for a config that fails validate() (messages begin "simulated trainer: ").
   SimulatedTrainer(std::string env_id, std::shared_ptr<Oracle> oracle,
                    SimulatedTrainerConfig config, uint64_t seed);
 

@@ -23,8 +23,6 @@ void BcConfig::validate(const SettingsContext& c) const {
   c.require(validation_fraction >= 0 && validation_fraction < 1, "validation_fraction", "in [0, 1)",
             validation_fraction);
   c.require(patience > 0, "patience", "> 0", patience);
-  c.require(continuous_loss == "nll" || continuous_loss == "mse", "continuous_loss",
-            "\"nll\" or \"mse\"", continuous_loss);
 }
 
 Bc::Bc(const Space& observation_space, const Space& action_space, const BcConfig& config,
@@ -51,7 +49,7 @@ double Bc::loss(const ExpertData& data, const std::vector<int>& idx, size_t begi
   } else {
     Mat target(out.rows(), B);
     for (int k = 0; k < B; ++k) target.col(k) = data.raw_actions.col(idx[begin + k]);
-    if (config_.continuous_loss == "mse") {
+    if (config_.continuous_loss == BcContinuousLoss::kMse) {
       value = mse_loss(out, target, grad ? &dout_ : nullptr);
       if (grad) grad->tail(pi_.log_std().size()).setZero();  // log-std is not learnt by MSE
     } else {
@@ -159,7 +157,7 @@ BcResult Bc::fit(const ExpertData& data) {
     }
     res.validation_accuracy = static_cast<double>(right) / n_val;
   }
-  if (!pi_.discrete() && config_.continuous_loss == "mse") {
+  if (!pi_.discrete() && config_.continuous_loss == BcContinuousLoss::kMse) {
     // Sampling from an MSE fit uses the spread of its training residuals as σ.
     Mat obs(data.obs.rows(), train.size()), target(as.dim(), train.size());
     for (size_t k = 0; k < train.size(); ++k) {

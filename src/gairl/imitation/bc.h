@@ -9,12 +9,22 @@
 #include <string>
 
 #include "gairl/core/setting_limits.h"
+#include "gairl/core/setting_names.h"
 #include "gairl/imitation/expert_data.h"
 #include "gairl/rl/stochastic_policy.h"
 
 namespace gairl {
 
 struct SettingsContext;
+
+// Box actions: "nll" (Gaussian, log-std learnt) or "mse" (mean only; log-std then set to the
+// residuals' spread).
+enum class BcContinuousLoss { kNll, kMse };
+inline SettingNames<BcContinuousLoss> setting_names(BcContinuousLoss) {
+  static constexpr SettingName<BcContinuousLoss> names[] = {{BcContinuousLoss::kNll, "nll"},
+                                                            {BcContinuousLoss::kMse, "mse"}};
+  return names;
+}
 
 struct BcConfig {
   StochasticPolicyConfig policy;     // the paper's 2×100 tanh network; observation statistics are
@@ -25,8 +35,7 @@ struct BcConfig {
   double validation_fraction = 0.2;  // share of pairs held out (drawn at random) for early stopping
   int patience = 20;  // epochs without a better held-out loss before stopping; the best
                       // epoch's parameters are kept
-  std::string continuous_loss = "nll";  // Box actions: "nll" (Gaussian, log-std learnt) or "mse"
-                                        // (mean only; log-std then set to the residuals' spread)
+  BcContinuousLoss continuous_loss = BcContinuousLoss::kNll;  // Box actions (see above)
 
   template <class V>
   void visit(V& v) {

@@ -25,8 +25,6 @@ void DiscriminatorConfig::validate(const SettingsContext& c) const {
   for (int h : hidden) c.require(h > 0, "hidden", "a list of widths > 0", hidden);
   c.require(lr > 0 && std::isfinite(lr), "lr", "> 0", lr);
   c.require(entropy_coef >= 0, "entropy_coef", ">= 0", entropy_coef);
-  c.require(reward == "paper" || reward == "logit" || reward == "negative", "reward",
-            "\"paper\", \"logit\" or \"negative\"", reward);
 }
 
 Discriminator::Discriminator(const Space& observation_space, const Space& action_space,
@@ -129,9 +127,9 @@ void Discriminator::c_gail(const Mat& obs, const Mat& actions, Vec& out) const {
   RowVec d;
   logits(obs, actions, d);
   out.resize(d.size());
-  if (config_.reward == "logit") {
+  if (config_.reward == GailReward::kLogit) {
     out = d.transpose();
-  } else if (config_.reward == "negative") {
+  } else if (config_.reward == GailReward::kNegative) {
     for (Eigen::Index j = 0; j < d.size(); ++j) out[j] = std::log(sigmoid(d[j]) + 1e-8f);
   } else {
     for (Eigen::Index j = 0; j < d.size(); ++j) out[j] = -std::log(sigmoid(-d[j]) + 1e-8f);

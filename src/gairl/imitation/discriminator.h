@@ -22,6 +22,7 @@
 
 #include "gairl/core/rng.h"
 #include "gairl/core/setting_limits.h"
+#include "gairl/core/setting_names.h"
 #include "gairl/core/space.h"
 #include "gairl/nn/mlp.h"
 #include "gairl/nn/optim.h"
@@ -32,6 +33,18 @@ namespace gairl {
 
 struct SettingsContext;
 
+// The reward c_gail D defines (docs/gairl.md, "GAIL's reward"):
+//   "paper"     −log(σ(−D) + 1e−8) ≥ 0, Eq. 7 (a survival bonus);
+//   "logit"     D = log σ(D) − log σ(−D), signed (AIRL's form);
+//   "negative"  log(σ(D) + 1e−8) ≤ 0 (a survival penalty).
+enum class GailReward { kPaper, kLogit, kNegative };
+inline SettingNames<GailReward> setting_names(GailReward) {
+  static constexpr SettingName<GailReward> names[] = {{GailReward::kPaper, "paper"},
+                                                      {GailReward::kLogit, "logit"},
+                                                      {GailReward::kNegative, "negative"}};
+  return names;
+}
+
 struct DiscriminatorConfig {
   std::vector<int> hidden = {100, 100};  // tanh MLP, the policy's architecture (paper, Sec. IV-B)
   double lr = 3e-4;                      // Adam step size (baselines' GAIL d_stepsize)
@@ -40,10 +53,7 @@ struct DiscriminatorConfig {
                                // 0 = off
   bool normalize_obs = true;   // running mean/std of the observations of both sources before the
                                // net (baselines' GAIL); actions are used as encoded
-  std::string reward = "paper";  // the reward c_gail D defines (docs/gairl.md, "GAIL's reward"):
-                                 // "paper"  −log(σ(−D) + 1e−8) ≥ 0, Eq. 7 (a survival bonus);
-                                 // "logit"  D = log σ(D) − log σ(−D), signed (AIRL's form);
-                                 // "negative"  log(σ(D) + 1e−8) ≤ 0 (a survival penalty)
+  GailReward reward = GailReward::kPaper;  // the reward c_gail D defines (see GailReward)
 
   template <class V>
   void visit(V& v) {

@@ -3,17 +3,7 @@
 
 namespace gairl {
 
-std::string_view activation_name(Activation a) {
-  switch (a) {
-    case Activation::kIdentity:
-      return "identity";
-    case Activation::kTanh:
-      return "tanh";
-    case Activation::kRelu:
-      return "relu";
-  }
-  return "?";
-}
+std::string_view activation_name(Activation a) { return setting_name(a); }
 
 std::string_view activation_torch_module(Activation a) {
   switch (a) {
@@ -28,9 +18,7 @@ std::string_view activation_torch_module(Activation a) {
 }
 
 std::optional<Activation> parse_activation(std::string_view name) {
-  for (Activation a : {Activation::kIdentity, Activation::kTanh, Activation::kRelu})
-    if (name == activation_name(a)) return a;
-  return std::nullopt;
+  return setting_from_name<Activation>(name);
 }
 
 template <typename T>

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string_view>
 
+#include "gairl/core/setting_names.h"
 #include "gairl/nn/nn_types.h"
 
 namespace gairl {
@@ -15,8 +16,15 @@ enum class Activation {
   kRelu,      // f(z) = max(z, 0); f'(0) = 0 as in PyTorch
 };
 
-// "identity", "tanh", "relu": the names used in configs and safetensors metadata.
-std::string_view activation_name(Activation a);
+// "tanh", "relu", "identity": the names used in configs (a setting: NetConfig::activation) and
+// safetensors metadata.
+inline SettingNames<Activation> setting_names(Activation) {
+  static constexpr SettingName<Activation> names[] = {{Activation::kTanh, "tanh"},
+                                                      {Activation::kRelu, "relu"},
+                                                      {Activation::kIdentity, "identity"}};
+  return names;
+}
+std::string_view activation_name(Activation a);  // its name above
 // "Identity", "Tanh", "ReLU": the torch.nn module that implements it.
 std::string_view activation_torch_module(Activation a);
 // Inverse of activation_name; nullopt for an unknown name (the caller names the file or key).

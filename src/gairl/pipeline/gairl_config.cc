@@ -19,25 +19,12 @@ namespace gairl {
 namespace fs = std::filesystem;
 
 void FeedbackSettings::validate(const SettingsContext& c) const {
-  if (source != "simulated" && source != "replay")
-    c.fail("source", fmt::format("must be \"simulated\" or \"replay\" (got \"{}\")", source));
-  if (source == "replay")
+  if (source == FeedbackSourceKind::kReplay)
     c.require(!replay_log.empty(), "replay_log", "a feedback log path when source = \"replay\"",
               replay_log);
   c.require(fps > 0 && std::isfinite(fps), "fps", "> 0", fps);
   c.require(train_every >= 1, "train_every", ">= 1", train_every);
-  c.require(feedback_probability >= 0 && feedback_probability <= 1, "feedback_probability",
-            "in [0, 1]", feedback_probability);
-  c.require(mistake_probability >= 0 && mistake_probability <= 1, "mistake_probability",
-            "in [0, 1]", mistake_probability);
-  if (delay != "none" && delay != "uniform")
-    c.fail("delay", fmt::format("must be \"none\" or \"uniform\" (got \"{}\")", delay));
-  c.require(min_delay >= 0 && min_delay <= max_delay, "min_delay", "in [0, max_delay]", min_delay);
-  c.require(budget >= -1, "budget", ">= -1 (-1: unlimited)", budget);
-  c.require(outcome_probability >= 0 && outcome_probability <= 1, "outcome_probability",
-            "in [0, 1]", outcome_probability);
-  c.require(part1_budget >= -1, "part1_budget", ">= -1 (-1: no limit of its own)", part1_budget);
-  c.require(margin >= 0 || margin == -1, "margin", ">= 0 (or -1: the task's default)", margin);
+  SimulatedTrainerSettings::validate(c);
 }
 
 void PipelineEvalConfig::validate(const SettingsContext& c) const {
@@ -94,7 +81,7 @@ GairlRunConfig default_gairl_config() {
   c.dqn.exploration_fraction = 0.16;
   c.dqn.exploration_final_eps = 0.04;
   c.dqn.net.hidden = {256, 256};
-  c.dqn.net.activation = "relu";
+  c.dqn.net.activation = Activation::kRelu;
   return c;
 }
 
@@ -152,7 +139,7 @@ GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::st
       top.fail("demos",
                fmt::format("= \"{}\": recorded on {}, not {} (env)", c.demos, info.env_id, c.env));
   }
-  if (c.feedback.source == "replay") {
+  if (c.feedback.source == FeedbackSourceKind::kReplay) {
     if (!fs::exists(c.feedback.replay_log))
       fb.fail("replay_log", fmt::format("= \"{}\": no such file", c.feedback.replay_log));
     try {
@@ -161,7 +148,7 @@ GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::st
       fb.fail("replay_log", e.what());
     }
   }
-  if (c.feedback.source == "simulated") {
+  if (c.feedback.source == FeedbackSourceKind::kSimulated) {
     if (c.feedback.expert.empty())
       c.feedback.expert = fmt::format("data/demonstrators/{}/optimal", c.env);
     if (c.feedback.expert == "controller") {

@@ -44,16 +44,8 @@ nlohmann::json to_json_array(const Vec& v) {
 std::unique_ptr<FeedbackSource> simulated_trainer(const GairlRunConfig& c, uint64_t seed) {
   std::shared_ptr<Oracle> oracle = make_expert_oracle(c.env, c.feedback.expert);
   SimulatedTrainerConfig t;
-  t.feedback_probability = c.feedback.feedback_probability;
-  t.mistake_probability = c.feedback.mistake_probability;
-  t.delay = delay_kind_from_string(c.feedback.delay);
-  t.min_delay = c.feedback.min_delay;
-  t.max_delay = c.feedback.max_delay;
-  t.budget = c.feedback.budget;
-  t.part1_budget = c.feedback.part1_budget;
-  t.margin = c.feedback.margin >= 0 ? c.feedback.margin : default_judgement_margin(c.env);
-  t.outcome_feedback = c.feedback.outcome_feedback;
-  t.outcome_probability = c.feedback.outcome_probability;
+  static_cast<SimulatedTrainerSettings&>(t) = c.feedback;  // [feedback]'s knobs, all of them
+  if (t.margin < 0) t.margin = default_judgement_margin(c.env);
   return std::make_unique<SimulatedTrainer>(c.env, oracle, t, seed);
 }
 
@@ -61,7 +53,7 @@ std::unique_ptr<FeedbackSource> simulated_trainer(const GairlRunConfig& c, uint6
 // simulated trainer.
 std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t seed,
                                             FeedbackReplay** replay) {
-  if (c.feedback.source == "replay") {
+  if (c.feedback.source == FeedbackSourceKind::kReplay) {
     auto r =
         std::make_unique<FeedbackReplay>(FeedbackReplay::from_log(c.feedback.replay_log, c.env));
     if (!r->warning().empty()) std::fprintf(stderr, "warning: %s\n", r->warning().c_str());

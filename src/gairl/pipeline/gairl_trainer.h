@@ -31,6 +31,7 @@
 #include "gairl/envs/env.h"
 #include "gairl/feedback/feedback_source.h"
 #include "gairl/feedback/human_reward_net.h"
+#include "gairl/feedback/simulated_trainer.h"
 #include "gairl/imitation/bc.h"
 #include "gairl/imitation/gail.h"
 #include "gairl/rl/dqn.h"
@@ -39,39 +40,28 @@
 
 namespace gairl {
 
-// The feedback source and the simulated trainer's knobs (feedback/simulated_trainer.h has the
-// reasoning behind each default).
-struct FeedbackSettings {
-  std::string source = "simulated";  // "simulated" (SimulatedTrainer) or "replay" (a log)
-  std::string replay_log = "";       // source = "replay": the feedback.jsonl to play back
+// Where a run's feedback comes from: the simulated trainer, or a recorded log played back.
+enum class FeedbackSourceKind { kSimulated, kReplay };
+inline SettingNames<FeedbackSourceKind> setting_names(FeedbackSourceKind) {
+  static constexpr SettingName<FeedbackSourceKind> names[] = {
+      {FeedbackSourceKind::kSimulated, "simulated"}, {FeedbackSourceKind::kReplay, "replay"}};
+  return names;
+}
+
+// [feedback]: the feedback source's keys, then the simulated trainer's knobs, which are
+// SimulatedTrainerSettings (feedback/simulated_trainer.h) as they are: listed, defaulted and
+// checked there only, and handed to the trainer whole.
+struct FeedbackSettings : SimulatedTrainerSettings {
+  FeedbackSourceKind source = FeedbackSourceKind::kSimulated;  // "simulated" or "replay"
+  std::string replay_log = "";  // source = "replay": the feedback.jsonl to play back
   // simulated: the optimal demonstrator whose judgement the trainer imitates (a policy folder;
   // "" = data/demonstrators/<env>/optimal). Discrete: its Q-values (good iff Q(s,a) is within
   // `margin` of max_b Q(s,b)); continuous: distance to its action. "controller" = the
   // hand-written CartPole-v1 controller (good iff the action is the controller's).
   std::string expert = "";
-  double fps = 15;                    // display rate the steps are shown at (the web page's)
-  int train_every = 200;              // env steps between H updates on the feedback that arrived
-  bool part2 = true;                  // feedback also in Part 2 (Algorithm 1, Part 2)
-  double feedback_probability = 0.1;  // simulated: chance of judging a shown step; below the
-                                      // trainer's 0.3 so that the 4000-press budget lasts into
-                                      // Part 2 of a default-sized run
-  double mistake_probability = 0.05;  // simulated: chance a ±1 judgement has the wrong sign
-  std::string delay = "uniform";      // simulated: "none" or "uniform" reaction delay
-  double min_delay = 0.2;             // s, uniform delay's lower end
-  double max_delay = 1.0;             // s, uniform delay's upper end
-  int64_t budget = 4000;              // simulated: presses in the whole run; -1 = unlimited
-  // simulated: presses in Part 1 at most, the rest of `budget` kept for Part 2 (in tasks with
-  // frequent failures the −N presses at the short early episodes spend everything in Part 1);
-  // -1 = no limit of its own (the whole budget is first come, first served)
-  int64_t part1_budget = -1;
-  // simulated: good iff oracle advantage >= -margin; -1 = the task's default: 0 for discrete
-  // actions (only the expert's greedy action is good), 0.25 for continuous ones (the RMS
-  // distance to the expert's action, in action units; with 0 no continuous action is ever good)
-  double margin = -1;
-  bool outcome_feedback = true;    // simulated: ±N at the task's goal and failure
-  double outcome_probability = 1;  // simulated: chance of pressing ±N at an outcome (1: every
-                                   // one; lower for a sparse watcher, so falls do not spend the
-                                   // whole budget where they are frequent)
+  double fps = 15;        // display rate the steps are shown at (the web page's)
+  int train_every = 200;  // env steps between H updates on the feedback that arrived
+  bool part2 = true;      // feedback also in Part 2 (Algorithm 1, Part 2)
   template <class V>
   void visit(V& v) {
     v("source", source);
@@ -80,16 +70,7 @@ struct FeedbackSettings {
     v("fps", fps);
     v("train_every", train_every, limits::kSteps);
     v("part2", part2);
-    v("feedback_probability", feedback_probability);
-    v("mistake_probability", mistake_probability);
-    v("delay", delay);
-    v("min_delay", min_delay);
-    v("max_delay", max_delay);
-    v("budget", budget, limits::kBudget);
-    v("part1_budget", part1_budget, limits::kBudget);
-    v("margin", margin);
-    v("outcome_feedback", outcome_feedback);
-    v("outcome_probability", outcome_probability);
+    SimulatedTrainerSettings::visit(v);  // feedback_probability, …, outcome_probability
   }
   void validate(const SettingsContext& c) const;
 };

@@ -26,8 +26,6 @@ void DqnConfig::validate(const SettingsContext& c) const {
             "in [0, 1]", exploration_initial_eps);
   c.require(exploration_final_eps >= 0 && exploration_final_eps <= 1, "exploration_final_eps",
             "in [0, 1]", exploration_final_eps);
-  if (loss != "huber" && loss != "mse")
-    c.fail("loss", "must be \"huber\" or \"mse\" (got \"" + loss + "\")");
   c.require(max_grad_norm >= 0, "max_grad_norm", ">= 0", max_grad_norm);
 }
 
@@ -118,8 +116,8 @@ void Dqn::update(const TransitionBatch& b, Rng&) {
   }
 
   // 3. Regression of Q(s, a) on y: the gradient reaches only the taken action's output.
-  const float loss = config_.loss == "huber" ? huber_loss(q_taken_, y_, &grad_taken_)
-                                             : mse_loss(q_taken_, y_, &grad_taken_);
+  const float loss = config_.loss == DqnLoss::kHuber ? huber_loss(q_taken_, y_, &grad_taken_)
+                                                     : mse_loss(q_taken_, y_, &grad_taken_);
   dq_.setZero(q.rows(), B);
   for (Eigen::Index j = 0; j < B; ++j) dq_(taken_[j], j) = grad_taken_(0, j);
   q_.backward(cache_, dq_);

@@ -8,11 +8,19 @@
 #include <string>
 
 #include "gairl/core/setting_limits.h"
+#include "gairl/core/setting_names.h"
 #include "gairl/nn/optim.h"
 #include "gairl/rl/net_config.h"
 #include "gairl/rl/off_policy.h"
 
 namespace gairl {
+
+enum class DqnLoss { kHuber, kMse };  // "huber" (smooth L1, δ = 1, as SB3) or "mse"
+inline SettingNames<DqnLoss> setting_names(DqnLoss) {
+  static constexpr SettingName<DqnLoss> names[] = {{DqnLoss::kHuber, "huber"},
+                                                   {DqnLoss::kMse, "mse"}};
+  return names;
+}
 
 struct DqnConfig {
   static constexpr const char* kSection = "dqn";
@@ -26,7 +34,7 @@ struct DqnConfig {
   double exploration_fraction = 0.1;  // share of total_steps over which ε decays (SB3)
   double exploration_initial_eps = 1.0;  // ε at the start
   double exploration_final_eps = 0.05;   // ε after the decay (SB3)
-  std::string loss = "huber";            // "huber" (smooth L1, δ = 1, as SB3) or "mse"
+  DqnLoss loss = DqnLoss::kHuber;        // "huber" (smooth L1, δ = 1, as SB3) or "mse"
   double max_grad_norm = 10;             // clip of the global gradient norm; 0: none (SB3: 10)
   bool double_dqn = false;               // Double-DQN targets: argmax by Q, value by target
   NetConfig net;                         // Q network (paper: 2×100 tanh)

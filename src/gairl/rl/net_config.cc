@@ -8,8 +8,6 @@ namespace gairl {
 
 void NetConfig::validate(const SettingsContext& c) const {
   for (int h : hidden) c.require(h >= 1, "hidden", "a list of widths >= 1", hidden);
-  if (!parse_activation(activation))
-    c.fail("activation", "must be \"tanh\", \"relu\" or \"identity\" (got \"" + activation + "\")");
 }
 
 MlpConfig NetConfig::mlp(int in, int out, Activation output) const {
@@ -17,9 +15,7 @@ MlpConfig NetConfig::mlp(int in, int out, Activation output) const {
   m.sizes.push_back(in);
   m.sizes.insert(m.sizes.end(), hidden.begin(), hidden.end());
   m.sizes.push_back(out);
-  const auto a = parse_activation(activation);
-  if (!a) throw ConfigError("unknown activation \"" + activation + "\"");
-  m.hidden = *a;
+  m.hidden = activation;
   m.output = output;
   return m;
 }

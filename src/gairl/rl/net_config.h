@@ -14,7 +14,7 @@ struct SettingsContext;
 
 struct NetConfig {
   std::vector<int> hidden = {100, 100};  // hidden widths (paper: two layers of 100 units)
-  std::string activation = "tanh";       // hidden activation: tanh (paper), relu (SB3's default)
+  Activation activation = Activation::kTanh;  // hidden: "tanh" (paper), "relu" (SB3's default)
 
   template <class V>
   void visit(V& v) {
