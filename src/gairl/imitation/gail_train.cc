@@ -10,6 +10,7 @@
 #include "gairl/envs/registry.h"
 #include "gairl/imitation/dataset.h"
 #include "gairl/rl/tensor_file.h"
+#include "gairl/rl/train_request.h"
 
 namespace gairl {
 namespace fs = std::filesystem;
@@ -25,18 +26,15 @@ void validate_common(const Cfg& c, const SettingsContext& ctx, const char* algo)
              fmt::format("is \"{}\", but this file is read by the {} trainer", c.algo, algo));
 }
 
-// File, then the command line; env and demos are required somewhere.
-template <class Cfg>
-Cfg resolve(const TrainRequest& req, const char* algo) {
-  ConfigFile doc = load_request_config(req, algo);
-  Cfg cfg;
-  doc.section("", cfg);
-  if (!req.env_id.empty()) cfg.env = req.env_id;
-  if (req.seed) cfg.seed = static_cast<int64_t>(*req.seed);
-  if (!req.demos.empty()) cfg.demos = req.demos.string();
-  if (cfg.env.empty())
-    throw ConfigError(
-        fmt::format("{}: no environment: give --env ID or env = \"ID\" in the file", doc.name()));
+// File, then the command line (request_settings, with --demos and `apply`'s flags); env and
+// demos are required somewhere.
+template <class Cfg, class Apply>
+Cfg resolve(const TrainRequest& req, const char* algo, Apply&& apply) {
+  const ConfigFile doc = load_request_config(req, algo);
+  Cfg cfg = request_settings<Cfg>(req, doc, [&](Cfg& c) {
+    if (!req.demos.empty()) c.demos = req.demos.string();
+    apply(c);
+  });
   if (cfg.demos.empty())
     throw ConfigError(
         fmt::format("{}: {} needs demonstrations: give --demos DATASET or demos = "
@@ -72,9 +70,9 @@ ExpertData load_demonstrations(const std::string& path, const Env& env, int epis
 }
 
 TrainResult train_gail(const TrainRequest& req) {
-  GailRunConfig cfg = resolve<GailRunConfig>(req, "gail");
-  if (req.steps >= 0) cfg.gail.total_steps = req.steps;
-  validate_settings(cfg, SettingsContext{"command line", "", nullptr});
+  const GailRunConfig cfg = resolve<GailRunConfig>(req, "gail", [&](GailRunConfig& c) {
+    if (req.steps >= 0) c.gail.total_steps = req.steps;
+  });
   std::unique_ptr<Env> env = make_env(cfg.env);
   ExpertData expert = load_demonstrations(cfg.demos, *env, cfg.demo_episodes);
   const nlohmann::json demos = demos_json(cfg.demos, expert);
@@ -131,12 +129,12 @@ TrainResult train_gail(const TrainRequest& req) {
 }
 
 TrainResult train_bc(const TrainRequest& req) {
-  BcRunConfig cfg = resolve<BcRunConfig>(req, "bc");
-  if (req.steps >= 0)
-    throw ConfigError(
-        "--steps does not apply to bc (it trains on the demonstrations without "
-        "environment steps; see [bc] max_epochs)");
-  validate_settings(cfg, SettingsContext{"command line", "", nullptr});
+  const BcRunConfig cfg = resolve<BcRunConfig>(req, "bc", [&](BcRunConfig&) {
+    if (req.steps >= 0)
+      throw ConfigError(
+          "--steps does not apply to bc (it trains on the demonstrations without "
+          "environment steps; see [bc] max_epochs)");
+  });
   std::unique_ptr<Env> env = make_env(cfg.env);
   const ExpertData expert = load_demonstrations(cfg.demos, *env, cfg.demo_episodes);
   const fs::path dir = make_run_dir(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));

@@ -16,6 +16,7 @@
 #include "gairl/rl/agent_state.h"
 #include "gairl/rl/run_output.h"
 #include "gairl/rl/tensor_file.h"
+#include "gairl/rl/train_request.h"
 
 namespace gairl {
 namespace fs = std::filesystem;
@@ -177,18 +178,11 @@ std::vector<std::string> progress_columns(const OffPolicyAgent& agent) {
 }
 
 template <class Agent>
-OffPolicyRunConfig<Agent> resolve(const TrainRequest& req, ConfigFile& doc) {
-  OffPolicyRunConfig<Agent> cfg;
-  doc.section("", cfg);
-  if (!req.env_id.empty()) cfg.env = req.env_id;
-  if (req.seed) cfg.seed = static_cast<int64_t>(*req.seed);
-  if (req.steps >= 0) cfg.loop.total_steps = req.steps;
-  if (req.checkpoint_every >= 0) cfg.run.checkpoint_freq = req.checkpoint_every;
-  if (cfg.env.empty())
-    throw ConfigError(
-        fmt::format("{}: no environment: give --env ID or env = \"ID\" in the file", doc.name()));
-  validate_settings(cfg, SettingsContext{"command line", "", nullptr});
-  return cfg;
+OffPolicyRunConfig<Agent> resolve(const TrainRequest& req, const ConfigFile& doc) {
+  return request_settings<OffPolicyRunConfig<Agent>>(req, doc, [&](OffPolicyRunConfig<Agent>& c) {
+    if (req.steps >= 0) c.loop.total_steps = req.steps;
+    if (req.checkpoint_every >= 0) c.run.checkpoint_freq = req.checkpoint_every;
+  });
 }
 
 template <class Agent>
@@ -228,8 +222,7 @@ TrainResult train(const TrainRequest& req) {
                    dir.string().c_str());
     }
   } else {
-    if (!req.config.empty()) doc = ConfigFile::load(req.config);
-    doc.set_all(req.overrides);
+    doc = request_config_file(req);
   }
   const OffPolicyRunConfig<Agent> cfg = resolve<Agent>(resuming ? TrainRequest{} : req, doc);
 

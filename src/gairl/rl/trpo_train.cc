@@ -9,6 +9,7 @@
 #include "gairl/core/error.h"
 #include "gairl/envs/registry.h"
 #include "gairl/rl/tensor_file.h"
+#include "gairl/rl/train_request.h"
 
 namespace gairl {
 namespace fs = std::filesystem;
@@ -144,10 +145,7 @@ ConfigFile load_request_config(const TrainRequest& req, const std::string& algo)
     throw ConfigError(fmt::format(
         "--checkpoint-every is not supported for {} (it writes no checkpoints; dqn and td3 do)",
         algo));
-  ConfigFile doc;
-  if (!req.config.empty()) doc = ConfigFile::load(req.config);
-  doc.set_all(req.overrides);
-  return doc;
+  return request_config_file(req);
 }
 
 fs::path make_run_dir(const TrainRequest& req, const std::string& env, const std::string& algo,
@@ -161,16 +159,10 @@ fs::path make_run_dir(const TrainRequest& req, const std::string& env, const std
 }
 
 TrainResult train_trpo(const TrainRequest& req) {
-  ConfigFile doc = load_request_config(req, "trpo");
-  TrpoRunConfig cfg;
-  doc.section("", cfg);
-  if (!req.env_id.empty()) cfg.env = req.env_id;
-  if (req.seed) cfg.seed = static_cast<int64_t>(*req.seed);
-  if (req.steps >= 0) cfg.total_steps = req.steps;
-  if (cfg.env.empty())
-    throw ConfigError(
-        fmt::format("{}: no environment: give --env ID or env = \"ID\" in the file", doc.name()));
-  validate_settings(cfg, SettingsContext{"command line", "", nullptr});
+  const TrpoRunConfig cfg =
+      request_settings<TrpoRunConfig>(req, load_request_config(req, "trpo"), [&](TrpoRunConfig& c) {
+        if (req.steps >= 0) c.total_steps = req.steps;
+      });
   std::unique_ptr<Env> env = make_env(cfg.env);
   const fs::path dir = make_run_dir(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
   write_file_atomic(dir / "config.toml", "# Resolved configuration of this run (gairl train).\n" +
