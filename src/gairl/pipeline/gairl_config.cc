@@ -81,36 +81,37 @@ GairlRunConfig default_gairl_config() {
   return c;
 }
 
-GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::string>& overrides) {
-  ConfigFile doc = file.empty() ? ConfigFile() : ConfigFile::load(file);
-  doc.set_all(overrides);
-  GairlRunConfig c = default_gairl_config();
-  doc.section("", c);
-  // Messages name the file, or "--set" for a key given there.
-  const SettingsContext top = doc.context(), fb = top.nested("feedback");
+namespace {
+
+// A relative folder: as given if it exists, else among the installed data files.
+fs::path locate_data_folder(const std::string& p) {
+  fs::path dir = p;
+  if (!fs::exists(dir) && dir.is_relative()) {
+    try {
+      dir = find_data(p);
+    } catch (const IoError&) {
+    }
+  }
+  return dir;
+}
+
+// The env exists and has its row of per-task facts (N, the goal/failure rules, α, …); α left
+// out becomes the task's.
+void check_env_and_alpha(GairlRunConfig& c, const ConfigFile& doc, const SettingsContext& top) {
   if (doc.has("alpha") && c.alpha < 0)
     top.fail("alpha", fmt::format("must be >= 0 (got {})", c.alpha));
-  // The env exists and has its row of per-task facts (N, the goal/failure rules, α, …).
   try {
     (void)make_env(c.env);
     (void)task_profile(c.env);
   } catch (const ConfigError& e) {
     top.fail("env", fmt::format("= \"{}\": {}", c.env, e.what()));
   }
-  if (c.alpha < 0) {
-    c.alpha = default_alpha(c.env);
-  }
-  // A relative folder: as given if it exists, else among the installed data files.
-  auto locate = [](const std::string& p) {
-    fs::path dir = p;
-    if (!fs::exists(dir) && dir.is_relative()) {
-      try {
-        dir = find_data(p);
-      } catch (const IoError&) {
-      }
-    }
-    return dir;
-  };
+  if (c.alpha < 0) c.alpha = default_alpha(c.env);
+}
+
+// `demos`: the shipped dataset of `demo_quality` when empty; "builtin" only for CartPole-v1; a
+// dataset folder recorded on this env otherwise.
+void resolve_demos(GairlRunConfig& c, const SettingsContext& top) {
   if (c.demos.empty()) c.demos = fmt::format("data/demos/{}/{}", c.env, c.demo_quality);
   if (c.demos == "builtin") {
     if (c.env != "CartPole-v1")
@@ -118,23 +119,28 @@ GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::st
                fmt::format("= \"builtin\": built-in demonstrations exist only for CartPole-v1; "
                            "give a dataset folder for {} (e.g. data/demos/{}/{})",
                            c.env, c.env, c.demo_quality));
-  } else {
-    const fs::path dir = locate(c.demos);
-    if (!fs::is_directory(dir))
-      top.fail("demos",
-               fmt::format("= \"{}\": no such dataset folder (scripts/make-demonstrators.sh makes "
-                           "them)",
-                           c.demos));
-    DatasetInfo info;
-    try {
-      info = read_dataset_info(dir);
-    } catch (const Error& e) {
-      top.fail("demos", fmt::format("= \"{}\": {}", c.demos, e.what()));
-    }
-    if (info.env_id != c.env)
-      top.fail("demos",
-               fmt::format("= \"{}\": recorded on {}, not {} (env)", c.demos, info.env_id, c.env));
+    return;
   }
+  const fs::path dir = locate_data_folder(c.demos);
+  if (!fs::is_directory(dir))
+    top.fail("demos",
+             fmt::format("= \"{}\": no such dataset folder (scripts/make-demonstrators.sh makes "
+                         "them)",
+                         c.demos));
+  DatasetInfo info;
+  try {
+    info = read_dataset_info(dir);
+  } catch (const Error& e) {
+    top.fail("demos", fmt::format("= \"{}\": {}", c.demos, e.what()));
+  }
+  if (info.env_id != c.env)
+    top.fail("demos",
+             fmt::format("= \"{}\": recorded on {}, not {} (env)", c.demos, info.env_id, c.env));
+}
+
+// [feedback]: a replay log that exists and is this env's, in order; the simulated trainer's
+// expert (the optimal demonstrator by default) a policy folder, or CartPole-v1's controller.
+void check_feedback_source(GairlRunConfig& c, const SettingsContext& fb) {
   if (c.feedback.source == FeedbackSourceKind::kReplay) {
     if (!fs::exists(c.feedback.replay_log))
       fb.fail("replay_log", fmt::format("= \"{}\": no such file", c.feedback.replay_log));
@@ -144,24 +150,37 @@ GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::st
       fb.fail("replay_log", e.what());
     }
   }
-  if (c.feedback.source == FeedbackSourceKind::kSimulated) {
-    if (c.feedback.expert.empty())
-      c.feedback.expert = fmt::format("data/demonstrators/{}/optimal", c.env);
-    if (c.feedback.expert == "controller") {
-      if (c.env != "CartPole-v1")
-        fb.fail("expert", fmt::format("= \"controller\": the hand-written controller is "
-                                      "CartPole-v1's, not {}'s",
-                                      c.env));
-    } else {
-      const fs::path dir = locate(c.feedback.expert);
-      if (!fs::exists(dir / "policy.json"))
-        fb.fail("expert", fmt::format("= \"{}\": no policy folder there (the simulated trainer "
-                                      "judges with the optimal demonstrator; "
-                                      "scripts/make-demonstrators.sh makes it)",
-                                      c.feedback.expert));
-      c.feedback.expert = dir.string();
-    }
+  if (c.feedback.source != FeedbackSourceKind::kSimulated) return;
+  if (c.feedback.expert.empty())
+    c.feedback.expert = fmt::format("data/demonstrators/{}/optimal", c.env);
+  if (c.feedback.expert == "controller") {
+    if (c.env != "CartPole-v1")
+      fb.fail("expert", fmt::format("= \"controller\": the hand-written controller is "
+                                    "CartPole-v1's, not {}'s",
+                                    c.env));
+    return;
   }
+  const fs::path dir = locate_data_folder(c.feedback.expert);
+  if (!fs::exists(dir / "policy.json"))
+    fb.fail("expert", fmt::format("= \"{}\": no policy folder there (the simulated trainer "
+                                  "judges with the optimal demonstrator; "
+                                  "scripts/make-demonstrators.sh makes it)",
+                                  c.feedback.expert));
+  c.feedback.expert = dir.string();
+}
+
+}  // namespace
+
+GairlRunConfig load_gairl_config(const fs::path& file, const std::vector<std::string>& overrides) {
+  ConfigFile doc = file.empty() ? ConfigFile() : ConfigFile::load(file);
+  doc.set_all(overrides);
+  GairlRunConfig c = default_gairl_config();
+  doc.section("", c);
+  // Messages name the file, or "--set" for a key given there.
+  const SettingsContext top = doc.context();
+  check_env_and_alpha(c, doc, top);
+  resolve_demos(c, top);
+  check_feedback_source(c, top.nested("feedback"));
   return c;
 }
 

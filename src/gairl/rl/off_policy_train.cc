@@ -190,45 +190,71 @@ OffPolicyRunConfig<Agent> resolve(const TrainRequest& req, const ConfigFile& doc
   });
 }
 
+// What --resume reads from a run folder: its resolved settings and, when it got that far, its
+// last checkpoint. A run killed before its first checkpoint is started afresh from its
+// config.toml (the same numbers as if it had never been killed: the file holds the resolved
+// settings).
+struct ResumedOffPolicyRun {
+  ConfigFile doc;
+  bool from_checkpoint = false;
+  nlohmann::json state;
+  TensorMap tensors;
+  std::string source;  // the checkpoint file, for error messages
+};
+
+ResumedOffPolicyRun read_resumed_run(const TrainRequest& req) {
+  if (!req.config.empty() || !req.overrides.empty() || req.steps >= 0 || req.seed ||
+      !req.env_id.empty() || !req.out_dir.empty() || req.checkpoint_every >= 0)
+    throw ConfigError(
+        "--resume continues a run with its saved configuration; it cannot be combined with "
+        "--config, --set, --steps, --seed, --env, --out or --checkpoint-every");
+  const fs::path& dir = req.resume;
+  if (!fs::exists(dir / "config.toml"))
+    throw ConfigError(fmt::format(
+        "--resume {}: nothing to resume (no config.toml, no {}); start a run with --out",
+        dir.string(), checkpoint_path(dir).filename().string()));
+  ResumedOffPolicyRun r;
+  r.doc = ConfigFile::load(dir / "config.toml");
+  r.from_checkpoint = fs::exists(checkpoint_path(dir));
+  if (r.from_checkpoint) {
+    r.source = checkpoint_path(dir).string();
+    std::tie(r.tensors, r.state) = load_state_file(checkpoint_path(dir));
+    if (json_field<std::string>(r.state, "format", r.source) != kCheckpointFormat ||
+        json_field<int>(r.state, "version", r.source) != kCheckpointVersion)
+      throw IoError(fmt::format("{}: unsupported checkpoint format/version", r.source));
+  } else if (req.progress) {
+    std::fprintf(stderr,
+                 "--resume %s: no checkpoint yet; starting the run afresh from its "
+                 "config.toml\n",
+                 dir.string().c_str());
+  }
+  return r;
+}
+
+// A new run's folder: refused when it holds a run already; its resolved settings saved first.
+template <class Agent>
+fs::path create_run_folder(const TrainRequest& req, const OffPolicyRunConfig<Agent>& cfg) {
+  const fs::path dir =
+      req.out_dir.empty() ? default_run_dir(cfg.env, cfg.algo, cfg.seed) : req.out_dir;
+  if (fs::exists(checkpoint_path(dir)))
+    throw ConfigError(
+        fmt::format("{} already holds a run; continue it with --resume {} or "
+                    "choose another --out",
+                    dir.string(), dir.string()));
+  ensure_dir(dir);
+  write_file_atomic(dir / "config.toml",
+                    "# Resolved configuration of this run (gairl train); --resume reads it.\n" +
+                        settings_to_toml(cfg));
+  return dir;
+}
+
 template <class Agent>
 TrainResult train(const TrainRequest& req) {
   using Learner = typename LearnerOf<Agent>::type;
   const bool resuming = !req.resume.empty();
-  // A run killed before its first checkpoint is started afresh from its config.toml (the same
-  // numbers as if it had never been killed, since the file holds the resolved settings).
-  const bool from_checkpoint = resuming && fs::exists(checkpoint_path(req.resume));
-  fs::path dir;
-  ConfigFile doc;
-  nlohmann::json state;
-  TensorMap tensors;
-  std::string source;
-  if (resuming) {
-    if (!req.config.empty() || !req.overrides.empty() || req.steps >= 0 || req.seed ||
-        !req.env_id.empty() || !req.out_dir.empty() || req.checkpoint_every >= 0)
-      throw ConfigError(
-          "--resume continues a run with its saved configuration; it cannot be combined with "
-          "--config, --set, --steps, --seed, --env, --out or --checkpoint-every");
-    dir = req.resume;
-    if (!fs::exists(dir / "config.toml"))
-      throw ConfigError(fmt::format(
-          "--resume {}: nothing to resume (no config.toml, no {}); start a run with --out",
-          dir.string(), checkpoint_path(dir).filename().string()));
-    doc = ConfigFile::load(dir / "config.toml");
-    if (from_checkpoint) {
-      source = checkpoint_path(dir).string();
-      std::tie(tensors, state) = load_state_file(checkpoint_path(dir));
-      if (json_field<std::string>(state, "format", source) != kCheckpointFormat ||
-          json_field<int>(state, "version", source) != kCheckpointVersion)
-        throw IoError(fmt::format("{}: unsupported checkpoint format/version", source));
-    } else if (req.progress) {
-      std::fprintf(stderr,
-                   "--resume %s: no checkpoint yet; starting the run afresh from its "
-                   "config.toml\n",
-                   dir.string().c_str());
-    }
-  } else {
-    doc = request_config_file(req);
-  }
+  ResumedOffPolicyRun resumed;
+  if (resuming) resumed = read_resumed_run(req);
+  const ConfigFile doc = resuming ? resumed.doc : request_config_file(req);
   const OffPolicyRunConfig<Agent> cfg = resolve<Agent>(resuming ? TrainRequest{} : req, doc);
 
   // Everything the settings can make fail, before the run folder is written to.
@@ -240,24 +266,14 @@ TrainResult train(const TrainRequest& req) {
                       env->observation_space().flat_dim(), env->action_space().flat_dim());
   EnvReward reward;
   OffPolicyLoop loop(cfg.loop, agent, *env, *eval_env, reward, buffer, rng);
-  if (!resuming) {
-    dir = req.out_dir.empty() ? default_run_dir(cfg.env, cfg.algo, cfg.seed) : req.out_dir;
-    if (fs::exists(checkpoint_path(dir)))
-      throw ConfigError(
-          fmt::format("{} already holds a run; continue it with --resume {} or "
-                      "choose another --out",
-                      dir.string(), dir.string()));
-    ensure_dir(dir);
-    write_file_atomic(dir / "config.toml",
-                      "# Resolved configuration of this run (gairl train); --resume reads it.\n" +
-                          settings_to_toml(cfg));
-  }
+  const fs::path dir = resuming ? req.resume : create_run_folder(req, cfg);
 
   const nlohmann::json config_json = settings_to_json(cfg);
   std::unique_ptr<RunRecorder> rec;
-  if (from_checkpoint) {
-    const nlohmann::json& r = state.at("run");
-    loop.load_state(tensors, state, source);
+  if (resumed.from_checkpoint) {
+    const std::string& source = resumed.source;
+    const nlohmann::json& r = resumed.state.at("run");
+    loop.load_state(resumed.tensors, resumed.state, source);
     rec = std::make_unique<RunRecorder>(
         dir, cfg.run, req.progress, config_json,
         MonitorCsv::resume(dir / "monitor.csv", json_field<uint64_t>(r, "monitor_bytes", source),
