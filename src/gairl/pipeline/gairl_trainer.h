@@ -12,7 +12,7 @@
 //   demos = ""            dataset folder; "" = the shipped data/demos/<env>/<demo_quality>;
 //                         "builtin" = demonstrations of the hand-written CartPole controller
 //   demo_quality = "suboptimal"   "optimal" or "suboptimal"
-//   demo_episodes = 10    alpha = task default (1 or 0.5)   alpha1 = 0.05
+//   demo_episodes = 10    alpha = the task's (task_profile)   alpha1 = 0.05
 //   [feedback] FeedbackSettings   [hrn] HumanRewardNetConfig   [gail] GailConfig (Part 1)
 //   [part2] OffPolicyConfig       [dqn] DqnConfig   [td3] Td3Config   [bc] BcConfig
 //   [eval] PipelineEvalConfig
@@ -132,8 +132,8 @@ struct GairlRunConfig {
   void validate(const SettingsContext& c) const;
 };
 
-// α per task (paper's learning curves): 1 for CartPole, MountainCar, LunarLander; 0.5 for
-// InvertedDoublePendulum, Hopper, HalfCheetah. ConfigError for another id.
+// The task's α (the paper's learning curves), from its row in envs/task_profile.cc. ConfigError
+// for an id without a row.
 double default_alpha(const std::string& env_id);
 
 // The built-in default (`gairl run` without a file): CartPole-v1, suboptimal demonstrations, the
