@@ -225,10 +225,35 @@ TrpoUpdateStats Trpo::update(const RewardModel& reward) {
   if (!batch_fresh_)
     throw InvalidState("Trpo::update: no new batch (call collect() before each update)");
   batch_fresh_ = false;
+  TrpoUpdateStats st;
+  score_batch(reward, st);
+  Vec ret;
+  const RowVec a = advantages_and_returns(ret, st);
+
+  // The old distribution; the surrogate is L(θ) = mean(π_θ/π_old · Â) + c·mean(H(π_θ)).
+  const Mat old_out = pi_.net().forward_batch(x_, cache_);
+  const Vec old_log_std = pi_.log_std();
+  RowVec logp_old, h_old;
+  log_prob(pi_, batch_, old_out, old_log_std, logp_old);
+  entropy(pi_, old_out, old_log_std, h_old);
+  st.entropy = h_old.mean();
+  const double surrogate0 = a.mean() + config_.entropy_coef * st.entropy;
+  const Vec g = surrogate_gradient(old_out, old_log_std, a);
+
+  Vec theta0;
+  pi_.get_params(theta0);
+  if (g.allFinite() && g.squaredNorm() > 0)
+    natural_gradient_step(g, theta0, OldPolicy{old_out, old_log_std, logp_old}, a, surrogate0, st);
+  if (!st.accepted) pi_.set_params(theta0);
+
+  st.value_loss = vf_.fit(x_, ret, rng_);
+  ++updates_;
+  return st;
+}
+
+void Trpo::score_batch(const RewardModel& reward, TrpoUpdateStats& st) {
   TrpoBatch& b = batch_;
   const int N = b.size();
-  TrpoUpdateStats st;
-
   // Rewards of this batch from the model as it is now (a discriminator or human reward net
   // that keeps learning gives its current values).
   reward.reward(RewardBatch{b.obs, b.actions, b.next_obs, b.env_reward}, b.reward);
@@ -238,11 +263,14 @@ TrpoUpdateStats Trpo::update(const RewardModel& reward) {
   if (!b.reward.allFinite())
     throw InvalidState(fmt::format("reward model {} returned a non-finite reward", reward.name()));
   st.reward_mean = b.reward.mean();
+}
 
+RowVec Trpo::advantages_and_returns(Vec& ret, TrpoUpdateStats& st) {
+  const TrpoBatch& b = batch_;
   // GAE with the value net on the observations as the policy saw them.
   pi_.preprocess(b.obs, x_);
   pi_.preprocess(b.next_obs, next_x_);
-  Vec values, next_values, adv, ret;
+  Vec values, next_values, adv;
   vf_.predict(x_, values);
   vf_.predict(next_x_, next_values);
   compute_gae(b.reward, values, next_values, b.terminated, b.truncated, config_.gamma, config_.lam,
@@ -253,88 +281,76 @@ TrpoUpdateStats Trpo::update(const RewardModel& reward) {
     const double var_res = (res.array() - res.mean()).square().mean();
     st.explained_variance = var_ret > 0 ? 1.0 - var_res / var_ret : 0.0;
   }
+  // The policy's inputs under the statistics updated with this batch; advantages standardised.
   if (pi_.normalizes_obs()) {
     pi_.obs_rms().update(b.obs);
     pi_.preprocess(b.obs, x_);
   }
   RowVec a = adv.transpose();
-  {
-    const float mean = a.mean();
-    const float sd = std::sqrt((a.array() - mean).square().mean());
-    a = ((a.array() - mean) / (sd + 1e-8f)).matrix();
-  }
+  const float mean = a.mean();
+  const float sd = std::sqrt((a.array() - mean).square().mean());
+  a = ((a.array() - mean) / (sd + 1e-8f)).matrix();
+  return a;
+}
 
-  // The old distribution; the surrogate is L(θ) = mean(π_θ/π_old · Â) + c·mean(H(π_θ)).
-  const Mat old_out = pi_.net().forward_batch(x_, cache_);
-  const Vec old_log_std = pi_.log_std();
-  RowVec logp_old, h_old;
-  log_prob(pi_, b, old_out, old_log_std, logp_old);
-  entropy(pi_, old_out, old_log_std, h_old);
-  st.entropy = h_old.mean();
-  const double c = config_.entropy_coef;
-  const double surrogate0 = a.mean() + c * st.entropy;
-
+Vec Trpo::surrogate_gradient(const Mat& old_out, const Vec& old_log_std, const RowVec& a) {
   // Gradient of L at θ_old (ratio 1): dL/dlog π_j = Â_j/N and dL/dH_j = c/N.
+  const TrpoBatch& b = batch_;
+  const int N = b.size();
+  const double c = config_.entropy_coef;
   const Eigen::Index P = pi_.net().num_params();
   Vec g(pi_.num_params());
-  {
-    const RowVec dlogp = a / static_cast<float>(N);
-    const RowVec dh = RowVec::Constant(N, static_cast<float>(c / N));
-    Mat dout, dtmp;
-    if (pi_.discrete()) {
-      categorical_log_prob_backward(old_out, std::span<const int>(b.action_index), dlogp, dout);
-      categorical_entropy_backward(old_out, dh, dtmp);
-      dout += dtmp;
-    } else {
-      const Mat ls = old_log_std;
-      Mat dls, dls_h;
-      gaussian_log_prob_backward(old_out, ls, b.raw_actions, dlogp, &dout, &dls);
-      gaussian_entropy_backward(ls, dh, dls_h);
-      g.tail(ls.rows()) = dls.col(0) + dls_h.col(0);
-    }
-    pi_.net().backward_into(cache_, dout, g.head(P), GradMode::kOverwrite);
+  const RowVec dlogp = a / static_cast<float>(N);
+  const RowVec dh = RowVec::Constant(N, static_cast<float>(c / N));
+  Mat dout, dtmp;
+  if (pi_.discrete()) {
+    categorical_log_prob_backward(old_out, std::span<const int>(b.action_index), dlogp, dout);
+    categorical_entropy_backward(old_out, dh, dtmp);
+    dout += dtmp;
+  } else {
+    const Mat ls = old_log_std;
+    Mat dls, dls_h;
+    gaussian_log_prob_backward(old_out, ls, b.raw_actions, dlogp, &dout, &dls);
+    gaussian_entropy_backward(ls, dh, dls_h);
+    g.tail(ls.rows()) = dls.col(0) + dls_h.col(0);
   }
+  pi_.net().backward_into(cache_, dout, g.head(P), GradMode::kOverwrite);
+  return g;
+}
 
-  Vec theta0;
-  pi_.get_params(theta0);
-  if (g.allFinite() && g.squaredNorm() > 0) {
-    auto fvp = [&](const Vec& v, Vec& out) {
-      fisher_vector_product(pi_, cache_, v, config_.cg_damping, out);
-    };
-    const Vec x = conjugate_gradient(fvp, g, config_.cg_iters);
-    Vec fx;
-    fvp(x, fx);
-    const double shs = 0.5 * x.dot(fx);  // ½ xᵀFx: the KL of step x in the quadratic model
-    if (std::isfinite(shs) && shs > 0) {
-      // Scale so that the quadratic model's KL equals max_kl.
-      const Vec fullstep = x * static_cast<float>(std::sqrt(config_.max_kl / shs));
-      st.expected_gain = g.dot(fullstep);
-      RowVec logp, h;
-      auto evaluate = [&](const Vec& theta) -> std::pair<double, double> {
-        pi_.set_params(theta);
-        const Mat& out = pi_.net().forward_batch(x_, trial_cache_);
-        log_prob(pi_, b, out, pi_.log_std(), logp);
-        entropy(pi_, out, pi_.log_std(), h);
-        const double surr = ((logp - logp_old).array().exp() * a.array()).mean() + c * h.mean();
-        return {surr, mean_kl(pi_, old_out, old_log_std, out, pi_.log_std())};
-      };
-      Vec theta;
-      const LineSearchResult ls =
-          backtracking_line_search(theta0, fullstep, surrogate0, evaluate, config_.max_kl,
-                                   config_.line_search_steps, config_.line_search_shrink, theta);
-      pi_.set_params(theta);
-      st.accepted = ls.accepted;
-      st.step_fraction = ls.step_fraction;
-      st.backtracks = ls.backtracks;
-      st.surrogate_gain = ls.improvement;
-      st.kl = ls.kl;
-    }
-  }
-  if (!st.accepted) pi_.set_params(theta0);
-
-  st.value_loss = vf_.fit(x_, ret, rng_);
-  ++updates_;
-  return st;
+void Trpo::natural_gradient_step(const Vec& g, const Vec& theta0, const OldPolicy& old,
+                                 const RowVec& a, double surrogate0, TrpoUpdateStats& st) {
+  auto fvp = [&](const Vec& v, Vec& out) {
+    fisher_vector_product(pi_, cache_, v, config_.cg_damping, out);
+  };
+  const Vec x = conjugate_gradient(fvp, g, config_.cg_iters);
+  Vec fx;
+  fvp(x, fx);
+  const double shs = 0.5 * x.dot(fx);  // ½ xᵀFx: the KL of step x in the quadratic model
+  if (!std::isfinite(shs) || shs <= 0) return;
+  // Scale so that the quadratic model's KL equals max_kl.
+  const Vec fullstep = x * static_cast<float>(std::sqrt(config_.max_kl / shs));
+  st.expected_gain = g.dot(fullstep);
+  const double c = config_.entropy_coef;
+  RowVec logp, h;
+  auto evaluate = [&](const Vec& theta) -> std::pair<double, double> {
+    pi_.set_params(theta);
+    const Mat& out = pi_.net().forward_batch(x_, trial_cache_);
+    log_prob(pi_, batch_, out, pi_.log_std(), logp);
+    entropy(pi_, out, pi_.log_std(), h);
+    const double surr = ((logp - old.logp).array().exp() * a.array()).mean() + c * h.mean();
+    return {surr, mean_kl(pi_, old.out, old.log_std, out, pi_.log_std())};
+  };
+  Vec theta;
+  const LineSearchResult ls =
+      backtracking_line_search(theta0, fullstep, surrogate0, evaluate, config_.max_kl,
+                               config_.line_search_steps, config_.line_search_shrink, theta);
+  pi_.set_params(theta);
+  st.accepted = ls.accepted;
+  st.step_fraction = ls.step_fraction;
+  st.backtracks = ls.backtracks;
+  st.surrogate_gain = ls.improvement;
+  st.kl = ls.kl;
 }
 
 }  // namespace gairl

@@ -182,6 +182,21 @@ class Trpo {
   void load_state(const TensorMap& tensors, const nlohmann::json& state, const std::string& source);
 
  private:
+  // The policy the batch was collected with: its outputs, log-std and log-probabilities.
+  struct OldPolicy {
+    const Mat& out;
+    const Vec& log_std;
+    const RowVec& logp;
+  };
+  // update()'s steps, in order: the reward model's values for the batch; GAE advantages
+  // (standardised, returned) and value targets `ret`; the surrogate's gradient at θ_old; the
+  // conjugate-gradient natural step scaled to max_kl with its line search (sets the policy).
+  void score_batch(const RewardModel& reward, TrpoUpdateStats& st);
+  RowVec advantages_and_returns(Vec& ret, TrpoUpdateStats& st);
+  Vec surrogate_gradient(const Mat& old_out, const Vec& old_log_std, const RowVec& a);
+  void natural_gradient_step(const Vec& g, const Vec& theta0, const OldPolicy& old, const RowVec& a,
+                             double surrogate0, TrpoUpdateStats& st);
+
   TrpoConfig config_;
   std::unique_ptr<Env> env_;
   Rng rng_;  // sampling, minibatch order
