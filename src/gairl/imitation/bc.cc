@@ -72,6 +72,27 @@ double Bc::loss(const ExpertData& data, const std::vector<int>& idx, size_t begi
 }
 
 BcResult Bc::fit(const ExpertData& data) {
+  check_demonstrations(data);
+  const int N = data.size();
+  // A random held-out split: the first validation_fraction of a shuffled order.
+  std::vector<int> order(N);
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), rng_.engine());
+  const int n_val = std::min(N - 1, static_cast<int>(N * config_.validation_fraction));
+  const std::vector<int> val(order.begin(), order.begin() + n_val);
+  std::vector<int> train(order.begin() + n_val, order.end());
+
+  if (pi_.normalizes_obs()) fit_obs_statistics(data, train);
+  BcResult res;
+  res.train_pairs = static_cast<int>(train.size());
+  res.validation_pairs = n_val;
+  train_with_early_stopping(data, train, val, res);
+  if (pi_.discrete() && n_val > 0) res.validation_accuracy = validation_accuracy(data, val);
+  if (!pi_.discrete() && config_.continuous_loss == "mse") fit_residual_spread(data, train);
+  return res;
+}
+
+void Bc::check_demonstrations(const ExpertData& data) const {
   const Space& os = pi_.observation_space();
   const Space& as = pi_.action_space();
   const bool ok_actions =
@@ -87,30 +108,24 @@ BcResult Bc::fit(const ExpertData& data) {
         os.describe(), as.describe()));
   const int N = data.size();
   if (N < 2) throw ConfigError(fmt::format("bc: need at least 2 demonstrated pairs (got {})", N));
+}
 
-  std::vector<int> order(N);
-  std::iota(order.begin(), order.end(), 0);
-  std::shuffle(order.begin(), order.end(), rng_.engine());
-  const int n_val = std::min(N - 1, static_cast<int>(N * config_.validation_fraction));
-  std::vector<int> val(order.begin(), order.begin() + n_val);
-  std::vector<int> train(order.begin() + n_val, order.end());
+void Bc::fit_obs_statistics(const ExpertData& data, const std::vector<int>& train) {
+  Mat obs(data.obs.rows(), train.size());
+  for (size_t k = 0; k < train.size(); ++k) obs.col(k) = data.obs.col(train[k]);
+  pi_.obs_rms() = RunningMeanStd(pi_.observation_space().flat_dim());
+  pi_.obs_rms().update(obs);
+}
 
-  if (pi_.normalizes_obs()) {
-    Mat obs(data.obs.rows(), train.size());
-    for (size_t k = 0; k < train.size(); ++k) obs.col(k) = data.obs.col(train[k]);
-    pi_.obs_rms() = RunningMeanStd(os.flat_dim());
-    pi_.obs_rms().update(obs);
-  }
-
+void Bc::train_with_early_stopping(const ExpertData& data, std::vector<int>& train,
+                                   const std::vector<int>& val, BcResult& res) {
+  const int n_val = static_cast<int>(val.size());
   AdamConfig ac;
   ac.lr = static_cast<float>(config_.lr);
   Adam adam(pi_.num_params(), ac);
   Vec params, grad(pi_.num_params()), best_params;
   pi_.get_params(params);
   best_params = params;
-  BcResult res;
-  res.train_pairs = static_cast<int>(train.size());
-  res.validation_pairs = n_val;
   double best = std::numeric_limits<double>::infinity();
   int since_best = 0;
   const size_t bs = static_cast<size_t>(config_.batch_size);
@@ -145,33 +160,34 @@ BcResult Bc::fit(const ExpertData& data) {
     }
   }
   pi_.set_params(best_params);
+}
 
-  if (pi_.discrete() && n_val > 0) {
-    raw_.resize(data.obs.rows(), n_val);
-    for (int k = 0; k < n_val; ++k) raw_.col(k) = data.obs.col(val[k]);
-    pi_.preprocess(raw_, x_);
-    const Mat& out = pi_.net().forward_batch(x_, cache_);
-    int right = 0;
-    for (int k = 0; k < n_val; ++k) {
-      Eigen::Index best_a = 0;
-      out.col(k).maxCoeff(&best_a);
-      right += best_a == data.action_index[val[k]];
-    }
-    res.validation_accuracy = static_cast<double>(right) / n_val;
+double Bc::validation_accuracy(const ExpertData& data, const std::vector<int>& val) {
+  const int n_val = static_cast<int>(val.size());
+  raw_.resize(data.obs.rows(), n_val);
+  for (int k = 0; k < n_val; ++k) raw_.col(k) = data.obs.col(val[k]);
+  pi_.preprocess(raw_, x_);
+  const Mat& out = pi_.net().forward_batch(x_, cache_);
+  int right = 0;
+  for (int k = 0; k < n_val; ++k) {
+    Eigen::Index best_a = 0;
+    out.col(k).maxCoeff(&best_a);
+    right += best_a == data.action_index[val[k]];
   }
-  if (!pi_.discrete() && config_.continuous_loss == "mse") {
-    // Sampling from an MSE fit uses the spread of its training residuals as σ.
-    Mat obs(data.obs.rows(), train.size()), target(as.dim(), train.size());
-    for (size_t k = 0; k < train.size(); ++k) {
-      obs.col(k) = data.obs.col(train[k]);
-      target.col(k) = data.raw_actions.col(train[k]);
-    }
-    pi_.preprocess(obs, x_);
-    const Mat res_m = pi_.net().forward_batch(x_, cache_) - target;
-    const Vec rms = (res_m.array().square().rowwise().mean()).sqrt().matrix();
-    pi_.log_std() = rms.array().max(1e-3f).log().matrix();
+  return static_cast<double>(right) / n_val;
+}
+
+void Bc::fit_residual_spread(const ExpertData& data, const std::vector<int>& train) {
+  // Sampling from an MSE fit uses the spread of its training residuals as σ.
+  Mat obs(data.obs.rows(), train.size()), target(pi_.action_space().dim(), train.size());
+  for (size_t k = 0; k < train.size(); ++k) {
+    obs.col(k) = data.obs.col(train[k]);
+    target.col(k) = data.raw_actions.col(train[k]);
   }
-  return res;
+  pi_.preprocess(obs, x_);
+  const Mat res_m = pi_.net().forward_batch(x_, cache_) - target;
+  const Vec rms = (res_m.array().square().rowwise().mean()).sqrt().matrix();
+  pi_.log_std() = rms.array().max(1e-3f).log().matrix();
 }
 
 }  // namespace gairl

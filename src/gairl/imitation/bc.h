@@ -65,6 +65,16 @@ class Bc {
   const BcConfig& config() const { return config_; }
 
  private:
+  // fit()'s steps: demonstrations that fit the policy's spaces; observation statistics from the
+  // training split; Adam epochs keeping the parameters of the best held-out loss (patience);
+  // the held-out greedy accuracy (discrete); σ from the training residuals (continuous MSE).
+  void check_demonstrations(const ExpertData& data) const;
+  void fit_obs_statistics(const ExpertData& data, const std::vector<int>& train);
+  void train_with_early_stopping(const ExpertData& data, std::vector<int>& train,
+                                 const std::vector<int>& val, BcResult& res);
+  double validation_accuracy(const ExpertData& data, const std::vector<int>& val);
+  void fit_residual_spread(const ExpertData& data, const std::vector<int>& train);
+
   // Mean loss of the current parameters on columns `idx`; writes the gradient when `grad`.
   double loss(const ExpertData& data, const std::vector<int>& idx, size_t begin, size_t end,
               Vec* grad);
