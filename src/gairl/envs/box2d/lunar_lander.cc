@@ -273,13 +273,23 @@ LunarLander::Throttle LunarLander::decode(const Action& action) const {
 StepResult LunarLander::step_impl(const Action& action) { return advance(decode(action)); }
 
 StepResult LunarLander::advance(const Throttle& throttle) {
+  apply_wind();
+  fire_engines(throttle);
+  last_throttle_ = throttle;
+  step_world();
+  return observe_and_score(throttle);
+}
+
+void LunarLander::apply_wind() {
   if (options_.enable_wind && !contacts_.leg_contact[0] && !contacts_.leg_contact[1]) {
     const double wind_mag = wind_wave(wind_idx_++) * options_.wind_power;
     lander_->ApplyForceToCenter(v2(wind_mag, 0.0), true);
     const double torque_mag = wind_wave(torque_idx_++) * options_.turbulence_power;
     lander_->ApplyTorque(static_cast<float>(torque_mag), true);
   }
+}
 
+void LunarLander::fire_engines(const Throttle& throttle) {
   // Engine impulses (environments.md 3.10); the two dispersion draws happen every step.
   const double angle = lander_->GetAngle();
   const std::array<double, 2> tip = {std::sin(angle), std::cos(angle)};
@@ -305,8 +315,9 @@ StepResult LunarLander::advance(const Throttle& throttle) {
     const double p = kSideEnginePower * throttle.side;
     lander_->ApplyLinearImpulse(v2(-ox * p, -oy * p), v2(px, py), true);
   }
-  last_throttle_ = throttle;
+}
 
+void LunarLander::step_world() {
   // Box2D 2.3 (pybox2d) decides at the start of a step whether a joint sits at a limit and
   // solves that limit only then; 2.4's limits are always on and predictive, so a swinging leg
   // stops one step earlier than in Gymnasium. Switching the limit on exactly when 2.3 would
@@ -325,7 +336,9 @@ StepResult LunarLander::advance(const Throttle& throttle) {
   // Later steps start warm and converge with 180.
   const int velocity_iterations = prev_shaping_ ? 6 * 30 : kSettleVelocityIterations;
   world_->Step(static_cast<float>(1.0 / kFps), velocity_iterations, 2 * 30);
+}
 
+StepResult LunarLander::observe_and_score(const Throttle& throttle) {
   const b2Vec2 pos = lander_->GetPosition();  // the body origin, not the centre of mass
   const b2Vec2 vel = lander_->GetLinearVelocity();
   const std::array<double, 8> s = {

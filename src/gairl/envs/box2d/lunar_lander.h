@@ -98,7 +98,13 @@ class LunarLander : public Env {
   Vec start_episode(const std::array<double, lunar::kChunks + 1>& heights,
                     const std::array<double, 2>& force);
   Throttle decode(const Action& action) const;
+  // One step: wind in flight, the engines' impulses, the Box2D step, then the observation and
+  // the shaped reward with the episode's end (advance() runs the four in this order).
   StepResult advance(const Throttle& throttle);
+  void apply_wind();
+  void fire_engines(const Throttle& throttle);
+  void step_world();
+  StepResult observe_and_score(const Throttle& throttle);
   std::array<double, 2> next_dispersion();
 
   bool continuous_;
