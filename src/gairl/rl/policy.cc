@@ -239,6 +239,128 @@ void Policy::save(const fs::path& dir, const std::string& extra_file,
   write_file_atomic(dir / "policy.json", j.dump(2) + "\n");
 }
 
+namespace {
+// policy.json's fields by name: IoError naming the file and the field when one is missing or
+// not of the expected type.
+struct PolicyJsonFields {
+  const nlohmann::json& j;
+  const std::string& js;
+
+  const nlohmann::json& field(const char* key) const {
+    auto it = j.find(key);
+    if (it == j.end()) throw IoError(fmt::format("{}: field '{}' is missing", js, key));
+    return *it;
+  }
+  std::string text(const char* key) const {
+    const nlohmann::json& v = field(key);
+    if (!v.is_string())
+      throw IoError(fmt::format("{}: field '{}' must be a string (got {})", js, key, v.dump()));
+    return v.get<std::string>();
+  }
+  Space space(const char* key) const {
+    try {
+      return Space::from_json(field(key));
+    } catch (const Error& e) {
+      throw IoError(fmt::format("{}: {}: {}", js, key, e.what()));
+    }
+  }
+};
+
+// What policy.json says the policy is, each part checked against the others.
+struct PolicyFileHeader {
+  PolicyKind kind;
+  std::string kind_name, algo, env_id;
+  Space obs_space, act_space;
+  MlpConfig network;
+  bool obs_normalizer;
+};
+
+PolicyKind policy_kind_from_name(const std::string& kind_name, const std::string& js) {
+  for (PolicyKind k : kKinds)
+    if (kind_name == policy_kind_name(k)) return k;
+  throw IoError(
+      fmt::format("{}: kind '{}' is unknown; expected q_greedy, deterministic, "
+                  "categorical or gaussian",
+                  js, kind_name));
+}
+
+PolicyFileHeader read_policy_header(const PolicyJsonFields& f) {
+  const std::string& js = f.js;
+  if (f.text("format") != kFormat)
+    throw IoError(fmt::format("{}: format is '{}', expected '{}'", js, f.text("format"), kFormat));
+  const nlohmann::json& version = f.field("version");
+  if (!version.is_number_integer() || version.get<int>() != kVersion)
+    throw IoError(fmt::format("{}: version {} is not supported (this build reads version {})", js,
+                              version.dump(), kVersion));
+  const std::string kind_name = f.text("kind");
+  const PolicyKind kind = policy_kind_from_name(kind_name, js);
+  std::string algo = f.text("algo"), env_id = f.text("env_id");
+  Space obs_space = f.space("observation_space"), act_space = f.space("action_space");
+  if (discrete_kind(kind) != act_space.is_discrete())
+    throw IoError(fmt::format("{}: a {} policy needs a {} action space, action_space is {}", js,
+                              kind_name, discrete_kind(kind) ? "Discrete" : "Box",
+                              act_space.describe()));
+  MlpConfig mc = mlp_shape_from_json(f.field("network"), js);
+  if (mc.sizes.front() != obs_space.flat_dim())
+    throw IoError(
+        fmt::format("{}: network.sizes starts with {} inputs, observation_space {} has "
+                    "{} values",
+                    js, mc.sizes.front(), obs_space.describe(), obs_space.flat_dim()));
+  if (mc.sizes.back() != output_size_for(kind, act_space))
+    throw IoError(fmt::format("{}: network.sizes ends with {} outputs, a {} policy for {} needs {}",
+                              js, mc.sizes.back(), kind_name, act_space.describe(),
+                              output_size_for(kind, act_space)));
+  const nlohmann::json& norm = f.field("obs_normalizer");
+  if (!norm.is_boolean())
+    throw IoError(
+        fmt::format("{}: obs_normalizer must be true or false (got {})", js, norm.dump()));
+  return PolicyFileHeader{kind,      kind_name, std::move(algo), std::move(env_id),
+                          obs_space, act_space, std::move(mc),   norm.get<bool>()};
+}
+
+// model.safetensors: the network, log_std (Gaussian) and the observation normaliser, and no
+// tensor besides them.
+Policy load_policy_weights(const fs::path& dir, const PolicyFileHeader& h) {
+  const fs::path mf = dir / "model.safetensors";
+  const std::string ms = mf.string();
+  if (!fs::exists(mf)) throw IoError(fmt::format("{}: not found (the policy's weights)", ms));
+  const TensorMap tensors = load_tensor_file(mf).first;
+  Mlp net{h.network};
+  mlp_from_tensors(net, tensors, "", ms);
+  Policy p(h.kind, std::move(net), h.obs_space, h.act_space, h.algo, h.env_id);
+  auto vec = [&](const char* name, int n) {
+    auto it = tensors.find(name);
+    if (it == tensors.end()) throw IoError(fmt::format("{}: tensor '{}' is missing", ms, name));
+    it->second.expect(DType::kF32, {n}, fmt::format("{}: {}", ms, name));
+    Vec v = it->second.to_vec();
+    if (!v.allFinite()) throw IoError(fmt::format("{}: {} holds a non-finite value", ms, name));
+    return v;
+  };
+  std::set<std::string> known;
+  for (int l = 0; l < p.net().num_layers(); ++l) {
+    known.insert(fmt::format("{}.weight", 2 * l));
+    known.insert(fmt::format("{}.bias", 2 * l));
+  }
+  if (h.kind == PolicyKind::kGaussian) {
+    p.log_std = vec("log_std", h.act_space.dim());
+    known.insert("log_std");
+  }
+  if (h.obs_normalizer) {
+    Vec mean = vec("obs_mean", h.obs_space.flat_dim());
+    Vec std = vec("obs_std", h.obs_space.flat_dim());
+    if ((std.array() <= 0).any())
+      throw IoError(fmt::format("{}: obs_std must be > 0 everywhere", ms));
+    p.obs_normalizer = std::make_pair(std::move(mean), std::move(std));
+    known.insert({"obs_mean", "obs_std"});
+  }
+  for (const auto& [name, t] : tensors)
+    if (!known.count(name))
+      throw IoError(fmt::format("{}: unexpected tensor '{}' for a {} policy with network {}", ms,
+                                name, h.kind_name, p.net().describe()));
+  return p;
+}
+}  // namespace
+
 Policy Policy::load(const fs::path& dir) {
   const fs::path jf = dir / "policy.json";
   const std::string js = jf.string();
@@ -249,96 +371,7 @@ Policy Policy::load(const fs::path& dir) {
                     dir.string()));
   const nlohmann::json j = read_json_file(jf, fmt::format("is {} a policy folder?", dir.string()));
   if (!j.is_object()) throw IoError(fmt::format("{}: must hold a JSON object", js));
-  auto field = [&](const char* key) -> const nlohmann::json& {
-    auto it = j.find(key);
-    if (it == j.end()) throw IoError(fmt::format("{}: field '{}' is missing", js, key));
-    return *it;
-  };
-  auto text = [&](const char* key) {
-    const nlohmann::json& v = field(key);
-    if (!v.is_string())
-      throw IoError(fmt::format("{}: field '{}' must be a string (got {})", js, key, v.dump()));
-    return v.get<std::string>();
-  };
-  if (text("format") != kFormat)
-    throw IoError(fmt::format("{}: format is '{}', expected '{}'", js, text("format"), kFormat));
-  const nlohmann::json& version = field("version");
-  if (!version.is_number_integer() || version.get<int>() != kVersion)
-    throw IoError(fmt::format("{}: version {} is not supported (this build reads version {})", js,
-                              version.dump(), kVersion));
-  const std::string kind_name = text("kind");
-  std::optional<PolicyKind> kind;
-  for (PolicyKind k : kKinds)
-    if (kind_name == policy_kind_name(k)) kind = k;
-  if (!kind)
-    throw IoError(
-        fmt::format("{}: kind '{}' is unknown; expected q_greedy, deterministic, "
-                    "categorical or gaussian",
-                    js, kind_name));
-  const std::string algo = text("algo"), env_id = text("env_id");
-  auto space = [&](const char* key) {
-    try {
-      return Space::from_json(field(key));
-    } catch (const Error& e) {
-      throw IoError(fmt::format("{}: {}: {}", js, key, e.what()));
-    }
-  };
-  const Space obs_space = space("observation_space"), act_space = space("action_space");
-  if (discrete_kind(*kind) != act_space.is_discrete())
-    throw IoError(fmt::format("{}: a {} policy needs a {} action space, action_space is {}", js,
-                              kind_name, discrete_kind(*kind) ? "Discrete" : "Box",
-                              act_space.describe()));
-  const MlpConfig mc = mlp_shape_from_json(field("network"), js);
-  if (mc.sizes.front() != obs_space.flat_dim())
-    throw IoError(
-        fmt::format("{}: network.sizes starts with {} inputs, observation_space {} has "
-                    "{} values",
-                    js, mc.sizes.front(), obs_space.describe(), obs_space.flat_dim()));
-  if (mc.sizes.back() != output_size_for(*kind, act_space))
-    throw IoError(fmt::format("{}: network.sizes ends with {} outputs, a {} policy for {} needs {}",
-                              js, mc.sizes.back(), kind_name, act_space.describe(),
-                              output_size_for(*kind, act_space)));
-  const nlohmann::json& norm = field("obs_normalizer");
-  if (!norm.is_boolean())
-    throw IoError(
-        fmt::format("{}: obs_normalizer must be true or false (got {})", js, norm.dump()));
-
-  const fs::path mf = dir / "model.safetensors";
-  const std::string ms = mf.string();
-  if (!fs::exists(mf)) throw IoError(fmt::format("{}: not found (the policy's weights)", ms));
-  const TensorMap tensors = load_tensor_file(mf).first;
-  Mlp net{mc};
-  mlp_from_tensors(net, tensors, "", ms);
-  Policy p(*kind, std::move(net), obs_space, act_space, algo, env_id);
-  auto vec = [&](const char* name, int n) {
-    auto it = tensors.find(name);
-    if (it == tensors.end()) throw IoError(fmt::format("{}: tensor '{}' is missing", ms, name));
-    it->second.expect(DType::kF32, {n}, fmt::format("{}: {}", ms, name));
-    Vec v = it->second.to_vec();
-    if (!v.allFinite()) throw IoError(fmt::format("{}: {} holds a non-finite value", ms, name));
-    return v;
-  };
-  std::set<std::string> known;
-  for (int l = 0; l < p.net_.num_layers(); ++l) {
-    known.insert(fmt::format("{}.weight", 2 * l));
-    known.insert(fmt::format("{}.bias", 2 * l));
-  }
-  if (*kind == PolicyKind::kGaussian) {
-    p.log_std = vec("log_std", act_space.dim());
-    known.insert("log_std");
-  }
-  if (norm.get<bool>()) {
-    Vec mean = vec("obs_mean", obs_space.flat_dim());
-    Vec std = vec("obs_std", obs_space.flat_dim());
-    if ((std.array() <= 0).any())
-      throw IoError(fmt::format("{}: obs_std must be > 0 everywhere", ms));
-    p.obs_normalizer = std::make_pair(std::move(mean), std::move(std));
-    known.insert({"obs_mean", "obs_std"});
-  }
-  for (const auto& [name, t] : tensors)
-    if (!known.count(name))
-      throw IoError(fmt::format("{}: unexpected tensor '{}' for a {} policy with network {}", ms,
-                                name, kind_name, p.net_.describe()));
+  Policy p = load_policy_weights(dir, read_policy_header(PolicyJsonFields{j, js}));
   if (auto e = j.find("extra"); e != j.end()) {
     if (!e->is_object()) throw IoError(fmt::format("{}: extra must be an object", js));
     p.extra = *e;
