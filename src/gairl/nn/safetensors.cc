@@ -160,94 +160,119 @@ TensorMetadata parse_metadata(const nlohmann::json& val, const std::string& sour
   return out;
 }
 
+// One tensor's header entry: its dtype, shape and byte range in the data section.
+struct SafetensorsEntry {
+  std::string name;
+  DType dtype;
+  std::vector<int64_t> shape;
+  uint64_t begin, end;
+};
+
+// The entry parsers' messages start with `where`: "SOURCE: tensor 'NAME'".
+DType parse_entry_dtype(const nlohmann::json& val, const std::string& where) {
+  if (!val.contains("dtype") || !val["dtype"].is_string())
+    throw IoError(where + ": missing string field \"dtype\"");
+  const std::string ds = val["dtype"].get<std::string>();
+  const std::optional<DType> dt = parse_dtype(ds);
+  if (!dt) {
+    if (is_other_safetensors_dtype(ds))
+      throw IoError(fmt::format("{} has dtype {}; gairl reads F32, F64 and I64", where, ds));
+    throw IoError(fmt::format("{} has unknown dtype \"{}\"", where, ds));
+  }
+  return *dt;
+}
+
+// The entry's shape; `numel` gets its element count (checked against 64-bit overflow).
+std::vector<int64_t> parse_entry_shape(const nlohmann::json& val, const std::string& where,
+                                       uint64_t& numel) {
+  if (!val.contains("shape") || !val["shape"].is_array())
+    throw IoError(where + ": missing array field \"shape\"");
+  std::vector<int64_t> shape;
+  numel = 1;
+  for (const auto& d : val["shape"]) {
+    if (!d.is_number_unsigned())
+      throw IoError(fmt::format("{}: shape entries must be non-negative integers (got {})", where,
+                                json_excerpt(d)));
+    const uint64_t dim = d.get<uint64_t>();
+    if (dim > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()) ||
+        __builtin_mul_overflow(numel, dim, &numel))
+      throw IoError(
+          fmt::format("{}: shape {} overflows 64 bits", where, json_excerpt(val["shape"])));
+    shape.push_back(static_cast<int64_t>(dim));
+  }
+  return shape;
+}
+
+// A tensor entry of the header, checked: a known dtype, a shape, and data_offsets inside the
+// data section (`data_size` bytes) spanning exactly the bytes the dtype and shape need.
+SafetensorsEntry parse_tensor_entry(const std::string& key, const nlohmann::json& val,
+                                    uint64_t data_size, const std::string& source) {
+  const std::string where = fmt::format("{}: tensor '{}'", source, key);
+  if (!val.is_object()) throw IoError(where + ": entry is not an object");
+  const DType dtype = parse_entry_dtype(val, where);
+  uint64_t numel = 1;
+  SafetensorsEntry e{key, dtype, parse_entry_shape(val, where, numel), 0, 0};
+  const auto& off = val.contains("data_offsets") ? val["data_offsets"] : nlohmann::json();
+  if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() ||
+      !off[1].is_number_unsigned())
+    throw IoError(where + ": \"data_offsets\" must be two non-negative integers [begin, end]");
+  e.begin = off[0].get<uint64_t>();
+  e.end = off[1].get<uint64_t>();
+  if (e.end < e.begin || e.end > data_size)
+    throw IoError(
+        fmt::format("{}: data_offsets [{}, {}] lie outside the data section ({} bytes "
+                    "after the header)",
+                    where, e.begin, e.end, data_size));
+  uint64_t need = 0;
+  if (__builtin_mul_overflow(numel, static_cast<uint64_t>(dtype_size(e.dtype)), &need))
+    throw IoError(fmt::format("{}: shape {} overflows 64 bits", where, json_excerpt(val["shape"])));
+  if (e.end - e.begin != need)
+    throw IoError(fmt::format("{}: {} {} needs {} bytes but data_offsets [{}, {}] span {}", where,
+                              val["dtype"].get<std::string>(), json_excerpt(val["shape"]), need,
+                              e.begin, e.end, e.end - e.begin));
+  return e;
+}
+
+// The tensors must tile the data section exactly, as the reference implementation requires.
+// Sorts `entries` by their byte range.
+void check_tensors_tile_data(std::vector<SafetensorsEntry>& entries, uint64_t data_size,
+                             const std::string& source) {
+  std::sort(entries.begin(), entries.end(),
+            [](const SafetensorsEntry& a, const SafetensorsEntry& b) {
+              return a.begin != b.begin ? a.begin < b.begin : a.end < b.end;
+            });
+  uint64_t pos = 0;
+  for (const SafetensorsEntry& e : entries) {
+    if (e.begin != pos)
+      throw IoError(
+          fmt::format("{}: tensor '{}' starts at byte {} but the previous one ends at {} "
+                      "(tensors overlap or leave a gap)",
+                      source, e.name, e.begin, pos));
+    pos = e.end;
+  }
+  if (pos != data_size)
+    throw IoError(
+        fmt::format("{}: {} bytes after the last tensor: the data section has {} bytes, the "
+                    "tensors cover {}",
+                    source, data_size - pos, data_size, pos));
+}
+
 }  // namespace
 
 SafetensorsContent parse_safetensors(std::string_view bytes, const std::string& source) {
-  auto fail = [&](const std::string& what) -> IoError {
-    return IoError(fmt::format("{}: {}", source, what));
-  };
   uint64_t n = 0;
   const nlohmann::json header = parse_header(bytes, source, n);
   const std::string_view data = bytes.substr(8 + n);
-
-  struct Entry {
-    std::string name;
-    DType dtype;
-    std::vector<int64_t> shape;
-    uint64_t begin, end;
-  };
-  std::vector<Entry> entries;
+  std::vector<SafetensorsEntry> entries;
   SafetensorsContent out;
   for (const auto& [key, val] : header.items()) {
-    if (key == "__metadata__") {
+    if (key == "__metadata__")
       out.metadata = parse_metadata(val, source);
-      continue;
-    }
-    const std::string where = fmt::format("tensor '{}'", key);
-    if (!val.is_object()) throw fail(where + ": entry is not an object");
-    if (!val.contains("dtype") || !val["dtype"].is_string())
-      throw fail(where + ": missing string field \"dtype\"");
-    const std::string ds = val["dtype"].get<std::string>();
-    const std::optional<DType> dt = parse_dtype(ds);
-    if (!dt) {
-      if (is_other_safetensors_dtype(ds))
-        throw fail(fmt::format("{} has dtype {}; gairl reads F32, F64 and I64", where, ds));
-      throw fail(fmt::format("{} has unknown dtype \"{}\"", where, ds));
-    }
-    if (!val.contains("shape") || !val["shape"].is_array())
-      throw fail(where + ": missing array field \"shape\"");
-    Entry e{key, *dt, {}, 0, 0};
-    uint64_t numel = 1;
-    for (const auto& d : val["shape"]) {
-      if (!d.is_number_unsigned())
-        throw fail(fmt::format("{}: shape entries must be non-negative integers (got {})", where,
-                               json_excerpt(d)));
-      const uint64_t dim = d.get<uint64_t>();
-      if (dim > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()) ||
-          __builtin_mul_overflow(numel, dim, &numel))
-        throw fail(
-            fmt::format("{}: shape {} overflows 64 bits", where, json_excerpt(val["shape"])));
-      e.shape.push_back(static_cast<int64_t>(dim));
-    }
-    const auto& off = val.contains("data_offsets") ? val["data_offsets"] : nlohmann::json();
-    if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() ||
-        !off[1].is_number_unsigned())
-      throw fail(where + ": \"data_offsets\" must be two non-negative integers [begin, end]");
-    e.begin = off[0].get<uint64_t>();
-    e.end = off[1].get<uint64_t>();
-    if (e.end < e.begin || e.end > data.size())
-      throw fail(
-          fmt::format("{}: data_offsets [{}, {}] lie outside the data section ({} bytes "
-                      "after the header)",
-                      where, e.begin, e.end, data.size()));
-    uint64_t need = 0;
-    if (__builtin_mul_overflow(numel, static_cast<uint64_t>(dtype_size(e.dtype)), &need))
-      throw fail(fmt::format("{}: shape {} overflows 64 bits", where, json_excerpt(val["shape"])));
-    if (e.end - e.begin != need)
-      throw fail(fmt::format("{}: {} {} needs {} bytes but data_offsets [{}, {}] span {}", where,
-                             ds, json_excerpt(val["shape"]), need, e.begin, e.end,
-                             e.end - e.begin));
-    entries.push_back(std::move(e));
+    else
+      entries.push_back(parse_tensor_entry(key, val, data.size(), source));
   }
-  // The tensors must tile the data section exactly, as the reference implementation requires.
-  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-    return a.begin != b.begin ? a.begin < b.begin : a.end < b.end;
-  });
-  uint64_t pos = 0;
-  for (const Entry& e : entries) {
-    if (e.begin != pos)
-      throw fail(
-          fmt::format("tensor '{}' starts at byte {} but the previous one ends at {} "
-                      "(tensors overlap or leave a gap)",
-                      e.name, e.begin, pos));
-    pos = e.end;
-  }
-  if (pos != data.size())
-    throw fail(
-        fmt::format("{} bytes after the last tensor: the data section has {} bytes, the "
-                    "tensors cover {}",
-                    data.size() - pos, data.size(), pos));
-  for (Entry& e : entries) {
+  check_tensors_tile_data(entries, data.size(), source);
+  for (SafetensorsEntry& e : entries) {
     Tensor t;
     t.dtype = e.dtype;
     t.shape = std::move(e.shape);
