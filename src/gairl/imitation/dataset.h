@@ -126,4 +126,10 @@ ReturnStats episode_returns(const Dataset& d);
 // episode lengths, terminations/truncations, algorithm, author, extras.
 std::string describe(const Dataset& d, const std::filesystem::path& dir);
 
+namespace detail {
+// The folder as the user wrote it, without trailing separators ("demos/hopper"): how messages
+// and `describe` name a dataset.
+std::string dataset_folder_name(const std::filesystem::path& dir);
+}  // namespace detail
+
 }  // namespace gairl
