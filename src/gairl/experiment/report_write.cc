@@ -327,26 +327,34 @@ static void remove_stale_figures(const fs::path& out, const ReportFiles& files) 
   for (const fs::path& p : stale) fs::remove(p, ec);
 }
 
-ReportFiles write_report(const std::vector<GroupAggregate>& groups, const fs::path& out) {
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec)
-    throw IoError(
-        fmt::format("{}: cannot create the report folder ({})", out.string(), ec.message()));
-  ReportFiles files;
+namespace {
+
+// Writes `text` to `p` (IoError naming the file when it cannot).
+void write_report_file(const fs::path& p, const std::string& text) {
+  std::ofstream f(p);
+  f << text;
+  if (!f) throw IoError(fmt::format("{}: cannot be written", p.string()));
+}
+
+// The report's figures as they are written: the SVG files and, for index.html, each file's
+// name with its caption, in order.
+struct ReportFigureWriter {
+  const fs::path& out;
+  ReportFiles& files;
   std::vector<std::pair<std::string, std::string>> figures;  // file, caption
-  auto save = [&](const std::string& name, const std::string& svg, const std::string& caption) {
+
+  void save(const std::string& name, const std::string& svg, const std::string& caption) {
     const fs::path p = out / name;
-    std::ofstream f(p);
-    f << svg;
-    if (!f) throw IoError(fmt::format("{}: cannot be written", p.string()));
+    write_report_file(p, svg);
     files.svg.push_back(p);
     figures.push_back({name, caption});
-  };
-  const std::vector<const GroupAggregate*> main = main_groups(groups);
-  // Fig. 1 when some task was run at several α. An α with fewer seeds than the task's
-  // best-covered α is left out (its agents' means would differ by the seeds, not by α) and named
-  // under the figure.
+  }
+};
+
+// Fig. 1 when some task was run at several α. An α with fewer seeds than the task's
+// best-covered α is left out (its agents' means would differ by the seeds, not by α) and named
+// under the figure.
+void save_alpha_figure(const std::vector<GroupAggregate>& groups, ReportFigureWriter& w) {
   std::map<std::string, size_t> most_seeds;
   for (const GroupAggregate& g : groups)
     most_seeds[g.label] = std::max(most_seeds[g.label], g.seeds.size());
@@ -371,28 +379,38 @@ ReportFiles write_report(const std::vector<GroupAggregate>& groups, const fs::pa
                        : fmt::format("Left out, with fewer seeds than the task's other α: {}.",
                                      fmt::join(left_out, "; "));
   if (!alpha_labels.empty())
-    save("alpha-sweep.svg", alpha_svg(alpha_groups, alpha_labels, note),
-         "Fig. 1: effect of α on the five agents' normalized final performance." +
-             (note.empty() ? std::string() : " " + note));
+    w.save("alpha-sweep.svg", alpha_svg(alpha_groups, alpha_labels, note),
+           "Fig. 1: effect of α on the five agents' normalized final performance." +
+               (note.empty() ? std::string() : " " + note));
+}
+
+// Fig. 1, the learning curves of each main group with an interactive agent's curve, Fig. 9;
+// PNG copies when rsvg-convert is on the PATH.
+void save_figures(const std::vector<GroupAggregate>& groups, ReportFigureWriter& w) {
+  save_alpha_figure(groups, w);
+  const std::vector<const GroupAggregate*> main = main_groups(groups);
   for (const GroupAggregate* g : main) {
     bool any = false;
     for (const auto& [a, ag] : g->agents) any = any || (interactive(a) && !ag.curve.x.empty());
     if (any)
-      save(fmt::format("curves-{}-alpha{}.svg", g->label, g->alpha), curves_svg(*g),
-           fmt::format("Learning curves, {} ({}), α = {}.", g->label, quality_text(*g), g->alpha));
+      w.save(
+          fmt::format("curves-{}-alpha{}.svg", g->label, g->alpha), curves_svg(*g),
+          fmt::format("Learning curves, {} ({}), α = {}.", g->label, quality_text(*g), g->alpha));
   }
-  save("variance.svg", variance_svg(main),
-       "Fig. 9: variance of the final policies over the test runs.");
+  w.save("variance.svg", variance_svg(main),
+         "Fig. 9: variance of the final policies over the test runs.");
   if (have_program("rsvg-convert")) {
-    for (const fs::path& s : files.svg) {
+    for (const fs::path& s : w.files.svg) {
       fs::path png = s;
       png.replace_extension(".png");
       const std::string cmd = "rsvg-convert -f png -o '" + png.string() + "' '" + s.string() + "'";
-      if (std::system(cmd.c_str()) == 0) files.png.push_back(png);
+      if (std::system(cmd.c_str()) == 0) w.files.png.push_back(png);
     }
   }
+}
 
-  // report.json: every number of the tables.
+// report.json: every number of the tables.
+nlohmann::json report_json(const std::vector<GroupAggregate>& groups) {
   nlohmann::json j = nlohmann::json::array();
   for (const GroupAggregate& g : groups) {
     nlohmann::json agents = nlohmann::json::object();
@@ -417,13 +435,12 @@ ReportFiles write_report(const std::vector<GroupAggregate>& groups, const fs::pa
                    {"variance", ci_json(g.demos_variance)}}},
                  {"agents", agents}});
   }
-  files.json = out / "report.json";
-  {
-    std::ofstream f(files.json);
-    f << nlohmann::json{{"groups", j}}.dump(2) << '\n';
-    if (!f) throw IoError(fmt::format("{}: cannot be written", files.json.string()));
-  }
+  return nlohmann::json{{"groups", j}};
+}
 
+// index.html: how to read the numbers, the figures with their captions, the tables.
+std::string report_html(const std::vector<GroupAggregate>& groups,
+                        const std::vector<std::pair<std::string, std::string>>& figures) {
   std::string h =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>gairl "
       "report</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;"
@@ -446,10 +463,24 @@ ReportFiles write_report(const std::vector<GroupAggregate>& groups, const fs::pa
   h += "<h2>Tables</h2>\n";
   for (const GroupAggregate& g : groups) h += html_table(g);
   h += "</body></html>\n";
+  return h;
+}
+
+}  // namespace
+
+ReportFiles write_report(const std::vector<GroupAggregate>& groups, const fs::path& out) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec)
+    throw IoError(
+        fmt::format("{}: cannot create the report folder ({})", out.string(), ec.message()));
+  ReportFiles files;
+  ReportFigureWriter figures{out, files, {}};
+  save_figures(groups, figures);
+  files.json = out / "report.json";
+  write_report_file(files.json, report_json(groups).dump(2) + "\n");
   files.html = out / "index.html";
-  std::ofstream f(files.html);
-  f << h;
-  if (!f) throw IoError(fmt::format("{}: cannot be written", files.html.string()));
+  write_report_file(files.html, report_html(groups, figures.figures));
   remove_stale_figures(out, files);
   return files;
 }
