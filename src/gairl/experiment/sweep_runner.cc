@@ -113,22 +113,58 @@ bool run_finished(const fs::path& dir) {
   return j.is_object() && j.contains("agents") && j["agents"].is_object();
 }
 
-SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& o) {
-  if (o.jobs < 1) throw ConfigError(fmt::format("--jobs must be >= 1 (got {})", o.jobs));
-  auto log = o.log ? o.log : [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
-  const std::vector<std::string> program =
-      o.program.empty() ? std::vector<std::string>{self_executable().string()} : o.program;
-  fs::create_directories(grid.out);
-  write_json(grid.out / ("sweep-" + grid.name + ".json"), grid.meta);
+namespace {
 
-  SweepRunResult result;
-  result.runs.resize(grid.runs.size());
-  std::vector<size_t> pending;
-  for (size_t i = 0; i < grid.runs.size(); ++i) {
-    const RunSpec& r = grid.runs[i];
-    RunReport& rep = result.runs[i];
-    rep.name = r.name;
-    if (run_finished(r.dir)) {
+// One sweep's runs as the local runner drives them: which are finished already, which run now
+// (child processes by pid) and which wait, with the counts and the ETA it logs.
+class SweepScheduler {
+ public:
+  SweepScheduler(const SweepGrid& grid, const SweepRunOptions& o)
+      : grid_(grid),
+        o_(o),
+        log_(o.log ? o.log : [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); }),
+        program_(o.program.empty() ? std::vector<std::string>{self_executable().string()}
+                                   : o.program),
+        t0_(Clock::now()),
+        last_progress_(t0_) {
+    result_.runs.resize(grid.runs.size());
+  }
+
+  SweepRunResult run() {
+    fs::create_directories(grid_.out);
+    write_json(grid_.out / ("sweep-" + grid_.name + ".json"), grid_.meta);
+    sort_out_finished_runs();
+    log_(fmt::format("sweep {}: {} runs, {} finished already, {} to run with {} worker{} in {}",
+                     grid_.name, grid_.runs.size(), result_.skipped, pending_.size(), o_.jobs,
+                     o_.jobs == 1 ? "" : "s", grid_.out.string()));
+    while (next_ < pending_.size() || !running_.empty()) {
+      while (next_ < pending_.size() && static_cast<int>(running_.size()) < o_.jobs)
+        start(pending_[next_++]);
+      const bool changed = reap_finished_children();
+      if (changed || seconds(Clock::now() - last_progress_) >= o_.progress_every_s) progress();
+      if (!running_.empty()) std::this_thread::sleep_for(std::chrono::duration<double>(o_.poll_s));
+    }
+    if (pending_.empty()) progress();
+    return result_;
+  }
+
+ private:
+  struct Running {
+    size_t index;
+    Clock::time_point start;
+  };
+
+  // Runs whose folder holds a finished run are skipped, or a conflict when that run was made
+  // with other arguments; the others wait in `pending_`.
+  void sort_out_finished_runs() {
+    for (size_t i = 0; i < grid_.runs.size(); ++i) {
+      const RunSpec& r = grid_.runs[i];
+      RunReport& rep = result_.runs[i];
+      rep.name = r.name;
+      if (!run_finished(r.dir)) {
+        pending_.push_back(i);
+        continue;
+      }
       // A finished folder counts only if it was made with the same arguments.
       const nlohmann::json prev = read_json_file_or_null(r.dir / "run.json");
       if (prev.is_object() && prev.contains("args") && prev["args"] != r.to_json()["args"]) {
@@ -137,101 +173,107 @@ SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& o) {
             "{} holds a finished run with other arguments (see its run.json); remove it or use "
             "another out folder",
             r.dir.string());
-        ++result.failed;
-        log(fmt::format("sweep: conflict: {}", rep.detail));
+        ++result_.failed;
+        log_(fmt::format("sweep: conflict: {}", rep.detail));
       } else {
         rep.outcome = RunOutcome::kSkipped;
-        ++result.skipped;
+        ++result_.skipped;
       }
-      continue;
     }
-    pending.push_back(i);
   }
-  const size_t total = grid.runs.size();
-  log(fmt::format("sweep {}: {} runs, {} finished already, {} to run with {} worker{} in {}",
-                  grid.name, total, result.skipped, pending.size(), o.jobs, o.jobs == 1 ? "" : "s",
-                  grid.out.string()));
 
-  struct Running {
-    size_t index;
-    Clock::time_point start;
-  };
-  std::map<pid_t, Running> running;
-  size_t next = 0;
-  std::vector<double> fresh_walls;  // of runs this sweep finished from scratch (for the ETA)
-  const Clock::time_point t0 = Clock::now();
-  Clock::time_point last_progress = t0;
-
-  auto progress = [&] {
-    const size_t left = pending.size() - next;
-    std::vector<double> elapsed;
-    for (const auto& [pid, run] : running) elapsed.push_back(seconds(Clock::now() - run.start));
-    const double eta_s = sweep_eta_s(fresh_walls, elapsed, left, o.jobs);
-    const std::string eta = eta_s >= 0         ? format_duration(eta_s)
-                            : result.done == 0 ? "unknown until a run finishes"
-                                               : "unknown until a run started afresh finishes";
-    log(fmt::format(
-        "sweep {}: {}/{} finished ({} skipped, {} failed), {} running, {} queued; "
-        "elapsed {}, ETA {}",
-        grid.name, result.skipped + result.done + result.failed, total, result.skipped,
-        result.failed, running.size(), left, format_duration(seconds(Clock::now() - t0)), eta));
-    last_progress = Clock::now();
-  };
-
-  while (next < pending.size() || !running.empty()) {
-    while (next < pending.size() && static_cast<int>(running.size()) < o.jobs) {
-      const size_t i = pending[next++];
-      const RunSpec& r = grid.runs[i];
-      RunReport& rep = result.runs[i];
-      if (fs::exists(r.dir / "run.json")) {
-        // An unfinished run (killed or failed): `gairl run --resume` (in every run's arguments)
-        // keeps the agents it finished and trains the others.
-        rep.resumed = true;
-        log(fmt::format("sweep: {} was unfinished ({}); resuming it", r.name, run_progress(r.dir)));
-      }
-      fs::create_directories(r.dir);
-      write_json(r.dir / "run.json", r.to_json());
-      std::vector<std::string> argv = program;
-      for (const std::string& a : r.args()) argv.push_back(a);
-      const pid_t pid = spawn(argv, r.dir / "run.log");
-      running[pid] = {i, Clock::now()};
-      log(fmt::format("sweep: started {} (pid {})", r.name, pid));
+  void start(size_t i) {
+    const RunSpec& r = grid_.runs[i];
+    RunReport& rep = result_.runs[i];
+    if (fs::exists(r.dir / "run.json")) {
+      // An unfinished run (killed or failed): `gairl run --resume` (in every run's arguments)
+      // keeps the agents it finished and trains the others.
+      rep.resumed = true;
+      log_(fmt::format("sweep: {} was unfinished ({}); resuming it", r.name, run_progress(r.dir)));
     }
+    fs::create_directories(r.dir);
+    write_json(r.dir / "run.json", r.to_json());
+    std::vector<std::string> argv = program_;
+    for (const std::string& a : r.args()) argv.push_back(a);
+    const pid_t pid = spawn(argv, r.dir / "run.log");
+    running_[pid] = {i, Clock::now()};
+    log_(fmt::format("sweep: started {} (pid {})", r.name, pid));
+  }
+
+  // Records every child that has ended since the last look; true when one has.
+  bool reap_finished_children() {
     bool changed = false;
-    for (auto it = running.begin(); it != running.end();) {
+    for (auto it = running_.begin(); it != running_.end();) {
       int status = 0;
       const pid_t got = ::waitpid(it->first, &status, WNOHANG);
       if (got == 0) {
         ++it;
         continue;
       }
-      const RunSpec& r = grid.runs[it->second.index];
-      RunReport& rep = result.runs[it->second.index];
-      rep.wall_s = seconds(Clock::now() - it->second.start);
-      const bool ok = got > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-      if (ok && run_finished(r.dir)) {
-        rep.outcome = RunOutcome::kDone;
-        ++result.done;
-        if (!rep.resumed) fresh_walls.push_back(rep.wall_s);
-        log(fmt::format("sweep: finished {} in {}", r.name, format_duration(rep.wall_s)));
-      } else {
-        rep.outcome = RunOutcome::kFailed;
-        rep.detail = got < 0 ? "lost (waitpid failed)"
-                     : ok    ? "exit 0 without a complete summary.json"
-                             : describe_status(status);
-        ++result.failed;
-        const std::string last = last_line(r.dir / "run.log");
-        log(fmt::format("sweep: FAILED {} ({}); log {}{}", r.name, rep.detail,
-                        (r.dir / "run.log").string(), last.empty() ? "" : ": " + last));
-      }
-      it = running.erase(it);
+      record_end(it->second, got, status);
+      it = running_.erase(it);
       changed = true;
     }
-    if (changed || seconds(Clock::now() - last_progress) >= o.progress_every_s) progress();
-    if (!running.empty()) std::this_thread::sleep_for(std::chrono::duration<double>(o.poll_s));
+    return changed;
   }
-  if (pending.empty()) progress();
-  return result;
+
+  void record_end(const Running& run, pid_t got, int status) {
+    const RunSpec& r = grid_.runs[run.index];
+    RunReport& rep = result_.runs[run.index];
+    rep.wall_s = seconds(Clock::now() - run.start);
+    const bool ok = got > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (ok && run_finished(r.dir)) {
+      rep.outcome = RunOutcome::kDone;
+      ++result_.done;
+      if (!rep.resumed) fresh_walls_.push_back(rep.wall_s);
+      log_(fmt::format("sweep: finished {} in {}", r.name, format_duration(rep.wall_s)));
+    } else {
+      rep.outcome = RunOutcome::kFailed;
+      rep.detail = got < 0 ? "lost (waitpid failed)"
+                   : ok    ? "exit 0 without a complete summary.json"
+                           : describe_status(status);
+      ++result_.failed;
+      const std::string last = last_line(r.dir / "run.log");
+      log_(fmt::format("sweep: FAILED {} ({}); log {}{}", r.name, rep.detail,
+                       (r.dir / "run.log").string(), last.empty() ? "" : ": " + last));
+    }
+  }
+
+  void progress() {
+    const size_t left = pending_.size() - next_;
+    std::vector<double> elapsed;
+    for (const auto& [pid, run] : running_) elapsed.push_back(seconds(Clock::now() - run.start));
+    const double eta_s = sweep_eta_s(fresh_walls_, elapsed, left, o_.jobs);
+    const std::string eta = eta_s >= 0          ? format_duration(eta_s)
+                            : result_.done == 0 ? "unknown until a run finishes"
+                                                : "unknown until a run started afresh finishes";
+    log_(
+        fmt::format("sweep {}: {}/{} finished ({} skipped, {} failed), {} running, {} queued; "
+                    "elapsed {}, ETA {}",
+                    grid_.name, result_.skipped + result_.done + result_.failed, grid_.runs.size(),
+                    result_.skipped, result_.failed, running_.size(), left,
+                    format_duration(seconds(Clock::now() - t0_)), eta));
+    last_progress_ = Clock::now();
+  }
+
+  const SweepGrid& grid_;
+  const SweepRunOptions& o_;
+  const std::function<void(const std::string&)> log_;
+  const std::vector<std::string> program_;
+  SweepRunResult result_;
+  std::vector<size_t> pending_;  // indices into grid_.runs, in order
+  size_t next_ = 0;              // the next of pending_ to start
+  std::map<pid_t, Running> running_;
+  std::vector<double> fresh_walls_;  // of runs this sweep finished from scratch (for the ETA)
+  const Clock::time_point t0_;
+  Clock::time_point last_progress_;
+};
+
+}  // namespace
+
+SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& o) {
+  if (o.jobs < 1) throw ConfigError(fmt::format("--jobs must be >= 1 (got {})", o.jobs));
+  return SweepScheduler(grid, o).run();
 }
 
 }  // namespace gairl
