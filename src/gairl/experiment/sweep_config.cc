@@ -186,6 +186,75 @@ nlohmann::json RunSpec::to_json() const {
           {"args", args()}};
 }
 
+namespace {
+
+fs::path sweep_out_folder(const SweepSettings& s, bool fast) {
+  if (fast)
+    return s.fast.out.empty() ? fs::path("runs") / (s.name + "-fast") : fs::path(s.fast.out);
+  return s.out.empty() ? fs::path("runs") / s.name : fs::path(s.out);
+}
+
+// The overrides every run of a task gets: the sweep's, the task's, then the fast profile's.
+std::vector<std::string> task_overrides(const SweepSettings& s, const SweepTask& t, bool fast) {
+  std::vector<std::string> common = s.set;
+  common.insert(common.end(), t.set.begin(), t.set.end());
+  if (fast) common.insert(common.end(), s.fast.set.begin(), s.fast.set.end());
+  return common;
+}
+
+// The base config with the overrides, checked for structure (unknown keys, types, ranges);
+// demonstrations and feedback sources are checked by `gairl run` itself.
+GairlRunConfig load_task_config(const fs::path& base, const std::vector<std::string>& common,
+                                const SweepTask& t, const SettingsContext& c) {
+  GairlRunConfig rc = default_gairl_config();
+  try {
+    ConfigFile doc = ConfigFile::load(base);
+    doc.set_all(common);
+    doc.section("", rc);
+  } catch (const ConfigError& e) {
+    c.fail("config", fmt::format("\"{}\": {}", t.config, e.what()));
+  }
+  return rc;
+}
+
+// One run of a task's grid (its folder and gairl_only are the grid's to set).
+RunSpec task_run(const SweepTask& t, const std::string& env, const fs::path& base,
+                 const std::vector<std::string>& common, const std::string& q, double a, int seed) {
+  RunSpec r;
+  r.label = t.label;
+  r.env = env;
+  r.quality = q;
+  r.alpha = a;
+  r.seed = seed;
+  r.name = run_name(t.label, env, q, a, seed);
+  r.config = base;
+  r.overrides = common;
+  r.overrides.push_back(fmt::format("seed={}", seed));
+  r.overrides.push_back(fmt::format("alpha={}", alpha_text(a)));
+  r.overrides.push_back(fmt::format("demo_quality=\"{}\"", q));
+  if (!t.demos.empty()) {
+    std::string d = t.demos;
+    const size_t at = d.find("{quality}");
+    if (at != std::string::npos) d.replace(at, 9, q);
+    r.overrides.push_back(fmt::format("demos=\"{}\"", d));
+  }
+  return r;
+}
+
+// sweep-NAME.json: the sweep's settings, each task's normalisation references and the runs.
+nlohmann::json sweep_meta_json(const SweepConfig& sweep, const std::string& profile,
+                               const nlohmann::json& task_refs, const std::vector<RunSpec>& runs) {
+  const SweepSettings& s = sweep.settings;
+  nlohmann::json run_names = nlohmann::json::array();
+  for (const RunSpec& r : runs) run_names.push_back(r.name);
+  return {{"name", s.name},     {"profile", profile.empty() ? "full" : profile},
+          {"figure", s.figure}, {"baselines_once", s.baselines_once},
+          {"agents", s.agents}, {"tasks", task_refs},
+          {"runs", run_names},  {"config", sweep.file.string()}};
+}
+
+}  // namespace
+
 SweepGrid expand_sweep(const SweepConfig& sweep, const std::string& profile) {
   const SweepSettings& s = sweep.settings;
   if (!profile.empty() && profile != "fast")
@@ -195,10 +264,7 @@ SweepGrid expand_sweep(const SweepConfig& sweep, const std::string& profile) {
   const fs::path dir = sweep.file.parent_path().empty() ? fs::path(".") : sweep.file.parent_path();
   SweepGrid g;
   g.name = s.name;
-  if (fast)
-    g.out = s.fast.out.empty() ? fs::path("runs") / (s.name + "-fast") : fs::path(s.fast.out);
-  else
-    g.out = s.out.empty() ? fs::path("runs") / s.name : fs::path(s.out);
+  g.out = sweep_out_folder(s, fast);
   const std::vector<int>& seeds = fast && !s.fast.seeds.empty() ? s.fast.seeds : s.seeds;
   nlohmann::json task_refs = nlohmann::json::array();
   std::map<std::string, std::string> names;
@@ -206,19 +272,8 @@ SweepGrid expand_sweep(const SweepConfig& sweep, const std::string& profile) {
     const SweepTask& t = sweep.tasks[i];
     const SettingsContext c{file, fmt::format("tasks[{}]", i)};
     const fs::path base = (dir / t.config).lexically_normal();
-    std::vector<std::string> common = s.set;
-    common.insert(common.end(), t.set.begin(), t.set.end());
-    if (fast) common.insert(common.end(), s.fast.set.begin(), s.fast.set.end());
-    // The base config with the overrides, checked for structure (unknown keys, types, ranges);
-    // demonstrations and feedback sources are checked by `gairl run` itself.
-    GairlRunConfig rc = default_gairl_config();
-    try {
-      ConfigFile doc = ConfigFile::load(base);
-      doc.set_all(common);
-      doc.section("", rc);
-    } catch (const ConfigError& e) {
-      c.fail("config", fmt::format("\"{}\": {}", t.config, e.what()));
-    }
+    const std::vector<std::string> common = task_overrides(s, t, fast);
+    const GairlRunConfig rc = load_task_config(base, common, t, c);
     std::vector<double> alphas = !t.alphas.empty() ? t.alphas : s.alphas;
     if (fast && !s.fast.alphas.empty()) alphas = s.fast.alphas;
     if (alphas.empty()) {
@@ -241,26 +296,9 @@ SweepGrid expand_sweep(const SweepConfig& sweep, const std::string& profile) {
     for (const std::string& q : qualities) {
       for (double a : alphas) {
         for (int seed : seeds) {
-          RunSpec r;
-          r.label = t.label;
-          r.env = rc.env;
-          r.quality = q;
-          r.alpha = a;
-          r.seed = seed;
+          RunSpec r = task_run(t, rc.env, base, common, q, a, seed);
           r.gairl_only = s.baselines_once && a != full_alpha;
-          r.name = run_name(t.label, rc.env, q, a, seed);
           r.dir = g.out / r.name;
-          r.config = base;
-          r.overrides = common;
-          r.overrides.push_back(fmt::format("seed={}", seed));
-          r.overrides.push_back(fmt::format("alpha={}", alpha_text(a)));
-          r.overrides.push_back(fmt::format("demo_quality=\"{}\"", q));
-          if (!t.demos.empty()) {
-            std::string d = t.demos;
-            const size_t at = d.find("{quality}");
-            if (at != std::string::npos) d.replace(at, 9, q);
-            r.overrides.push_back(fmt::format("demos=\"{}\"", d));
-          }
           if (const auto [it, fresh] = names.emplace(r.name, t.label); !fresh)
             c.fail("label", fmt::format("run {} appears twice in the grid", r.name));
           g.runs.push_back(std::move(r));
@@ -273,12 +311,7 @@ SweepGrid expand_sweep(const SweepConfig& sweep, const std::string& profile) {
                          {"low", detail::number_json(t.low)},
                          {"optimal_source", t.optimal_source}});
   }
-  nlohmann::json run_names = nlohmann::json::array();
-  for (const RunSpec& r : g.runs) run_names.push_back(r.name);
-  g.meta = {{"name", s.name},     {"profile", profile.empty() ? "full" : profile},
-            {"figure", s.figure}, {"baselines_once", s.baselines_once},
-            {"agents", s.agents}, {"tasks", task_refs},
-            {"runs", run_names},  {"config", sweep.file.string()}};
+  g.meta = sweep_meta_json(sweep, profile, task_refs, g.runs);
   return g;
 }
 
