@@ -261,9 +261,7 @@ void serve_playback(const ServeOptions& o, Env& env, const Policy* policy, LiveS
   }
 }
 
-}  // namespace
-
-void serve(const ServeOptions& o) {
+void check_serve_options(const ServeOptions& o) {
   if (!o.replay.empty() && !o.watch.empty())
     throw ConfigError("--replay and --watch exclude each other");
   if (o.credit != "shown" && o.credit != "deep_tamer")
@@ -275,46 +273,83 @@ void serve(const ServeOptions& o) {
     throw ConfigError("--resume continues a training session; --replay and --watch train nothing");
   if (!o.resume.empty() && !o.out.empty() && fs::path(o.out) != fs::path(o.resume))
     throw ConfigError("--resume DIR continues the session in DIR; leave out --out");
+}
 
-  // Everything a run needs is checked before the server starts.
+// What the session will run, loaded and checked before the server starts: a saved policy
+// (replay), an environment (watch) or a training config with its output folder (train).
+struct ServePlan {
   LiveSessionConfig sc;
-  sc.fps = o.fps;
   GairlRunConfig cfg;
   std::unique_ptr<Policy> policy;
   std::unique_ptr<Env> env;
   fs::path out;
   int first_run = 0;  // run-N to start with (--resume: the killed one)
-  if (!o.replay.empty()) {
-    policy = std::make_unique<Policy>(Policy::load(find_policy_dir(o.replay)));
-    sc.mode = "replay";
-    sc.env = policy->env_id();
-    env = make_env(sc.env);
-  } else if (!o.watch.empty()) {
-    sc.mode = "watch";
-    sc.env = o.watch;
-    env = make_env(sc.env);
-  } else {
-    cfg = load_gairl_config(o.config, o.overrides);
-    sc.mode = "train";
-    sc.env = cfg.env;
-    if (!o.resume.empty()) {
-      out = o.resume;
-      first_run = killed_serve_run(out, cfg);
-    } else {
-      out = o.out.empty() ? default_run_dir(cfg.env, "serve", static_cast<uint64_t>(cfg.seed))
-                          : fs::path(o.out);
-      check_new_serve_folder(out);
-    }
-    if (o.simulated) (void)simulated_source(cfg, 0);
-  }
-  LiveSession session(sc);
+};
 
+ServePlan plan_serve(const ServeOptions& o) {
+  ServePlan p;
+  p.sc.fps = o.fps;
+  if (!o.replay.empty()) {
+    p.policy = std::make_unique<Policy>(Policy::load(find_policy_dir(o.replay)));
+    p.sc.mode = "replay";
+    p.sc.env = p.policy->env_id();
+    p.env = make_env(p.sc.env);
+  } else if (!o.watch.empty()) {
+    p.sc.mode = "watch";
+    p.sc.env = o.watch;
+    p.env = make_env(p.sc.env);
+  } else {
+    p.cfg = load_gairl_config(o.config, o.overrides);
+    p.sc.mode = "train";
+    p.sc.env = p.cfg.env;
+    if (!o.resume.empty()) {
+      p.out = o.resume;
+      p.first_run = killed_serve_run(p.out, p.cfg);
+    } else {
+      p.out = o.out.empty() ? default_run_dir(p.cfg.env, "serve", static_cast<uint64_t>(p.cfg.seed))
+                            : fs::path(o.out);
+      check_new_serve_folder(p.out);
+    }
+    if (o.simulated) (void)simulated_source(p.cfg, 0);
+  }
+  return p;
+}
+
+HttpServerConfig serve_http_config(const ServeOptions& o) {
   HttpServerConfig hc;
   hc.bind = o.bind;
   hc.port = o.port;
   hc.token = make_session_token();
   hc.web_dir = find_data("web/index.html").parent_path();
   hc.max_watchers = o.max_watchers;
+  return hc;
+}
+
+// The page's address with the session token; a wildcard bind is reached on 127.0.0.1.
+std::string serve_page_url(const std::string& bind, int port, const std::string& token) {
+  const std::string host = (bind == "0.0.0.0" || bind == "::" || bind.empty()) ? "127.0.0.1" : bind;
+  return fmt::format("http://{}:{}/?token={}",
+                     host.find(':') != std::string::npos ? "[" + host + "]" : host, port, token);
+}
+
+void announce_serve(const ServeOptions& o, const ServePlan& p, const std::string& url, int port) {
+  if (o.on_ready) {
+    o.on_ready(url, port);
+    return;
+  }
+  std::printf("gairl serve: %s %s at %.0f fps\n  open %s\n  Ctrl-C stops the server%s\n",
+              p.sc.mode == "train" ? "training" : p.sc.mode.c_str(), p.sc.env.c_str(), o.fps,
+              url.c_str(), p.out.empty() ? "" : (" (runs go to " + p.out.string() + "/)").c_str());
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+void serve(const ServeOptions& o) {
+  check_serve_options(o);
+  ServePlan p = plan_serve(o);
+  LiveSession session(p.sc);
+  const HttpServerConfig hc = serve_http_config(o);
   HttpServer server(session, hc);
   if (!is_loopback_address(o.bind))
     std::fprintf(stderr,
@@ -324,25 +359,13 @@ void serve(const ServeOptions& o) {
                  o.bind.c_str());
   SignalStopper signals(session, o.handle_signals);
   const int port = server.start();
-  const std::string host =
-      (o.bind == "0.0.0.0" || o.bind == "::" || o.bind.empty()) ? "127.0.0.1" : o.bind;
-  const std::string url =
-      fmt::format("http://{}:{}/?token={}",
-                  host.find(':') != std::string::npos ? "[" + host + "]" : host, port, hc.token);
-  if (o.on_ready) {
-    o.on_ready(url, port);
-  } else {
-    std::printf("gairl serve: %s %s at %.0f fps\n  open %s\n  Ctrl-C stops the server%s\n",
-                sc.mode == "train" ? "training" : sc.mode.c_str(), sc.env.c_str(), o.fps,
-                url.c_str(), out.empty() ? "" : (" (runs go to " + out.string() + "/)").c_str());
-    std::fflush(stdout);
-  }
+  announce_serve(o, p, serve_page_url(o.bind, port, hc.token), port);
 
   try {
-    if (sc.mode == "train")
-      serve_training(o, cfg, out, session, first_run, !o.resume.empty());
+    if (p.sc.mode == "train")
+      serve_training(o, p.cfg, p.out, session, p.first_run, !o.resume.empty());
     else
-      serve_playback(o, *env, policy.get(), session);
+      serve_playback(o, *p.env, p.policy.get(), session);
   } catch (...) {
     session.stop();
     server.stop();

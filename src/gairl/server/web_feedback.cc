@@ -78,12 +78,7 @@ int64_t WebFeedbackSource::frames_shown() const {
 }
 
 PressResult WebFeedbackSource::press(const PressRequest& r, double now, double wall_now) {
-  check_feedback_value(r.value, scale_, "POST /api/feedback value");
-  if (!std::isfinite(r.client_time))
-    throw ConfigError("POST /api/feedback client_time must be a finite number of seconds");
-  if (r.client_shown_time && !std::isfinite(*r.client_shown_time))
-    throw ConfigError("POST /api/feedback shown_time must be a finite number of seconds");
-
+  check_press(r);
   // Presses are credited, logged and queued one at a time, so log order = press order = queue
   // order; the run thread only waits on mu_, never on the disk.
   std::lock_guard serial(press_mu_);
@@ -91,59 +86,85 @@ PressResult WebFeedbackSource::press(const PressRequest& r, double now, double w
   PressResult result;
   {
     std::lock_guard lk(mu_);
-    if (frames_.empty()) throw ConfigError("POST /api/feedback: no step has been shown yet");
-    const int64_t first = frames_.front().frame, last = frames_.back().frame;
-    if (r.frame < first || r.frame > last)
-      throw ConfigError(fmt::format(
-          "POST /api/feedback step_id {} is not a recently shown frame (expected {} … {})", r.frame,
-          first, last));
-    const Frame& f = frames_[static_cast<size_t>(r.frame - first)];
-    // The press on the server's clock: when its frame appeared here plus the delay the page
-    // measured between showing that frame and the key (bounded by what is possible).
-    double t = now;
-    if (r.client_shown_time)
-      t = f.time +
-          std::clamp(r.client_time - *r.client_shown_time, 0.0, std::max(0.0, now - f.time));
-    if (credit_.mode == CreditMode::kShown) {
-      result.weights = {StepWeight{f.id, 1.0}};
-    } else {
-      std::vector<ShownTime> shown;
-      const double horizon = t - credit_.max_delay - 1.0;
-      for (auto it = frames_.rbegin(); it != frames_.rend() && it->time >= horizon; ++it)
-        shown.push_back(ShownTime{it->id, it->time});
-      std::reverse(shown.begin(), shown.end());
-      for (const StepWeight& w : assign_credit(shown, t, credit_).weights)
-        if (w.weight > 0) result.weights.push_back(w);
-    }
-    if (result.weights.empty()) {
-      ++stats_.uncredited;
-      throw ConfigError(
-          fmt::format("POST /api/feedback step_id {}: no shown step can take the credit", r.frame));
-    }
+    result.weights = credit_press(r, now);
     result.press = next_press_++;
     result.received_at = frames_.back().id;
-    for (const StepWeight& w : result.weights) {
-      FeedbackEvent e;
-      e.run = run_;
-      e.episode = w.id.episode;
-      e.step = w.id.step;
-      e.value = r.value;
-      e.source = FeedbackOrigin::kPerson;
-      e.time_given = r.client_time;
-      e.time_received = wall_now;
-      e.weight = std::min(1.0, w.weight);
-      e.press = result.press;
-      e.received_at = result.received_at;
-      events.push_back(std::move(e));
-    }
+    events = press_events(r, result, wall_now);
   }
   // Durable before acknowledged (and before the run can learn from it).
   log_->append(events);
   std::lock_guard lk(mu_);
   for (FeedbackEvent& e : events) queue_.push_back(e);
+  count_press(r.value, events.size());
+  return result;
+}
+
+void WebFeedbackSource::check_press(const PressRequest& r) const {
+  check_feedback_value(r.value, scale_, "POST /api/feedback value");
+  if (!std::isfinite(r.client_time))
+    throw ConfigError("POST /api/feedback client_time must be a finite number of seconds");
+  if (r.client_shown_time && !std::isfinite(*r.client_shown_time))
+    throw ConfigError("POST /api/feedback shown_time must be a finite number of seconds");
+}
+
+std::vector<StepWeight> WebFeedbackSource::credit_press(const PressRequest& r, double now) {
+  if (frames_.empty()) throw ConfigError("POST /api/feedback: no step has been shown yet");
+  const int64_t first = frames_.front().frame, last = frames_.back().frame;
+  if (r.frame < first || r.frame > last)
+    throw ConfigError(fmt::format(
+        "POST /api/feedback step_id {} is not a recently shown frame (expected {} … {})", r.frame,
+        first, last));
+  const Frame& f = frames_[static_cast<size_t>(r.frame - first)];
+  // The press on the server's clock: when its frame appeared here plus the delay the page
+  // measured between showing that frame and the key (bounded by what is possible).
+  double t = now;
+  if (r.client_shown_time)
+    t = f.time + std::clamp(r.client_time - *r.client_shown_time, 0.0, std::max(0.0, now - f.time));
+  std::vector<StepWeight> weights;
+  if (credit_.mode == CreditMode::kShown) {
+    weights = {StepWeight{f.id, 1.0}};
+  } else {
+    std::vector<ShownTime> shown;
+    const double horizon = t - credit_.max_delay - 1.0;
+    for (auto it = frames_.rbegin(); it != frames_.rend() && it->time >= horizon; ++it)
+      shown.push_back(ShownTime{it->id, it->time});
+    std::reverse(shown.begin(), shown.end());
+    for (const StepWeight& w : assign_credit(shown, t, credit_).weights)
+      if (w.weight > 0) weights.push_back(w);
+  }
+  if (weights.empty()) {
+    ++stats_.uncredited;
+    throw ConfigError(
+        fmt::format("POST /api/feedback step_id {}: no shown step can take the credit", r.frame));
+  }
+  return weights;
+}
+
+std::vector<FeedbackEvent> WebFeedbackSource::press_events(const PressRequest& r,
+                                                           const PressResult& result,
+                                                           double wall_now) const {
+  std::vector<FeedbackEvent> events;
+  for (const StepWeight& w : result.weights) {
+    FeedbackEvent e;
+    e.run = run_;
+    e.episode = w.id.episode;
+    e.step = w.id.step;
+    e.value = r.value;
+    e.source = FeedbackOrigin::kPerson;
+    e.time_given = r.client_time;
+    e.time_received = wall_now;
+    e.weight = std::min(1.0, w.weight);
+    e.press = result.press;
+    e.received_at = result.received_at;
+    events.push_back(std::move(e));
+  }
+  return events;
+}
+
+void WebFeedbackSource::count_press(double value, size_t events) {
   ++stats_.presses;
-  stats_.events += static_cast<int64_t>(events.size());
-  switch (feedback_kind(r.value, scale_)) {
+  stats_.events += static_cast<int64_t>(events);
+  switch (feedback_kind(value, scale_)) {
     case FeedbackKind::kGoal:
       ++stats_.goal;
       break;
@@ -157,7 +178,6 @@ PressResult WebFeedbackSource::press(const PressRequest& r, double now, double w
       ++stats_.fail;
       break;
   }
-  return result;
 }
 
 void WebFeedbackSource::continue_presses(int64_t next) {

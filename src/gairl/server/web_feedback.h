@@ -87,6 +87,14 @@ class WebFeedbackSource : public FeedbackSource {
     StepId id;
     double time;
   };
+  // press()'s steps: the request's values checked; the steps credited (mu_ held; ConfigError
+  // when none can take it); one event per credited step; the statistics counted (mu_ held).
+  void check_press(const PressRequest& r) const;
+  std::vector<StepWeight> credit_press(const PressRequest& r, double now);
+  std::vector<FeedbackEvent> press_events(const PressRequest& r, const PressResult& result,
+                                          double wall_now) const;
+  void count_press(double value, size_t events);
+
   std::string run_;
   std::string env_;
   int scale_;
