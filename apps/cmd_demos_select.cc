@@ -53,16 +53,8 @@ void copy_policy(const fs::path& from, const fs::path& to, const std::string& qu
     p.save(to, "critic.safetensors", critic);
 }
 
-void run_select(const SelectArgs& a) {
-  const fs::path run(a.run_dir);
-  const nlohmann::json summary = read_json_file(run / "summary.json");
-  const auto& evals = summary.at("evaluations");
-  if (evals.empty()) throw IoError(fmt::format("{}: the run has no evaluations", a.run_dir));
-  const std::string env_id = summary.at("env").get<std::string>();
-  const auto& loop = summary.at("config").at("loop");
-  const int n = loop.at("eval_episodes").get<int>();
-  const uint64_t eval_seed = loop.at("eval_seed").get<uint64_t>();
-
+// The mean return of uniformly random actions over the run's own evaluation episodes.
+double random_actions_mean(const std::string& env_id, int n, uint64_t eval_seed) {
   std::unique_ptr<Env> env = make_env(env_id);
   Rng rng(0);
   const Space& as = env->action_space();
@@ -75,6 +67,19 @@ void run_select(const SelectArgs& a) {
         return Action::box(std::move(v));
       },
       n, eval_seed);
+  return random.mean;
+}
+
+// A demonstrator picked from the run: its folder and the evaluation it was picked by.
+struct SelectPick {
+  std::string quality;
+  fs::path from;
+  int64_t step;
+  double train_eval_mean;
+};
+
+// The best evaluation (the first of equals): the run's best_policy/.
+SelectPick optimal_pick(const nlohmann::json& evals, const fs::path& run) {
   double best = -INFINITY;
   int64_t best_step = 0;
   for (const auto& e : evals)
@@ -82,12 +87,19 @@ void run_select(const SelectArgs& a) {
       best = e.at("mean").get<double>();
       best_step = e.at("env_steps").get<int64_t>();
     }
-  const double span = best - random.mean;
+  return SelectPick{"optimal", run / "best_policy", best_step, best};
+}
+
+// The evaluation with the highest normalised return not above the fraction (the earliest on
+// ties), from its saved evaluation policy.
+SelectPick suboptimal_pick(const nlohmann::json& evals, const SelectArgs& a, double random_mean,
+                           double best) {
+  const double span = best - random_mean;
   int64_t sub_step = -1;
   double sub_mean = 0, sub_norm = -INFINITY;
   for (const auto& e : evals) {
     const double m = e.at("mean").get<double>();
-    const double norm = span > 0 ? (m - random.mean) / span : INFINITY;
+    const double norm = span > 0 ? (m - random_mean) / span : INFINITY;
     if (norm <= a.fraction && norm > sub_norm) {
       sub_norm = norm;
       sub_step = e.at("env_steps").get<int64_t>();
@@ -98,41 +110,52 @@ void run_select(const SelectArgs& a) {
     throw IoError(
         fmt::format("{}: no evaluation at or below the fraction {} (random {:.1f}, "
                     "best {:.1f})",
-                    a.run_dir, a.fraction, random.mean, best));
-  const fs::path sub_dir = run / "evals" / fmt::format("step_{:09d}", sub_step);
+                    a.run_dir, a.fraction, random_mean, best));
+  const fs::path sub_dir = fs::path(a.run_dir) / "evals" / fmt::format("step_{:09d}", sub_step);
   if (!fs::exists(sub_dir))
     throw IoError(
         fmt::format("{}: missing; train with --set run.save_eval_policies=true", sub_dir.string()));
+  return SelectPick{"suboptimal", sub_dir, sub_step, sub_mean};
+}
 
+// Re-evaluates the pick, writes it to OUT/QUALITY with the selection's facts and prints them.
+void write_pick(const SelectArgs& a, const SelectPick& p, double random_mean, double best) {
   const fs::path out(a.out);
-  struct Pick {
-    std::string quality;
-    fs::path from;
-    int64_t step;
-    double train_eval_mean;
-  };
-  for (const Pick& p : {Pick{"optimal", run / "best_policy", best_step, best},
-                        Pick{"suboptimal", sub_dir, sub_step, sub_mean}}) {
-    const Policy pol = Policy::load(p.from);
-    const EvalResult r = evaluate(pol, a.episodes, a.seed);
-    const nlohmann::json facts = {
-        {"run", a.run_dir},
-        {"env_steps", p.step},
-        {"training_eval_mean", p.train_eval_mean},
-        {"random_mean", random.mean},
-        {"best_mean", best},
-        {"rule", p.quality == "optimal"
-                     ? std::string("the best evaluation of the run")
-                     : fmt::format("the best evaluation with (mean - random) / (best - random) "
-                                   "<= {}",
-                                   a.fraction)},
-        {"eval", {{"episodes", r.episodes}, {"mean", r.mean}, {"std", r.std}, {"seed", a.seed}}}};
-    copy_policy(p.from, out / p.quality, p.quality, facts);
-    nlohmann::json line = facts;
-    line["quality"] = p.quality;
-    line["policy"] = (out / p.quality).string();
-    std::printf("%s\n", line.dump().c_str());
-  }
+  const Policy pol = Policy::load(p.from);
+  const EvalResult r = evaluate(pol, a.episodes, a.seed);
+  const nlohmann::json facts = {
+      {"run", a.run_dir},
+      {"env_steps", p.step},
+      {"training_eval_mean", p.train_eval_mean},
+      {"random_mean", random_mean},
+      {"best_mean", best},
+      {"rule", p.quality == "optimal"
+                   ? std::string("the best evaluation of the run")
+                   : fmt::format("the best evaluation with (mean - random) / (best - random) "
+                                 "<= {}",
+                                 a.fraction)},
+      {"eval", {{"episodes", r.episodes}, {"mean", r.mean}, {"std", r.std}, {"seed", a.seed}}}};
+  copy_policy(p.from, out / p.quality, p.quality, facts);
+  nlohmann::json line = facts;
+  line["quality"] = p.quality;
+  line["policy"] = (out / p.quality).string();
+  std::printf("%s\n", line.dump().c_str());
+}
+
+void run_select(const SelectArgs& a) {
+  const fs::path run(a.run_dir);
+  const nlohmann::json summary = read_json_file(run / "summary.json");
+  const auto& evals = summary.at("evaluations");
+  if (evals.empty()) throw IoError(fmt::format("{}: the run has no evaluations", a.run_dir));
+  const std::string env_id = summary.at("env").get<std::string>();
+  const auto& loop = summary.at("config").at("loop");
+  const int n = loop.at("eval_episodes").get<int>();
+  const uint64_t eval_seed = loop.at("eval_seed").get<uint64_t>();
+  const double random_mean = random_actions_mean(env_id, n, eval_seed);
+  const SelectPick optimal = optimal_pick(evals, run);
+  const double best = optimal.train_eval_mean;
+  const SelectPick suboptimal = suboptimal_pick(evals, a, random_mean, best);
+  for (const SelectPick& p : {optimal, suboptimal}) write_pick(a, p, random_mean, best);
 }
 
 const CommandRegistrar kSelect(41, [](CLI::App& root) {
