@@ -50,6 +50,9 @@ constexpr int kSettleVelocityIterations = 1000;
 
 double wind_wave(int k) { return std::tanh(std::sin(0.02 * k) + std::sin(M_PI * 0.01 * k)); }
 
+// Where the lander's hull starts (the legs beside it): the top middle of the world.
+constexpr double kLanderStartX = kW / 2, kLanderStartY = kH;
+
 }  // namespace
 
 LunarLanderOptions LunarLanderOptions::from_json(const nlohmann::json& j, const std::string& id) {
@@ -151,6 +154,26 @@ Vec LunarLander::start_episode(const std::array<double, kChunks + 1>& raw_height
   prev_shaping_.reset();
   last_throttle_ = Throttle();
 
+  // Body and fixture creation follow Gymnasium's order, since Box2D's body, fixture and joint
+  // lists (and so its solver order) depend on it.
+  build_terrain(raw_heights);
+  build_lander(force);
+  if (options_.enable_wind && !wind_drawn_) {
+    // numpy randint(-9999, 9999): the upper bound is exclusive.
+    wind_idx_ = rng().integer(19998) - 9999;
+    torque_idx_ = rng().integer(19998) - 9999;
+    wind_drawn_ = true;
+  }
+
+  build_legs();
+  contacts_.lander = lander_;
+  contacts_.legs = {legs_[0], legs_[1]};
+
+  // reset() returns the observation of one no-op step; its reward only sets prev_shaping.
+  return advance(Throttle()).obs;
+}
+
+void LunarLander::build_terrain(const std::array<double, kChunks + 1>& raw_heights) {
   // Terrain (environments.md 3.4): flatten five heights around the pad, then smooth with 0.33
   // (not 1/3) and Python's wrap-around for height[-1].
   std::array<double, kChunks + 1> height = raw_heights;
@@ -162,8 +185,7 @@ Vec LunarLander::start_episode(const std::array<double, kChunks + 1>& raw_height
     smooth_y_[i] = 0.33 * (prev + height[i] + height[i + 1]);
   }
 
-  // Body and fixture creation follow Gymnasium's order, since Box2D's body, fixture and joint
-  // lists (and so its solver order) depend on it.
+  // The moon: the floor edge, then one edge per terrain chunk.
   b2BodyDef moon_def;
   moon_ = world_->CreateBody(&moon_def);
   b2EdgeShape edge;
@@ -180,11 +202,12 @@ Vec LunarLander::start_episode(const std::array<double, kChunks + 1>& raw_height
     fd.friction = 0.1f;
     moon_->CreateFixture(&fd);
   }
+}
 
-  const double initial_x = kW / 2, initial_y = kH;
+void LunarLander::build_lander(const std::array<double, 2>& force) {
   b2BodyDef lander_def;
   lander_def.type = b2_dynamicBody;
-  lander_def.position = v2(initial_x, initial_y);
+  lander_def.position = v2(kLanderStartX, kLanderStartY);
   lander_def.angle = 0;
   lander_ = world_->CreateBody(&lander_def);
   std::array<b2Vec2, kLanderPoly.size()> hull;
@@ -202,19 +225,15 @@ Vec LunarLander::start_episode(const std::array<double, kChunks + 1>& raw_height
   lander_->CreateFixture(&hull_fixture);
   // Acts during the first world step, the one inside reset (environments.md 3.5).
   lander_->ApplyForceToCenter(v2(force[0], force[1]), true);
+}
 
-  if (options_.enable_wind && !wind_drawn_) {
-    // numpy randint(-9999, 9999): the upper bound is exclusive.
-    wind_idx_ = rng().integer(19998) - 9999;
-    torque_idx_ = rng().integer(19998) - 9999;
-    wind_drawn_ = true;
-  }
-
+// The two legs, each with its revolute joint to the hull (motor and limits as in Gymnasium).
+void LunarLander::build_legs() {
   for (int k = 0; k < 2; ++k) {
     const double i = k == 0 ? -1.0 : 1.0;  // legs[0] is i = −1, on the +x side
     b2BodyDef leg_def;
     leg_def.type = b2_dynamicBody;
-    leg_def.position = v2(initial_x - i * kLegAway / kScale, initial_y);
+    leg_def.position = v2(kLanderStartX - i * kLegAway / kScale, kLanderStartY);
     leg_def.angle = static_cast<float>(i * 0.05);
     legs_[k] = world_->CreateBody(&leg_def);
     b2PolygonShape box;
@@ -244,9 +263,6 @@ Vec LunarLander::start_episode(const std::array<double, kChunks + 1>& raw_height
   }
   contacts_.lander = lander_;
   contacts_.legs = {legs_[0], legs_[1]};
-
-  // reset() returns the observation of one no-op step; its reward only sets prev_shaping.
-  return advance(Throttle()).obs;
 }
 
 LunarLander::Throttle LunarLander::decode(const Action& action) const {

@@ -97,6 +97,11 @@ class LunarLander : public Env {
   // no-op step that reset() returns the observation of.
   Vec start_episode(const std::array<double, lunar::kChunks + 1>& heights,
                     const std::array<double, 2>& force);
+  // start_episode's bodies, created in Gymnasium's order: the terrain (smoothed into smooth_y_),
+  // the hull with the initial force applied, the legs with their joints.
+  void build_terrain(const std::array<double, lunar::kChunks + 1>& raw_heights);
+  void build_lander(const std::array<double, 2>& force);
+  void build_legs();
   Throttle decode(const Action& action) const;
   // One step: wind in flight, the engines' impulses, the Box2D step, then the observation and
   // the shaped reward with the episode's end (advance() runs the four in this order).
