@@ -18,6 +18,7 @@ enum class Stream : uint64_t {
   kGairlAgent = 10,     // Part 2's GAIRL agent (DQN/TD3)
   kCGailAgent = 11,     // the DQND/TD3D agent (c_gail only)
   kHAgent = 12,         // the DQNH/TD3H agent (H only)
+  kWatchActions = 13,   // `gairl serve --watch`: the random actions it shows (its --seed)
 };
 
 // The seed of `stream` under `seed`: SplitMix64 of seed + (stream + 1) golden-ratio increments,

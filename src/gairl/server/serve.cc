@@ -20,6 +20,7 @@
 #include "gairl/core/error.h"
 #include "gairl/core/paths.h"
 #include "gairl/core/rng.h"
+#include "gairl/core/streams.h"
 #include "gairl/envs/registry.h"
 #include "gairl/feedback/feedback_replay.h"
 #include "gairl/feedback/oracle.h"
@@ -158,7 +159,9 @@ std::shared_ptr<WebFeedbackSource> web_source(const ServeOptions& o, const Gairl
   auto source = std::make_shared<WebFeedbackSource>(
       header.run, cfg.env, credit,
       again ? FeedbackLog::reopen(log) : FeedbackLog::create(log, header),
-      o.simulated ? simulated_source(cfg, static_cast<uint64_t>(cfg.seed) + 3) : nullptr);
+      o.simulated ? simulated_source(
+                        cfg, stream_seed(static_cast<uint64_t>(cfg.seed), Stream::kFeedbackSource))
+                  : nullptr);
   int64_t next = 0;
   for (const FeedbackEvent& e : recorded) next = std::max(next, e.press + 1);
   source->continue_presses(next);
@@ -237,7 +240,7 @@ void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::
 // A saved policy (replay) or random actions (watch), episode after episode.
 void serve_playback(const ServeOptions& o, Env& env, const Policy* policy, LiveSession& session) {
   const char* phase = policy ? "replay" : "watch";
-  Rng rng(o.seed + 17);
+  Rng rng(stream_seed(o.seed, Stream::kWatchActions));
   for (;;) {
     session.begin_run(nullptr, o.replay);
     try {
