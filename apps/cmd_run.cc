@@ -12,6 +12,7 @@
 #include "apps/command.h"
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
+#include "gairl/pipeline/agent_jobs.h"
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/rl/run_output.h"
 
@@ -26,6 +27,7 @@ struct RunArgs {
   bool resume = false;
   bool gairl_only = false;
   int64_t checkpoint_every = 100'000;
+  int jobs = available_cores();
 };
 
 // Everything after the folder lock.
@@ -49,6 +51,7 @@ void run_locked(const RunArgs& a, const GairlRunConfig& cfg, const std::filesyst
   opt.resume = a.resume;
   opt.checkpoint_every = a.checkpoint_every;
   opt.gairl_only = a.gairl_only;
+  opt.jobs = a.jobs;
   const GairlRunResult r = run_gairl(cfg, opt);
   std::printf("%s", format_gairl_table(r.summary).c_str());
   std::printf("feedback events %lld (+%lld / -%lld); run folder %s\n",
@@ -101,6 +104,11 @@ const CommandRegistrar kRun(20, [](CLI::App& root) {
                   "env steps between checkpoints inside the GAIRL (simulated trainer only), "
                   "DQND/TD3D and DQNH/TD3H agents' training (default 100000; 0 = none)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--jobs,-j", args->jobs,
+                  "threads the agents after Part 1 train on, one agent each (default: the cores "
+                  "available to this process; every N gives the same results; 1: one agent after "
+                  "the other)")
+      ->check(CLI::PositiveNumber);
   cmd->callback([args] { run_gairl_command(*args); });
 });
 

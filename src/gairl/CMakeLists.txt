@@ -39,7 +39,7 @@ gairl_layer(envs DEPS gairl_core gairl_mujoco box2d::box2d)
 gairl_layer(rl DEPS gairl_nn gairl_envs tomlplusplus::tomlplusplus)
 gairl_layer(imitation DEPS gairl_rl hdf5::hdf5)
 gairl_layer(feedback DEPS gairl_nn gairl_envs gairl_core)
-gairl_layer(pipeline DEPS gairl_imitation gairl_feedback)
+gairl_layer(pipeline DEPS gairl_imitation gairl_feedback Threads::Threads)
 gairl_layer(experiment DEPS gairl_pipeline Threads::Threads)
 gairl_layer(server DEPS gairl_experiment)
 # Only http_transport.cc includes Beast/Asio. It is compiled on its own, outside the unity batches

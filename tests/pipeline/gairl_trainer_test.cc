@@ -4,6 +4,7 @@
 #include "gairl/pipeline/gairl_trainer.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -24,8 +25,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// TMP/gairl_pipeline_<name>_<pid>: CTest runs the tests at once, each in a process of its own.
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("gairl_pipeline_" + name);
+  const fs::path d =
+      fs::temp_directory_path() / ("gairl_pipeline_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }
@@ -251,8 +254,10 @@ std::string file_text(const fs::path& p) {
 
 // A run stopped after an agent's stage or inside one (a kill's stand-in) and resumed ends with the
 // numbers, curves, feedback log and H of an uninterrupted run, computed once for every scenario.
-// Each scenario is a test of its own, so a failure names it.
-class GairlTrainerResume : public ::testing::Test {
+// Each scenario is a test of its own, so a failure names it; each runs with --jobs 1 (param 1)
+// and, its first attempt and the resume, with --jobs 2 (param 2: the other agents are stopped
+// mid-way when one ends the run, at points that vary, so only what does not vary is checked).
+class GairlTrainerResume : public ::testing::TestWithParam<int> {
  protected:
   // Smaller than tiny(): seven runs and resumes (the ASan pass runs these too).
   static std::vector<std::string> small() {
@@ -275,12 +280,13 @@ class GairlTrainerResume : public ::testing::Test {
   }
 
   // The first attempt in a fresh folder, checkpointing every 200 steps, ended by `stop_after`.
-  static fs::path stopped_run(const std::string& name, const std::string& stop_after) {
-    const fs::path d = fresh_dir("resume_" + name);
+  fs::path stopped_run(const std::string& name, const std::string& stop_after) {
+    const fs::path d = fresh_dir("resume_" + name + "_jobs" + std::to_string(GetParam()));
     GairlRunOptions first;
     first.out_dir = d;
     first.checkpoint_every = 200;
     first.stop_after = stop_after;
+    first.jobs = GetParam();
     EXPECT_THROW(run_gairl(*config_, first), InvalidState);
     EXPECT_FALSE(fs::exists(d / "summary.json"));
     return d;
@@ -288,10 +294,11 @@ class GairlTrainerResume : public ::testing::Test {
 
   // Without --resume the folder is refused; with it (after `prepare`, a scenario's change to the
   // folder) the run goes on.
-  static GairlRunResult resumed_run(
-      const fs::path& d, const std::function<void(const GairlRunOptions&)>& prepare = {}) {
+  GairlRunResult resumed_run(const fs::path& d,
+                             const std::function<void(const GairlRunOptions&)>& prepare = {}) {
     GairlRunOptions again;
     again.out_dir = d;
+    again.jobs = GetParam();
     EXPECT_THROW(run_gairl(*config_, again), ConfigError);
     again.resume = true;
     if (prepare) prepare(again);
@@ -300,20 +307,35 @@ class GairlTrainerResume : public ::testing::Test {
 
   // A scenario that only stops and resumes: stopped by `stop_after`, showing `progress` (unless
   // "") to `gairl sweep --dry-run`, then resumed like the whole run (`continued`: as below).
-  static void stop_and_resume(const std::string& name, const std::string& stop_after,
-                              const std::string& progress, const std::string& continued) {
+  void stop_and_resume(const std::string& name, const std::string& stop_after,
+                       const std::string& progress, const std::string& continued) {
     const fs::path d = stopped_run(name, stop_after);
-    if (!progress.empty()) {
-      EXPECT_EQ(run_progress(d), progress);
-    }
+    if (!progress.empty()) expect_progress(d, progress);
     expect_like_the_whole_run(d, resumed_run(d), continued, false);
+  }
+
+  // What `gairl sweep --dry-run` shows of the stopped run: `progress` with one thread; with two
+  // it starts with Part 1 and has the stopped agent's part (its checkpoint, or its stage done).
+  void expect_progress(const fs::path& d, const std::string& progress) {
+    const std::string got = run_progress(d);
+    if (GetParam() == 1) {
+      EXPECT_EQ(got, progress);
+      return;
+    }
+    EXPECT_EQ(got.rfind("part 1", 0), 0u) << got;
+    const size_t cut = progress.find("; ");
+    const std::string stopped_part = cut == std::string::npos
+                                         ? progress.substr(progress.rfind(", ") + 2)
+                                         : progress.substr(cut + 2);
+    EXPECT_NE(got.find(stopped_part.substr(0, stopped_part.find(" done"))), std::string::npos)
+        << got;
   }
 
   // The resumed run `r` in `d` ended like the uninterrupted one; the agent named `continued`
   // ("" none) went on from its checkpoint; the log was cut back to Part 1's events iff `log_cut`.
   // Then other settings are refused, naming the key. Removes `d`.
-  static void expect_like_the_whole_run(const fs::path& d, const GairlRunResult& r,
-                                        const std::string& continued, bool log_cut) {
+  void expect_like_the_whole_run(const fs::path& d, const GairlRunResult& r,
+                                 const std::string& continued, bool log_cut) {
     const GairlRunResult& full = *whole_;
     const fs::path whole = full.run_dir;
     for (const char* k : {"gairl", "gail", "dqnd", "dqnh", "bc"}) {
@@ -330,22 +352,27 @@ class GairlTrainerResume : public ::testing::Test {
     ASSERT_EQ(la.events.size(), lb.events.size());
     for (size_t i = 0; i < la.events.size(); ++i)
       ASSERT_EQ(la.events[i].step_id(), lb.events[i].step_id()) << i;
-    EXPECT_GE(r.summary["resumed"].size(), 2u);  // Part 1 and at least BC
+    EXPECT_GE(r.summary["resumed"].size(), 2u);  // Part 1 and at least one agent
     for (const std::string agent : {"dqnd", "gairl", "gail"}) {
-      EXPECT_EQ(r.summary["resumed"].dump().find(agent + " (from its checkpoint at step 512") !=
-                    std::string::npos,
-                agent == continued)
-          << r.summary["resumed"].dump();
+      const bool from_512 = r.summary["resumed"].dump().find(
+                                agent + " (from its checkpoint at step 512") != std::string::npos;
+      if (GetParam() == 1 || agent == continued) {  // (two threads: others may have one too)
+        EXPECT_EQ(from_512, agent == continued) << r.summary["resumed"].dump();
+      }
       // Removed when the agent is done.
       EXPECT_FALSE(fs::exists(d / "stages" / (agent + ".checkpoint.safetensors")));
     }
-    // The log was cut back to Part 1's events only there; the whole first log is kept aside.
-    EXPECT_EQ(fs::exists(d / "stages" / "feedback-attempt-1.jsonl"), log_cut);
+    // The log was cut back to Part 1's events only there (with two threads also where the GAIRL
+    // agent was stopped past its last checkpoint); the whole first log is kept aside.
+    if (GetParam() == 1 || log_cut) {
+      EXPECT_EQ(fs::exists(d / "stages" / "feedback-attempt-1.jsonl"), log_cut);
+    }
     // Other settings are refused, naming the key.
     fs::remove(d / "summary.json");
     GairlRunOptions again;
     again.out_dir = d;
     again.resume = true;
+    again.jobs = GetParam();
     std::vector<std::string> other = small();
     other.push_back("alpha=0.25");
     try {
@@ -376,9 +403,9 @@ GairlRunResult* GairlTrainerResume::whole_ = nullptr;
 // Stopped after BC. Its settings record was written before a setting existed
 // (gail.discriminator.reward came later): the missing setting is its default, which is how that
 // run ran, so it resumes.
-TEST_F(GairlTrainerResume, AfterBcWithASettingMissingFromItsRecord) {
+TEST_P(GairlTrainerResume, AfterBcWithASettingMissingFromItsRecord) {
   const fs::path d = stopped_run("bc", "bc");
-  EXPECT_EQ(run_progress(d), "part 1, bc done");  // what `gairl sweep --dry-run` shows
+  expect_progress(d, "part 1, bc done");  // what `gairl sweep --dry-run` shows
   const GairlRunResult r = resumed_run(d, [&](const GairlRunOptions&) {
     const fs::path rec = d / "stages" / "config.json";
     nlohmann::json j = nlohmann::json::parse(file_text(rec));
@@ -389,11 +416,11 @@ TEST_F(GairlTrainerResume, AfterBcWithASettingMissingFromItsRecord) {
 }
 
 // Stopped after the GAIRL agent's stage: its record is kept.
-TEST_F(GairlTrainerResume, AfterTheGairlAgent) { stop_and_resume("gairl", "gairl", "", ""); }
+TEST_P(GairlTrainerResume, AfterTheGairlAgent) { stop_and_resume("gairl", "gairl", "", ""); }
 
 // Killed while the GAIRL agent trained, before any checkpoint of it, after its feedback was
 // logged (its record removed): it trains again, and the log is cut back to Part 1's events.
-TEST_F(GairlTrainerResume, InsideTheGairlAgentBeforeItsCheckpoint) {
+TEST_P(GairlTrainerResume, InsideTheGairlAgentBeforeItsCheckpoint) {
   const fs::path d = stopped_run("gairl-mid", "gairl");
   fs::remove(d / "stages" / "gairl.json");
   fs::remove(d / "stages" / "gairl.checkpoint.safetensors");
@@ -404,9 +431,9 @@ TEST_F(GairlTrainerResume, InsideTheGairlAgentBeforeItsCheckpoint) {
 // collection phases are 256 steps; checkpoints every 200), with a curve point written before it;
 // the resumed run continues the agent from there. A damaged checkpoint is an error naming the
 // file; the intact one then resumes.
-TEST_F(GairlTrainerResume, InsideDqndFromItsCheckpoint) {
+TEST_P(GairlTrainerResume, InsideDqndFromItsCheckpoint) {
   const fs::path d = stopped_run("dqnd", "dqnd@400");
-  EXPECT_EQ(run_progress(d), "part 1, bc, gairl done; dqnd at step 512 of 800");
+  expect_progress(d, "part 1, bc, gairl done; dqnd at step 512 of 800");
   const GairlRunResult r = resumed_run(d, [&](const GairlRunOptions& again) {
     const fs::path ck = d / "stages" / "dqnd.checkpoint.safetensors";
     ASSERT_TRUE(fs::exists(ck));
@@ -427,16 +454,18 @@ TEST_F(GairlTrainerResume, InsideDqndFromItsCheckpoint) {
 // The same inside the GAIRL agent, whose checkpoint also holds H, B2, the feedback channel, the
 // simulated trainer and the log's length: the resumed run's H, log and curves are those of the
 // unbroken run.
-TEST_F(GairlTrainerResume, InsideTheGairlAgentFromItsCheckpoint) {
+TEST_P(GairlTrainerResume, InsideTheGairlAgentFromItsCheckpoint) {
   stop_and_resume("gairl-ck", "gairl@400", "part 1, bc done; gairl at step 512 of 800", "gairl");
 }
 
 // Inside the GAIL agent's TRPO continuation, after its checkpoint between rounds at Part 2 step
 // 512 (512-step rounds); the resumed run replays the unfinished episode and goes on from there.
-TEST_F(GairlTrainerResume, InsideGailFromItsCheckpoint) {
+TEST_P(GairlTrainerResume, InsideGailFromItsCheckpoint) {
   stop_and_resume("gail", "gail@400", "part 1, bc, gairl, dqnd, dqnh done; gail at step 512 of 800",
                   "gail");
 }
+
+INSTANTIATE_TEST_SUITE_P(Jobs, GairlTrainerResume, ::testing::Values(1, 2));
 
 // `gairl run`'s default (CartPole-v1, suboptimal demonstrations, the simulated trainer): over
 // seeds 0-2 the median of the GAIRL agent's final evaluation reaches 475 and beats the

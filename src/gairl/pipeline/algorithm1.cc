@@ -126,6 +126,7 @@ Part2Result gairl_part2(Algorithm1& a, const RewardModel& d_frozen, const Part2S
   p.log = s.log;
   p.checkpoints = &ck;
   p.from = s.from;
+  p.stop = s.stop;
   p.live = &a.o.on_step;
   p.episode_offset = episode_offset;
   if (a.c.feedback.part2) p.observers.push_back(&feedback);  // lines 16–20 (feedback.part2)

@@ -68,6 +68,7 @@ struct Part2Stage {
   int64_t part1_steps;                          // the curve's offset
   std::function<void(const std::string&)> log;  // progress lines
   std::filesystem::path log_file;  // the feedback log (its length goes into checkpoints)
+  const JobStop* stop = nullptr;   // polled every step: the run is ending by another's error
 };
 
 // Part 2, lines 15–23, on `d_frozen`, D as Part 1 left it (line 14).

@@ -5,10 +5,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
-#include <initializer_list>
 #include <memory>
 #include <tuple>
 #include <vector>
@@ -171,21 +171,26 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   channel.set_log(flog.get());  // null when the GAIRL agent is done (no feedback follows)
 
   // ---- the agents, from what Part 1 left: D frozen, H as trained so far ----
-  const DiscriminatorReward d_frozen = gail.frozen_reward();
+  // What each may change is its own, so they can train at once (--jobs): GAIRL has H, B2, the
+  // feedback channel and log; GAIL has `gail` (π and the live D), `points` and Part 1's eval env;
+  // GAIRL and DQND/TD3D each a frozen copy of D (a discriminator's scratch is one thread's);
+  // DQNH/TD3H a copy of H. Part 2's agents make their envs, BC its eval env.
+  const DiscriminatorReward d_gairl = gail.frozen_reward(), d_c_gail_only = gail.frozen_reward();
   const HumanRewardNet h_part1 = h;
   const HumanRewardModel h_frozen(h_part1);
-  const AgentStageInputs in{c, *eval_env, part1.env_steps, part1.wall_s};
+  const AgentStageInputs in{c, part1.env_steps, part1.wall_s};
   const std::string rl = probe->action_space().is_discrete() ? "dqn" : "td3";
   BcAgent bc(in, expert, *probe);
-  GairlAgent gairl(in, alg, d_frozen, part1, replay);
-  FixedRewardAgent c_gail_only(in, d_frozen, Stream::kCGailAgent, rl + "d", o.checkpoint_every);
+  GairlAgent gairl(in, alg, d_gairl, part1, replay);  // Algorithm 1, Part 2
+  FixedRewardAgent c_gail_only(in, d_c_gail_only, Stream::kCGailAgent, rl + "d",
+                               o.checkpoint_every);
   FixedRewardAgent h_only(in, h_frozen, Stream::kHAgent, rl + "h", o.checkpoint_every);
   GailAgent gail_agent(in, gail, points, o.checkpoint_every);
-  if (!o.gairl_only) run.run(bc);
-  const nlohmann::json gairl_record = run.run(gairl);  // Algorithm 1, Part 2
-  if (!o.gairl_only)
-    for (StageAgent* agent : std::initializer_list<StageAgent*>{&c_gail_only, &h_only, &gail_agent})
-      run.run(*agent);
+  std::vector<StageAgent*> agents = {&bc, &gairl, &c_gail_only, &h_only, &gail_agent};
+  if (o.gairl_only) agents = {&gairl};
+  const std::vector<nlohmann::json> records = run.run_all(agents, o.jobs);
+  const nlohmann::json& gairl_record = records[static_cast<size_t>(
+      std::find(agents.begin(), agents.end(), &gairl) - agents.begin())];
   return run_summary(run, demos, gairl_record, part1, seconds_since(t_run));
 }
 

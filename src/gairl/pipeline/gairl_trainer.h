@@ -209,6 +209,11 @@ struct GairlRunOptions {
   // reward is fixed; the GAIRL agent's H and feedback, and GAIL's TRPO, resume by stage only);
   // 0 = none. A resumed run continues such an agent from its last checkpoint.
   int64_t checkpoint_every = 100'000;
+  // Threads the agents after Part 1 train on (BC, GAIRL, DQND/TD3D, DQNH/TD3H, GAIL: each on
+  // one thread, start to end, with its own random streams, so every file of the run is the same
+  // whatever the number; only wall times differ). 1: one after the other in that order.
+  // `gairl run --jobs` defaults to the cores available (pipeline/agent_jobs.h).
+  int jobs = 1;
 };
 
 struct GairlRunResult {

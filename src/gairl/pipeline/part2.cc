@@ -61,6 +61,7 @@ class Part2CurveObserver : public LoopObserver {
  public:
   explicit Part2CurveObserver(const Part2Context& p) : p_(p) {}
   void on_step(OffPolicyLoop& loop, const StepEvent& e) override {
+    if (p_.stop) p_.stop->check(p_.name);
     if (p_.live && *p_.live)
       (*p_.live)(LiveStep{"part2", p_.episode_offset + static_cast<int>(e.episode), e.episode_step,
                           loop.env(), e.env_reward, e.terminated, e.truncated, p_.config.alpha,

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "gairl/pipeline/agent_jobs.h"
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/pipeline/run_stages.h"
 #include "gairl/rl/evaluate.h"
@@ -49,6 +50,7 @@ struct Part2Context {
   std::function<void(const std::string&)> log = {};  // progress lines; may be empty
   const AgentCheckpoints* checkpoints = nullptr;     // in-training checkpoints; null: none
   const LoadedAgentCheckpoint* from = nullptr;       // continue from this one of them
+  const JobStop* stop = nullptr;  // polled every step (AgentStopped): another agent failed
   // See every step before the curve and the live hook do (the GAIRL agent: its feedback).
   std::vector<LoopObserver*> observers = {};
   // The live page's hook (the GAIRL agent), with the episodes numbered from `episode_offset`.

@@ -5,9 +5,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <utility>
 #include <vector>
 
+#include "gairl/envs/registry.h"
 #include "gairl/imitation/bc.h"
 #include "gairl/pipeline/part2.h"
 #include "gairl/rl/agent_state.h"
@@ -40,7 +42,8 @@ nlohmann::json BcAgent::train(StageRunner& run, const AgentCheckpoints&,
   Bc bc(probe_.observation_space(), probe_.action_space(), c.bc,
         stream_seed(static_cast<uint64_t>(c.seed), Stream::kBc));
   bc.fit(demos_);
-  const FinalEval e = final_eval(in_.eval_env, stochastic_act(bc.policy()), c.eval);
+  const std::unique_ptr<Env> eval_env = make_env(c.env);
+  const FinalEval e = final_eval(*eval_env, stochastic_act(bc.policy()), c.eval);
   run.curve(name()).add(0, e.eval);
   nlohmann::json a = final_eval_json(e);
   a["env_steps"] = 0;
@@ -55,9 +58,9 @@ int64_t GairlAgent::checkpoint_every() const {
 
 nlohmann::json GairlAgent::train(StageRunner& run, const AgentCheckpoints& ck,
                                  const LoadedAgentCheckpoint* from) {
-  Part2Result r = gairl_part2(
-      alg_, d_frozen_,
-      Part2Stage{run.curve(name()), ck, from, in_.part1_steps, run.log(), run.log_path()});
+  Part2Result r = gairl_part2(alg_, d_frozen_,
+                              Part2Stage{run.curve(name()), ck, from, in_.part1_steps, run.log(),
+                                         run.log_path(), &run.stop()});
   const GairlRunConfig& c = in_.c;
   // The last feedback has been taken: a replay says how much of its log the run reached, and a
   // run that reached none of it fails here, before its policy and record are saved.
@@ -66,8 +69,8 @@ nlohmann::json GairlAgent::train(StageRunner& run, const AgentCheckpoints& ck,
     bool partial = false;
     const std::string text =
         replay_coverage(c.feedback.replay_log, replay_->delivered(), replay_->total(), &partial);
-    if (partial) std::fprintf(stderr, "warning: %s\n", text.c_str());
-    if (!partial) run.say(text);
+    if (partial) std::fprintf(stderr, "warning: gairl: %s\n", text.c_str());
+    if (!partial) run.say("gairl: " + text);
     replayed = {{"log", c.feedback.replay_log},
                 {"delivered", replay_->delivered()},
                 {"events", replay_->total()}};
@@ -103,7 +106,8 @@ nlohmann::json FixedRewardAgent::train(StageRunner& run, const AgentCheckpoints&
                  .offset = in_.part1_steps,
                  .log = run.log(),
                  .checkpoints = &ck,
-                 .from = from};
+                 .from = from,
+                 .stop = &run.stop()};
   const Part2Result r = run_part2(p);
   nlohmann::json a = final_eval_json(r.final);
   a["env_steps"] = in_.part1_steps + r.env_steps;
@@ -128,6 +132,7 @@ nlohmann::json GailAgent::train(StageRunner& run, const AgentCheckpoints& ck,
   const int64_t part1 = in_.part1_steps, budget = part1 + c.part2.total_steps;
   gail_.run(
       [&](const GailRound&) {
+        run.stop().check(name());
         points_.add(curve, nullptr, "gail");
         const int64_t at = gail_.total_steps() - part1;
         if (ck.every > 0 && at >= next_ck && gail_.total_steps() < budget) {
@@ -143,7 +148,8 @@ nlohmann::json GailAgent::train(StageRunner& run, const AgentCheckpoints& ck,
         return true;
       },
       budget);
-  const FinalEval e = final_eval(in_.eval_env, stochastic_act(gail_.generator().policy()), c.eval);
+  const FinalEval e =
+      final_eval(points_.eval_env(), stochastic_act(gail_.generator().policy()), c.eval);
   nlohmann::json a = final_eval_json(e);
   a["env_steps"] = gail_.total_steps();
   a["wall_s"] = in_.part1_wall + wall_before + seconds_since(t);

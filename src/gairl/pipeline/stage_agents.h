@@ -18,16 +18,17 @@
 
 namespace gairl {
 
-// What every agent's stage shares: the run's settings, the evaluation env and what Part 1 took.
+// What every agent's stage shares, read only: the run's settings and what Part 1 took. (Each agent
+// evaluates on an env of its own: the agents may train at once, on threads of their own.)
 struct AgentStageInputs {
   const GairlRunConfig& c;
-  Env& eval_env;
   int64_t part1_steps = 0;
   double part1_wall = 0;
 };
 
 // The learning-curve points of the TRPO generator, one every eval.curve_freq env steps over
-// Part 1 (to the GAIRL and GAIL curves) and the GAIL agent (its curve).
+// Part 1 (to the GAIRL and GAIL curves) and the GAIL agent (its curve), on `eval_env`, which is
+// the GAIL agent's after Part 1 (its final evaluation too).
 class GeneratorCurve {
  public:
   GeneratorCurve(Gail& gail, Env& eval_env, const PipelineEvalConfig& eval, const StageRunner& run)
@@ -36,6 +37,7 @@ class GeneratorCurve {
   void add(Curve& a, Curve* b, const char* name);
   int64_t next() const { return next_; }  // the step of the next point
   void set_next(int64_t step) { next_ = step; }
+  Env& eval_env() const { return eval_env_; }
 
  private:
   Gail& gail_;
@@ -50,6 +52,7 @@ class BcAgent : public StageAgent {
   BcAgent(const AgentStageInputs& in, const ExpertData& demos, const Env& probe)
       : in_(in), demos_(demos), probe_(probe) {}
   std::string name() const override { return "bc"; }
+  bool quick() const override { return true; }
   nlohmann::json train(StageRunner& run, const AgentCheckpoints& ck,
                        const LoadedAgentCheckpoint* from) override;
 

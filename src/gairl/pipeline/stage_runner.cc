@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <utility>
 
@@ -17,7 +18,16 @@ namespace fs = std::filesystem;
 StageRunner::StageRunner(const GairlRunConfig& c, const GairlRunOptions& o)
     : c_(c), o_(o), stages_(o.out_dir / "stages"), log_(o.log), config_json_(settings_to_json(c)) {
   if (!log_ && o.progress)
-    log_ = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+    log_ = [](const std::string& s) {
+      const std::string line = s + "\n";  // one write: whole beside other agents' lines
+      std::fwrite(line.data(), 1, line.size(), stderr);
+    };
+  // The agents of run_all may report at once from their threads: one line at a time.
+  if (log_)
+    log_ = [sink = std::move(log_), mu = std::make_shared<std::mutex>()](const std::string& s) {
+      std::lock_guard<std::mutex> lock(*mu);
+      sink(s);
+    };
   // Resuming: Part 1 is computed again (every stream is seeded, so it comes out the same, which
   // is checked) and the agents whose stage record exists are taken from it. A run killed before
   // Part 1 finished starts afresh.
@@ -107,6 +117,11 @@ void StageRunner::part1_done(int64_t env_steps, int64_t feedback_events) {
 }
 
 const LoadedAgentCheckpoint* StageRunner::resume_point(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  return resume_point_locked(name);
+}
+
+const LoadedAgentCheckpoint* StageRunner::resume_point_locked(const std::string& name) {
   if (auto it = checkpoints_.find(name); it != checkpoints_.end()) return &it->second;
   const fs::path file = checkpoint_file(name);
   if (!resuming_ || stages_.done(name) || !fs::exists(file)) return nullptr;
@@ -114,40 +129,84 @@ const LoadedAgentCheckpoint* StageRunner::resume_point(const std::string& name) 
 }
 
 Curve& StageRunner::curve(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
   if (auto it = curves_.find(name); it != curves_.end()) return it->second;
-  const bool write = !done(name) && resume_point(name) == nullptr;
+  const bool write = !done(name) && resume_point_locked(name) == nullptr;
   return curves_.emplace(name, Curve(dir() / "curves" / (name + ".csv"), write)).first->second;
 }
 
-nlohmann::json StageRunner::run(StageAgent& agent) {
-  const std::string name = agent.name();
-  const AgentCheckpoints ck =
-      agent_checkpoints(stages_.dir(), name, agent.checkpoint_every(), o_.stop_after);
-  nlohmann::json record;
-  if (done(name)) {
-    record = stages_.load(name);
-    resumed_.push_back(name);
-    say(fmt::format("{}: finished in the earlier attempt: return {:.1f} ± {:.1f}", name,
-                    record.at("agent").at("eval").at("mean").get<double>(),
-                    record["agent"]["eval"].at("std").get<double>()));
-  } else {
-    const LoadedAgentCheckpoint* from = resume_point(name);
-    if (from) {
-      const int64_t at = from->state.at("loop").at("env_steps").get<int64_t>();
-      curves_.insert_or_assign(
-          name, Curve::reopen(dir() / "curves" / (name + ".csv"), from->curve_bytes));
-      say(fmt::format("{}: continuing from its checkpoint at step {}", name, at));
-      resumed_.push_back(fmt::format("{} (from its checkpoint at step {})", name, at));
-    }
-    record = agent.train(*this, ck, from);
-    stages_.save(name, record);
+StageRunner::Stage StageRunner::begin(StageAgent& agent) {
+  Stage s;
+  s.agent = &agent;
+  s.name = agent.name();
+  s.ck = agent_checkpoints(stages_.dir(), s.name, agent.checkpoint_every(), o_.stop_after);
+  s.done = done(s.name);
+  if (s.done) {
+    s.record = stages_.load(s.name);
+    say(fmt::format("{}: finished in the earlier attempt: return {:.1f} ± {:.1f}", s.name,
+                    s.record.at("agent").at("eval").at("mean").get<double>(),
+                    s.record["agent"]["eval"].at("std").get<double>()));
+    std::lock_guard<std::mutex> lock(mu_);
+    resumed_.push_back(s.name);
+    return s;
   }
-  agents_[name] = record.at("agent");
-  if (o_.stop_after == name)
-    throw InvalidState(fmt::format("run stopped after the {} stage (stop_after)", name));
-  fs::remove(ck.file);  // the stage's record replaces it
-  checkpoints_.erase(name);
-  return record;
+  s.from = resume_point(s.name);
+  if (s.from) {
+    const int64_t at = s.from->state.at("loop").at("env_steps").get<int64_t>();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      curves_.insert_or_assign(
+          s.name, Curve::reopen(dir() / "curves" / (s.name + ".csv"), s.from->curve_bytes));
+      resumed_.push_back(fmt::format("{} (from its checkpoint at step {})", s.name, at));
+    }
+    say(fmt::format("{}: continuing from its checkpoint at step {}", s.name, at));
+  }
+  curve(s.name);  // made before the agents' threads use it
+  return s;
+}
+
+void StageRunner::train(Stage& s) {
+  s.record = s.agent->train(*this, s.ck, s.from);
+  stages_.save(s.name, s.record);
+}
+
+void StageRunner::finish(const Stage& s) {
+  std::lock_guard<std::mutex> lock(mu_);
+  agents_[s.name] = s.record.at("agent");
+  if (o_.stop_after == s.name)
+    throw InvalidState(fmt::format("run stopped after the {} stage (stop_after)", s.name));
+  fs::remove(s.ck.file);  // the stage's record replaces it
+  checkpoints_.erase(s.name);
+}
+
+nlohmann::json StageRunner::run(StageAgent& agent) {
+  Stage s = begin(agent);
+  if (!s.done) train(s);
+  finish(s);
+  return s.record;
+}
+
+std::vector<nlohmann::json> StageRunner::run_all(const std::vector<StageAgent*>& agents, int jobs) {
+  std::vector<nlohmann::json> records;
+  if (jobs <= 1) {
+    for (StageAgent* a : agents) records.push_back(run(*a));
+    return records;
+  }
+  std::vector<Stage> stages;
+  for (StageAgent* a : agents) stages.push_back(begin(*a));
+  std::vector<Stage*> order;  // the long ones first: the quick ones fill the gaps at the end
+  for (Stage& s : stages) order.push_back(&s);
+  std::stable_partition(order.begin(), order.end(),
+                        [](const Stage* s) { return !s->done && !s->agent->quick(); });
+  std::vector<std::function<void()>> work;
+  for (Stage* s : order)
+    work.emplace_back([this, s] {
+      if (!s->done) train(*s);
+      finish(*s);
+    });
+  run_jobs(jobs, work, stop_);
+  for (const Stage& s : stages) records.push_back(s.record);
+  return records;
 }
 
 }  // namespace gairl
