@@ -4,7 +4,8 @@
 #                unit tests under ASan + UBSan, the fuzz targets for a bounded number of inputs
 #                and the server tests under ThreadSanitizer (docs/performance.md: what each costs)
 #   make fuzz    the libFuzzer targets of fuzz/ for FUZZ_SECONDS each (default 60)
-#   make test-tsan  the server and live-session tests under ThreadSanitizer alone
+#   make test-tsan  the server and live-session tests and `gairl run --jobs`'s threads under
+#                ThreadSanitizer alone
 #   make bench   benchmarks (figures printed; see docs/performance.md)
 #   make format  clang-format every source file
 # Switches: BUILD=Debug (default Release), SANITIZE=1 (ASan + UBSan for the main build), JOBS=N,
@@ -89,15 +90,18 @@ test-fuzz: fuzz-build
 fuzz: fuzz-build
 	@scripts/fuzz.sh $(FUZZ_DIR) seconds $(FUZZ_SECONDS)
 
-# The server tests (HTTP threads, SSE watchers, the run thread, the feedback log) under
-# ThreadSanitizer. Only the layers whose objects those threads share (feedback, server) and the
-# tests are compiled, with -fsanitize=thread -O1 -g1; the other layers' libraries are linked from
+# The server tests (HTTP threads, SSE watchers, the run thread, the feedback log) and the pipeline's
+# agent threads (`gairl run --jobs`: the GairlJobs tests, tiny runs on 2 and 3 threads) under
+# ThreadSanitizer. Only the layers whose objects those threads share (feedback, pipeline, server)
+# and the tests are compiled, with -fsanitize=thread -O1 -g1; the other layers' libraries are linked from
 # the Release build (GAIRL_REUSE_LAYERS, CMakeLists.txt): compiling them again would cost minutes,
-# and their code runs on one thread at a time. Halts at the first report. Asio's "fenced blocks"
+# and each thread runs their code on objects of its own (TSan does not see inside them: a shared
+# object there, e.g. one discriminator's scratch, is caught by GairlJobs' bit-for-bit checks
+# instead). Halts at the first report. Asio's "fenced blocks"
 # (a std::atomic_thread_fence around each handler call) are turned off: GCC refuses the fence under
 # -fsanitize=thread (-Werror=tsan) and TSan would not model it anyway; the hand-off they guard is
 # already ordered by the scheduler's mutex, which TSan does see.
-TSAN_REUSED := core;nn;envs;rl;imitation;pipeline;experiment
+TSAN_REUSED := core;nn;envs;rl;imitation;experiment
 TSAN_FROM := build/$(BUILD)
 test-tsan: deps
 	@cmake -S . -B $(TSAN_FROM) -DCMAKE_BUILD_TYPE=$(BUILD) -DGAIRL_SANITIZE=OFF >/dev/null
@@ -105,9 +109,11 @@ test-tsan: deps
 	@cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DGAIRL_APPS=OFF -DGAIRL_BENCH=OFF \
 	  -DCMAKE_CXX_FLAGS="-O1 -g1 -fsanitize=thread -DBOOST_ASIO_DISABLE_FENCED_BLOCK" -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
 	  -DGAIRL_REUSE_DIR=$(abspath $(TSAN_FROM)) -DGAIRL_REUSE_LAYERS="$(TSAN_REUSED)" >/dev/null
-	@cmake --build $(TSAN_DIR) -j $(JOBS) --target gairl_server_tests
+	@cmake --build $(TSAN_DIR) -j $(JOBS) --target gairl_server_tests gairl_pipeline_tests
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
 	  $(TSAN_DIR)/tests/gairl_server_tests --gtest_filter='-*Learns*'
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+	  $(TSAN_DIR)/tests/gairl_pipeline_tests --gtest_filter='AgentJobs.*:GairlJobs.*'
 
 bench: build
 	@scripts/bench.sh $(BUILD_DIR)

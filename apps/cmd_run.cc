@@ -108,7 +108,7 @@ const CommandRegistrar kRun(20, [](CLI::App& root) {
                   "threads the agents after Part 1 train on, one agent each (default: the cores "
                   "available to this process; every N gives the same results; 1: one agent after "
                   "the other)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 1024));
   cmd->callback([args] { run_gairl_command(*args); });
 });
 

@@ -120,6 +120,9 @@ TEST(Cli, RunErrorsNameTheSetAndARefusedRunLeavesNoFolder) {
   r = gairl_cli({"run", "--set", "dqn.learning_rate=inf", "--out", dir.string()});
   EXPECT_EQ(r.rc, 2);
   EXPECT_TRUE(has(r.err, "--set: [dqn] learning_rate must be in (0, 1] (got inf)")) << r.err;
+  r = gairl_cli({"run", "--jobs", "0", "--out", dir.string()});  // threads for the agents
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_TRUE(has(r.err, "--jobs: Value 0 not in range 1 to 1024")) << r.err;
   EXPECT_FALSE(fs::exists(dir));
   // Refused after the folder lock was taken (a replay log that is no feedback log): neither
   // run.lock nor stages/config.json stays.
