@@ -87,7 +87,7 @@ TEST_F(SlurmTest, EachTaskRunsItsRunOnceIntoTheSweepLayout) {
   EXPECT_TRUE(run_finished(run));
   EXPECT_FALSE(fs::exists(dir_ / grid_.runs[0].dir));
   EXPECT_EQ(read_file(run / "args"),
-            "run configs/it's here.toml --set seed=1 --set demo_quality=\"suboptimal\" --out "
+            "run configs/it's here.toml --set seed=1 --set demo_quality=\"suboptimal\" --jobs 1 --out "
             "out/C__CartPole-v1__suboptimal__alpha1__seed1 --resume\n");
   EXPECT_EQ(nlohmann::json::parse(read_file(run / "run.json"))["seed"], 1);
   // Again: finished already, not run.

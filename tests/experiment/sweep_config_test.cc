@@ -92,6 +92,9 @@ TEST_F(SweepConfigTest, OverridesAreSweepThenTaskThenGrid) {
   EXPECT_EQ(args[args.size() - 3], "--out");
   EXPECT_EQ(args[args.size() - 2], g.runs[1].dir.string());
   EXPECT_EQ(args.back(), "--resume");  // a killed run continues where it was
+  // One core per worker: the sweep's workers are its parallelism, not each run's agents.
+  EXPECT_EQ(args[args.size() - 5], "--jobs");
+  EXPECT_EQ(args[args.size() - 4], "1");
 }
 
 TEST_F(SweepConfigTest, BaselinesOnceTrainsTheOtherAgentsAtThePaperAlphaOnly) {

@@ -163,6 +163,10 @@ std::vector<std::string> RunSpec::args() const {
     a.push_back("--set");
     a.push_back(o);
   }
+  // One core per run: the sweep itself runs its --jobs workers side by side, so a worker whose
+  // agents took every core as well (gairl run's default --jobs) would oversubscribe them.
+  a.push_back("--jobs");
+  a.push_back("1");
   a.push_back("--out");
   a.push_back(dir.string());
   if (gairl_only) a.push_back("--gairl-only");
