@@ -86,12 +86,14 @@ const CommandRegistrar kTrain(30, [](CLI::App& root) {
                   "run folder (default: runs/{env}__{algo}__{seed}__{YYYYmmdd-HHMMSS})");
   cmd->add_option("--demos", args->req.demos, "demonstration dataset (gail, bc)");
   cmd->add_option("--resume", args->req.resume,
-                  "continue the killed run in this folder from its last checkpoint (dqn, td3); "
+                  "continue the killed run in this folder from its last checkpoint (dqn, td3, trpo, "
+                  "gail); "
                   "a run killed before its first checkpoint starts afresh from its config.toml")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--checkpoint-every", args->req.checkpoint_every,
                   "env steps between checkpoints, what --resume continues from (dqn, td3: "
-                  "run.checkpoint_freq, default 50000; 0 = at the end only)")
+                  "run.checkpoint_freq; trpo, gail: checkpoint_freq; default 50000; 0 = at the end "
+                  "only)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress line on stderr");
   cmd->callback([args] { run_train(*args); });

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "gairl/core/error.h"
 #include "gairl/rl/trpo_train.h"
 
@@ -69,14 +72,32 @@ TEST(TrainRequest, ErrorsNameTheFileOrTheCommandLine) {
             "cfg.toml: total_steps must be in [1, 100000000] (got 0)");
 }
 
-// The trainers that write no checkpoints refuse --resume and --checkpoint-every before reading.
-TEST(TrainRequest, TrpoRefusesFlagsItHasNoUseFor) {
+// A run folder holding a killed run (its checkpoint) or a finished one is not written over, and
+// --resume refuses what it cannot continue, before anything is written.
+TEST(TrainRequest, NewRunFolderAndResumeRefuseWhatTheyCannotDo) {
+  const std::filesystem::path root =
+      std::filesystem::temp_directory_path() / "gairl_train_request_folders";
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root / "killed");
+  std::ofstream(checkpoint_path(root / "killed")) << "x";
   TrainRequest req;
-  req.checkpoint_every = 10;
-  EXPECT_THROW(load_request_config(req, "trpo"), ConfigError);
-  req.checkpoint_every = -1;
-  req.overrides = {"total_steps=5"};
-  EXPECT_TRUE(load_request_config(req, "trpo").has("total_steps"));
+  req.out_dir = root / "killed";
+  EXPECT_THROW(new_run_folder(req, "CartPole-v1", "trpo", 0), ConfigError);
+  std::filesystem::create_directories(root / "done");
+  std::ofstream(root / "done" / "summary.json") << "{}";
+  std::ofstream(root / "done" / "config.toml") << "algo = \"trpo\"\n";
+  req.out_dir = root / "done";
+  EXPECT_THROW(new_run_folder(req, "CartPole-v1", "trpo", 0), ConfigError);
+  TrainRequest resume;
+  resume.resume = root / "done";
+  EXPECT_THROW(read_resumed_run(resume, "f", 1), ConfigError);  // finished
+  resume.resume = root / "nothing";
+  EXPECT_THROW(read_resumed_run(resume, "f", 1), ConfigError);  // no config.toml
+  resume.resume = root / "killed";
+  resume.demos = "data/demos/x";
+  EXPECT_THROW(read_resumed_run(resume, "f", 1), ConfigError);  // a flag that changes the run
+  EXPECT_FALSE(std::filesystem::exists(root / "fresh"));
+  std::filesystem::remove_all(root);
 }
 
 }  // namespace

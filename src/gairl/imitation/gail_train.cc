@@ -9,6 +9,7 @@
 #include "gairl/core/paths.h"
 #include "gairl/envs/registry.h"
 #include "gairl/imitation/dataset.h"
+#include "gairl/rl/agent_state.h"
 #include "gairl/rl/tensor_file.h"
 #include "gairl/rl/train_request.h"
 
@@ -26,12 +27,13 @@ void validate_common(const Cfg& c, const SettingsContext& ctx, const char* algo)
              fmt::format("is \"{}\", but this file is read by the {} trainer", c.algo, algo));
 }
 
-// File, then the command line (request_settings, with --demos and `apply`'s flags); env and
-// demos are required somewhere.
+// File (the run's own config.toml when resuming), then the command line (request_settings, with
+// --demos and `apply`'s flags); env and demos are required somewhere.
 template <class Cfg, class Apply>
-Cfg resolve(const TrainRequest& req, const char* algo, Apply&& apply) {
-  const ConfigFile doc = load_request_config(req, algo);
-  Cfg cfg = request_settings<Cfg>(req, doc, [&](Cfg& c) {
+Cfg resolve(const TrainRequest& req, const ConfigFile& doc, const char* algo, Apply&& apply) {
+  const bool resuming = !req.resume.empty();
+  Cfg cfg = request_settings<Cfg>(resuming ? TrainRequest{} : req, doc, [&](Cfg& c) {
+    if (resuming) return;
     if (!req.demos.empty()) c.demos = req.demos.string();
     apply(c);
   });
@@ -41,6 +43,11 @@ Cfg resolve(const TrainRequest& req, const char* algo, Apply&& apply) {
                     "\"DATASET\" in the file",
                     doc.name(), algo));
   return cfg;
+}
+
+void write_run_config(const fs::path& dir, const std::string& toml) {
+  write_file_atomic(dir / "config.toml",
+                    "# Resolved configuration of this run (gairl train); --resume reads it.\n" + toml);
 }
 
 nlohmann::json demos_json(const std::string& path, const ExpertData& x) {
@@ -70,22 +77,45 @@ ExpertData load_demonstrations(const std::string& path, const Env& env, int epis
 }
 
 TrainResult train_gail(const TrainRequest& req) {
-  const GailRunConfig cfg = resolve<GailRunConfig>(req, "gail", [&](GailRunConfig& c) {
-    if (req.steps >= 0) c.gail.total_steps = req.steps;
-  });
+  const bool resuming = !req.resume.empty();
+  ResumedRun resumed;
+  if (resuming)
+    resumed = read_resumed_run(req, kOnPolicyCheckpointFormat, kOnPolicyCheckpointVersion);
+  const GailRunConfig cfg = resolve<GailRunConfig>(
+      req, resuming ? resumed.doc : request_config_file(req), "gail", [&](GailRunConfig& c) {
+        if (req.steps >= 0) c.gail.total_steps = req.steps;
+        if (req.checkpoint_every >= 0) c.run.checkpoint_freq = req.checkpoint_every;
+      });
   std::unique_ptr<Env> env = make_env(cfg.env);
   ExpertData expert = load_demonstrations(cfg.demos, *env, cfg.demo_episodes);
   const nlohmann::json demos = demos_json(cfg.demos, expert);
-  const fs::path dir = make_run_dir(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
-  write_file_atomic(dir / "config.toml", "# Resolved configuration of this run (gairl train).\n" +
-                                             settings_to_toml(cfg));
+  const fs::path dir =
+      resuming ? req.resume
+               : new_run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
+  if (!resuming) write_run_config(dir, settings_to_toml(cfg));
 
   Gail gail(std::move(env), std::move(expert), cfg.gail, static_cast<uint64_t>(cfg.seed));
-  OnPolicyRecorder rec(dir, cfg.algo, cfg.env, cfg.eval, req.progress, cfg.gail.total_steps,
-                       {"disc/round", "disc/expert_accuracy", "disc/generator_accuracy",
-                        "disc/loss", "disc/entropy"});
   nlohmann::json rounds = nlohmann::json::array();
   nlohmann::json converged_at = nullptr;  // Part 1's stopping rule, had this been Part 1
+  const nlohmann::json* from = nullptr;
+  if (resumed.from_checkpoint) {
+    gail.load_state(resumed.tensors, resumed.state, resumed.source);
+    from = &resumed.state.at("run");
+    rounds = json_field<nlohmann::json>(resumed.state, "gail_rounds", resumed.source);
+    converged_at = json_field<nlohmann::json>(resumed.state, "gail_converged_at", resumed.source);
+  }
+  OnPolicyRecorder rec(dir, cfg.algo, cfg.env, cfg.eval, req.progress, cfg.gail.total_steps,
+                       {"disc/round", "disc/expert_accuracy", "disc/generator_accuracy",
+                        "disc/loss", "disc/entropy"},
+                       cfg.run, from, resumed.source);
+  const auto checkpoint = [&] {
+    TensorMap tensors;
+    nlohmann::json state = nlohmann::json::object();
+    gail.save_state(tensors, state);
+    state["gail_rounds"] = rounds;
+    state["gail_converged_at"] = converged_at;
+    rec.write_checkpoint(tensors, std::move(state), gail.total_steps());
+  };
   gail.run([&](const GailRound& r) {
     rec.record(gail.generator(), r.last_policy_update,
                {static_cast<double>(r.round), r.accuracy.expert, r.accuracy.generator,
@@ -97,10 +127,12 @@ TrainResult train_gail(const TrainRequest& req) {
                       {"loss", r.discriminator.loss},
                       {"c_gail_mean", r.policy_reward_mean}});
     if (r.converged && converged_at.is_null()) converged_at = r.total_steps;
+    if (rec.checkpoint_due(gail.total_steps())) checkpoint();
     return true;
   });
   const EvalResult& eval = rec.finish(gail.generator());
   gail.discriminator().save(dir / "discriminator");
+  checkpoint();
 
   RunSummary s;
   s.algo = cfg.algo;
@@ -129,17 +161,25 @@ TrainResult train_gail(const TrainRequest& req) {
 }
 
 TrainResult train_bc(const TrainRequest& req) {
-  const BcRunConfig cfg = resolve<BcRunConfig>(req, "bc", [&](BcRunConfig&) {
-    if (req.steps >= 0)
-      throw ConfigError(
-          "--steps does not apply to bc (it trains on the demonstrations without "
-          "environment steps; see [bc] max_epochs)");
-  });
+  // BC fits the demonstrations in seconds (no environment steps): nothing to checkpoint.
+  if (!req.resume.empty())
+    throw ConfigError("--resume is not supported for bc (a BC run takes seconds and writes no "
+                      "checkpoint; start it again)");
+  if (req.checkpoint_every >= 0)
+    throw ConfigError(
+        "--checkpoint-every is not supported for bc (it writes no checkpoints; dqn, td3, trpo and "
+        "gail do)");
+  const BcRunConfig cfg =
+      resolve<BcRunConfig>(req, request_config_file(req), "bc", [&](BcRunConfig&) {
+        if (req.steps >= 0)
+          throw ConfigError(
+              "--steps does not apply to bc (it trains on the demonstrations without "
+              "environment steps; see [bc] max_epochs)");
+      });
   std::unique_ptr<Env> env = make_env(cfg.env);
   const ExpertData expert = load_demonstrations(cfg.demos, *env, cfg.demo_episodes);
-  const fs::path dir = make_run_dir(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
-  write_file_atomic(dir / "config.toml", "# Resolved configuration of this run (gairl train).\n" +
-                                             settings_to_toml(cfg));
+  const fs::path dir = new_run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
+  write_run_config(dir, settings_to_toml(cfg));
 
   Stopwatch clock;
   MonitorCsv monitor(dir / "monitor.csv", cfg.env);  // no training episodes: header only

@@ -13,6 +13,7 @@
 //   [gail]  GailConfig (imitation/gail.h) with [gail.trpo], [gail.discriminator]   (gail)
 //   [bc]    BcConfig (imitation/bc.h)                                              (bc)
 //   [eval]  OnPolicyEvalConfig (rl/trpo_train.h)
+//   [run]   OnPolicyRunSection (rl/trpo_train.h): checkpoints, which --resume continues from (gail)
 #pragma once
 
 #include <cstdint>
@@ -37,6 +38,7 @@ struct GailRunConfig {
   int demo_episodes = 10;  // use the dataset's first N episodes (paper: 10 demonstrations); 0: all
   GailConfig gail;         // gail.total_steps is the budget (--steps overrides)
   OnPolicyEvalConfig eval;
+  OnPolicyRunSection run;
 
   template <class V>
   void visit(V& v) {
@@ -47,6 +49,7 @@ struct GailRunConfig {
     v("demo_episodes", demo_episodes, limits::kEpisodesOrZero);
     v("gail", gail);
     v("eval", eval);
+    v("run", run);
   }
   void validate(const SettingsContext& c) const;
 };

@@ -37,8 +37,6 @@ void OffPolicyRunConfig<Agent>::validate(const SettingsContext& c) const {
 template struct OffPolicyRunConfig<DqnConfig>;
 template struct OffPolicyRunConfig<Td3Config>;
 
-fs::path checkpoint_path(const fs::path& run_dir) { return run_dir / "checkpoint.safetensors"; }
-
 int replay_capacity(int buffer_size, const OffPolicyConfig& loop) {
   return static_cast<int>(std::min<int64_t>(buffer_size, loop.total_steps + loop.train_freq));
 }
@@ -190,70 +188,12 @@ OffPolicyRunConfig<Agent> resolve(const TrainRequest& req, const ConfigFile& doc
   });
 }
 
-// What --resume reads from a run folder: its resolved settings and, when it got that far, its
-// last checkpoint. A run killed before its first checkpoint is started afresh from its
-// config.toml (the same numbers as if it had never been killed: the file holds the resolved
-// settings).
-struct ResumedOffPolicyRun {
-  ConfigFile doc;
-  bool from_checkpoint = false;
-  nlohmann::json state;
-  TensorMap tensors;
-  std::string source;  // the checkpoint file, for error messages
-};
-
-ResumedOffPolicyRun read_resumed_run(const TrainRequest& req) {
-  if (!req.config.empty() || !req.overrides.empty() || req.steps >= 0 || req.seed ||
-      !req.env_id.empty() || !req.out_dir.empty() || req.checkpoint_every >= 0)
-    throw ConfigError(
-        "--resume continues a run with its saved configuration; it cannot be combined with "
-        "--config, --set, --steps, --seed, --env, --out or --checkpoint-every");
-  const fs::path& dir = req.resume;
-  if (!fs::exists(dir / "config.toml"))
-    throw ConfigError(fmt::format(
-        "--resume {}: nothing to resume (no config.toml, no {}); start a run with --out",
-        dir.string(), checkpoint_path(dir).filename().string()));
-  ResumedOffPolicyRun r;
-  r.doc = ConfigFile::load(dir / "config.toml");
-  r.from_checkpoint = fs::exists(checkpoint_path(dir));
-  if (r.from_checkpoint) {
-    r.source = checkpoint_path(dir).string();
-    std::tie(r.tensors, r.state) = load_state_file(checkpoint_path(dir));
-    if (json_field<std::string>(r.state, "format", r.source) != kCheckpointFormat ||
-        json_field<int>(r.state, "version", r.source) != kCheckpointVersion)
-      throw IoError(fmt::format("{}: unsupported checkpoint format/version", r.source));
-  } else if (req.progress) {
-    std::fprintf(stderr,
-                 "--resume %s: no checkpoint yet; starting the run afresh from its "
-                 "config.toml\n",
-                 dir.string().c_str());
-  }
-  return r;
-}
-
-// A new run's folder: refused when it holds a run already; its resolved settings saved first.
-template <class Agent>
-fs::path create_run_folder(const TrainRequest& req, const OffPolicyRunConfig<Agent>& cfg) {
-  const fs::path dir =
-      req.out_dir.empty() ? default_run_dir(cfg.env, cfg.algo, cfg.seed) : req.out_dir;
-  if (fs::exists(checkpoint_path(dir)))
-    throw ConfigError(
-        fmt::format("{} already holds a run; continue it with --resume {} or "
-                    "choose another --out",
-                    dir.string(), dir.string()));
-  ensure_dir(dir);
-  write_file_atomic(dir / "config.toml",
-                    "# Resolved configuration of this run (gairl train); --resume reads it.\n" +
-                        settings_to_toml(cfg));
-  return dir;
-}
-
 template <class Agent>
 TrainResult train(const TrainRequest& req) {
   using Learner = typename LearnerOf<Agent>::type;
   const bool resuming = !req.resume.empty();
-  ResumedOffPolicyRun resumed;
-  if (resuming) resumed = read_resumed_run(req);
+  ResumedRun resumed;
+  if (resuming) resumed = read_resumed_run(req, kCheckpointFormat, kCheckpointVersion);
   const ConfigFile doc = resuming ? resumed.doc : request_config_file(req);
   const OffPolicyRunConfig<Agent> cfg = resolve<Agent>(resuming ? TrainRequest{} : req, doc);
 
@@ -266,7 +206,11 @@ TrainResult train(const TrainRequest& req) {
                       env->observation_space().flat_dim(), env->action_space().flat_dim());
   EnvReward reward;
   OffPolicyLoop loop(cfg.loop, agent, *env, *eval_env, reward, buffer, rng);
-  const fs::path dir = resuming ? req.resume : create_run_folder(req, cfg);
+  const fs::path dir = resuming ? req.resume : new_run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
+  if (!resuming)
+    write_file_atomic(dir / "config.toml",
+                      "# Resolved configuration of this run (gairl train); --resume reads it.\n" +
+                          settings_to_toml(cfg));
 
   const nlohmann::json config_json = settings_to_json(cfg);
   std::unique_ptr<RunRecorder> rec;

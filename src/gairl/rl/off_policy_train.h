@@ -77,7 +77,4 @@ int replay_capacity(int buffer_size, const OffPolicyConfig& loop);
 TrainResult train_dqn(const TrainRequest& req);
 TrainResult train_td3(const TrainRequest& req);
 
-// The checkpoint file of a run folder and its JSON state (under metadata key "gairl_state").
-std::filesystem::path checkpoint_path(const std::filesystem::path& run_dir);
-
 }  // namespace gairl

@@ -5,9 +5,12 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "gairl/core/settings.h"
+#include "gairl/nn/tensor.h"
 #include "gairl/rl/trainers.h"
 
 namespace gairl {
@@ -33,5 +36,30 @@ Cfg request_settings(const TrainRequest& req, const ConfigFile& doc, Apply&& app
   validate_settings(cfg, SettingsContext{"command line", "", nullptr});
   return cfg;
 }
+
+// The checkpoint file of a `gairl train` run folder (every trainer that writes checkpoints).
+std::filesystem::path checkpoint_path(const std::filesystem::path& run_dir);
+
+// What --resume reads from a run folder: its resolved settings and, when it got that far, its
+// last checkpoint. A run killed before its first checkpoint is started afresh from its
+// config.toml (the same numbers as if it had never been killed: the file holds the resolved
+// settings).
+struct ResumedRun {
+  ConfigFile doc;
+  bool from_checkpoint = false;
+  nlohmann::json state;
+  TensorMap tensors;
+  std::string source;  // the checkpoint file, for error messages
+};
+
+// ConfigError when --resume is combined with a flag that would change the run, or the folder
+// holds nothing to resume; IoError when its checkpoint is not of `format`/`version` (the
+// trainer's own checkpoint kind).
+ResumedRun read_resumed_run(const TrainRequest& req, const std::string& format, int version);
+
+// A new run's folder (--out, or the default under runs/): ConfigError when it holds a finished
+// run (summary.json) or a killed one (a checkpoint: continue it with --resume).
+std::filesystem::path new_run_folder(const TrainRequest& req, const std::string& env,
+                                     const std::string& algo, uint64_t seed);
 
 }  // namespace gairl

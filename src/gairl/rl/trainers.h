@@ -31,7 +31,8 @@ struct TrainRequest {
   std::filesystem::path demos;         // --demos: demonstration dataset (gail, bc)
   std::filesystem::path resume;        // --resume DIR: continue the killed run in DIR
   int64_t checkpoint_every = -1;       // --checkpoint-every: env steps between checkpoints
-                                       // (dqn, td3: run.checkpoint_freq); < 0: the config's
+                                       // (dqn, td3: run.checkpoint_freq; trpo, gail:
+                                       // checkpoint_freq); < 0: the config's
   bool progress = true;                // the one-line progress display on stderr
 };
 

@@ -8,6 +8,7 @@
 
 #include "gairl/core/error.h"
 #include "gairl/envs/registry.h"
+#include "gairl/rl/agent_state.h"
 #include "gairl/rl/tensor_file.h"
 #include "gairl/rl/train_request.h"
 
@@ -44,26 +45,90 @@ EvalResult evaluate_stochastic(const StochasticPolicy& policy, Env& env, int epi
 
 OnPolicyRecorder::OnPolicyRecorder(fs::path dir, std::string algo, const std::string& env_id,
                                    const OnPolicyEvalConfig& config, bool progress,
-                                   int64_t total_steps, std::vector<std::string> columns)
+                                   int64_t total_steps, std::vector<std::string> columns,
+                                   OnPolicyRunSection checkpoints, const nlohmann::json* resumed,
+                                   const std::string& source)
     : dir_(std::move(dir)),
       algo_(std::move(algo)),
       config_(config),
       total_steps_(total_steps),
       eval_env_(make_env(env_id)),
-      monitor_(dir_ / "monitor.csv", env_id),
-      progress_(dir_ / "progress.csv",
-                [&] {
-                  std::vector<std::string> c = {
-                      "time/env_steps",      "time/updates",     "time/episodes",
-                      "time/wall_s",         "time/steps_per_s", "rollout/ep_rew_mean",
-                      "eval/mean_reward",    "eval/std_reward",  "train/reward_mean",
-                      "train/entropy",       "train/kl",         "train/surrogate_gain",
-                      "train/step_fraction", "train/value_loss", "train/explained_variance"};
-                  c.insert(c.end(), columns.begin(), columns.end());
-                  return c;
-                }()),
+      monitor_(resumed ? MonitorCsv::resume(dir_ / "monitor.csv",
+                                            json_field<uint64_t>(*resumed, "monitor_bytes", source),
+                                            json_field<double>(*resumed, "monitor_t_start", source))
+                       : MonitorCsv(dir_ / "monitor.csv", env_id)),
+      progress_([&] {
+        std::vector<std::string> c = {
+            "time/env_steps",      "time/updates",     "time/episodes",
+            "time/wall_s",         "time/steps_per_s", "rollout/ep_rew_mean",
+            "eval/mean_reward",    "eval/std_reward",  "train/reward_mean",
+            "train/entropy",       "train/kl",         "train/surrogate_gain",
+            "train/step_fraction", "train/value_loss", "train/explained_variance"};
+        c.insert(c.end(), columns.begin(), columns.end());
+        const fs::path file = dir_ / "progress.csv";
+        return resumed ? ProgressCsv::resume(
+                             file, std::move(c),
+                             json_field<uint64_t>(*resumed, "progress_bytes", source))
+                       : ProgressCsv(file, std::move(c));
+      }()),
       line_(progress, config.progress_interval),
-      next_eval_(config.eval_freq) {}
+      checkpoints_(checkpoints),
+      next_checkpoint_(checkpoints.checkpoint_freq),
+      next_eval_(config.eval_freq) {
+  if (resumed) restore(*resumed, source);
+}
+
+// The recorder's state as write_checkpoint saves it under "run".
+void OnPolicyRecorder::restore(const nlohmann::json& r, const std::string& source) {
+  wall_before_ = json_field<double>(r, "wall_s", source);
+  next_checkpoint_ = json_field<int64_t>(r, "next_checkpoint", source);
+  episodes_logged_ = json_field<size_t>(r, "episodes_logged", source);
+  next_eval_ = json_field<int64_t>(r, "next_eval", source);
+  last_eval_step_ = json_field<int64_t>(r, "last_eval_step", source);
+  eval_s_ = json_field<double>(r, "eval_wall_s", source);
+  best_mean_ = json_field<double>(r, "best_mean", source);
+  evaluations_ = json_field<nlohmann::json>(r, "evaluations", source);
+  note_ = json_field<std::string>(r, "note", source);
+  const nlohmann::json e = json_field<nlohmann::json>(r, "last_eval", source);
+  last_eval_.episodes = json_field<int>(e, "episodes", source);
+  last_eval_.mean = json_field<double>(e, "mean", source);
+  last_eval_.std = json_field<double>(e, "std", source);
+  last_eval_.returns = json_field<std::vector<double>>(e, "returns", source);
+  last_eval_.lengths = json_field<std::vector<int>>(e, "lengths", source);
+  line_.reset_rate(last_eval_step_ < 0 ? 0 : last_eval_step_);
+}
+
+bool OnPolicyRecorder::checkpoint_due(int64_t steps) {
+  const int64_t every = checkpoints_.checkpoint_freq;
+  if (every <= 0 || steps < next_checkpoint_ || steps >= total_steps_) return false;
+  while (next_checkpoint_ <= steps) next_checkpoint_ += every;
+  return true;
+}
+
+void OnPolicyRecorder::write_checkpoint(const TensorMap& tensors, nlohmann::json state,
+                                        int64_t steps) const {
+  state["format"] = kOnPolicyCheckpointFormat;
+  state["version"] = kOnPolicyCheckpointVersion;
+  state["run"] = {{"wall_s", wall_s()},
+                  {"next_checkpoint", next_checkpoint_},
+                  {"episodes_logged", episodes_logged_},
+                  {"next_eval", next_eval_},
+                  {"last_eval_step", last_eval_step_},
+                  {"eval_wall_s", eval_s_},
+                  {"best_mean", best_mean_},
+                  {"evaluations", evaluations_},
+                  {"note", note_},
+                  {"last_eval", last_eval_.to_json()},
+                  {"monitor_bytes", monitor_.bytes()},
+                  {"monitor_t_start", monitor_.t_start()},
+                  {"progress_bytes", progress_.bytes()}};
+  save_state_file(checkpoint_path(dir_), tensors, state);
+  if (checkpoints_.keep_checkpoints) {
+    ensure_dir(dir_ / "checkpoints");
+    save_state_file(dir_ / "checkpoints" / fmt::format("step_{:09d}.safetensors", steps), tensors,
+                    state);
+  }
+}
 
 double OnPolicyRecorder::recent_return(const Trpo& trpo) const {
   const auto& eps = trpo.episodes();
@@ -135,44 +200,48 @@ const EvalResult& OnPolicyRecorder::finish(const Trpo& trpo) {
   return last_eval_;
 }
 
-ConfigFile load_request_config(const TrainRequest& req, const std::string& algo) {
-  if (!req.resume.empty())
-    throw ConfigError(
-        fmt::format("--resume is not supported for {} (its runs are short; start "
-                    "a new run instead)",
-                    algo));
-  if (req.checkpoint_every >= 0)
-    throw ConfigError(fmt::format(
-        "--checkpoint-every is not supported for {} (it writes no checkpoints; dqn and td3 do)",
-        algo));
-  return request_config_file(req);
-}
-
-fs::path make_run_dir(const TrainRequest& req, const std::string& env, const std::string& algo,
-                      uint64_t seed) {
-  const fs::path dir = req.out_dir.empty() ? default_run_dir(env, algo, seed) : req.out_dir;
-  if (fs::exists(dir / "summary.json"))
-    throw ConfigError(
-        fmt::format("{} already holds a finished run; choose another --out", dir.string()));
-  ensure_dir(dir);
-  return dir;
-}
-
 TrainResult train_trpo(const TrainRequest& req) {
-  const TrpoRunConfig cfg =
-      request_settings<TrpoRunConfig>(req, load_request_config(req, "trpo"), [&](TrpoRunConfig& c) {
+  const bool resuming = !req.resume.empty();
+  ResumedRun resumed;
+  if (resuming)
+    resumed = read_resumed_run(req, kOnPolicyCheckpointFormat, kOnPolicyCheckpointVersion);
+  const TrpoRunConfig cfg = request_settings<TrpoRunConfig>(
+      resuming ? TrainRequest{} : req, resuming ? resumed.doc : request_config_file(req),
+      [&](TrpoRunConfig& c) {
+        if (resuming) return;
         if (req.steps >= 0) c.total_steps = req.steps;
+        if (req.checkpoint_every >= 0) c.run.checkpoint_freq = req.checkpoint_every;
       });
   std::unique_ptr<Env> env = make_env(cfg.env);
-  const fs::path dir = make_run_dir(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
-  write_file_atomic(dir / "config.toml", "# Resolved configuration of this run (gairl train).\n" +
-                                             settings_to_toml(cfg));
+  const fs::path dir = resuming ? req.resume
+                                : new_run_folder(req, cfg.env, cfg.algo,
+                                                 static_cast<uint64_t>(cfg.seed));
+  if (!resuming)
+    write_file_atomic(dir / "config.toml",
+                      "# Resolved configuration of this run (gairl train); --resume reads it.\n" +
+                          settings_to_toml(cfg));
 
   Trpo trpo(std::move(env), cfg.trpo, static_cast<uint64_t>(cfg.seed));
-  OnPolicyRecorder rec(dir, cfg.algo, cfg.env, cfg.eval, req.progress, cfg.total_steps, {});
+  const nlohmann::json* from = nullptr;
+  if (resumed.from_checkpoint) {
+    trpo.load_state(resumed.tensors, resumed.state, resumed.source);
+    from = &resumed.state.at("run");
+  }
+  OnPolicyRecorder rec(dir, cfg.algo, cfg.env, cfg.eval, req.progress, cfg.total_steps, {},
+                       cfg.run, from, resumed.source);
+  const auto checkpoint = [&] {
+    TensorMap tensors;
+    nlohmann::json state = nlohmann::json::object();
+    trpo.save_state(tensors, state);
+    rec.write_checkpoint(tensors, std::move(state), trpo.total_steps());
+  };
   EnvReward reward;
-  while (trpo.total_steps() < cfg.total_steps) rec.record(trpo, trpo.iterate(reward), {});
+  while (trpo.total_steps() < cfg.total_steps) {
+    rec.record(trpo, trpo.iterate(reward), {});
+    if (rec.checkpoint_due(trpo.total_steps())) checkpoint();
+  }
   const EvalResult& eval = rec.finish(trpo);
+  checkpoint();
 
   RunSummary s;
   s.algo = cfg.algo;

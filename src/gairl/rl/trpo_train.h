@@ -10,7 +10,10 @@
 //   total_steps = 1000000   # --steps overrides
 //   [trpo]  TrpoConfig (rl/trpo.h), with [trpo.policy] and [trpo.value]
 //   [eval]  OnPolicyEvalConfig below
-// --resume is not supported (a TRPO run is short; it refuses with a message).
+//   [run]   OnPolicyRunSection below (checkpoints; the same keys as dqn's and td3's [run])
+// `--resume DIR` continues a killed run from DIR/checkpoint.safetensors (written after the policy
+// update that passes each multiple of run.checkpoint_freq, and at the end) to the same numbers as
+// an uninterrupted run; GAIL's trainer (imitation/gail_train.h) checkpoints the same way.
 #pragma once
 
 #include <cstdint>
@@ -48,6 +51,19 @@ struct OnPolicyEvalConfig {
   void validate(const SettingsContext& c) const;
 };
 
+// The checkpoints of a trpo or gail run.
+struct OnPolicyRunSection {
+  int64_t checkpoint_freq = 50'000;  // env steps between checkpoints (--checkpoint-every); 0: at
+                                     // the end only
+  bool keep_checkpoints = false;     // also keep each as checkpoints/step_NNNNNNNNN.safetensors
+
+  template <class V>
+  void visit(V& v) {
+    v("checkpoint_freq", checkpoint_freq, limits::kStepsOrZero);
+    v("keep_checkpoints", keep_checkpoints);
+  }
+};
+
 struct TrpoRunConfig {
   std::string algo = "trpo";
   std::string env = "";             // task id (--env overrides); required somewhere
@@ -55,6 +71,7 @@ struct TrpoRunConfig {
   int64_t total_steps = 1'000'000;  // env steps (--steps overrides; paper: 1M low-dim tasks)
   TrpoConfig trpo;
   OnPolicyEvalConfig eval;
+  OnPolicyRunSection run;
 
   template <class V>
   void visit(V& v) {
@@ -64,19 +81,32 @@ struct TrpoRunConfig {
     v("total_steps", total_steps, limits::kSteps);
     v("trpo", trpo);
     v("eval", eval);
+    v("run", run);
   }
   void validate(const SettingsContext& c) const;
 };
 
 // Writes what a TRPO-generator run leaves behind while it trains: monitor.csv rows for every
 // finished training episode, evaluations with the true reward when due, one progress.csv row per
-// record() call, the progress line, best_policy/ at every new best evaluation.
+// record() call, the progress line, best_policy/ at every new best evaluation; and the
+// checkpoints of the run (checkpoint.safetensors: the learner's state and the recorder's).
 class OnPolicyRecorder {
  public:
-  // `columns` are the algorithm's own progress columns, after the common ones.
+  // `columns` are the algorithm's own progress columns, after the common ones. `resumed`: the
+  // "run" object of the checkpoint a resumed run continues from (its files are cut back to what
+  // the checkpoint knew; IoError naming `source` for a missing field); null for a new run.
   OnPolicyRecorder(std::filesystem::path dir, std::string algo, const std::string& env_id,
                    const OnPolicyEvalConfig& config, bool progress, int64_t total_steps,
-                   std::vector<std::string> columns);
+                   std::vector<std::string> columns, OnPolicyRunSection checkpoints = {0, false},
+                   const nlohmann::json* resumed = nullptr, const std::string& source = "");
+
+  // After record(): true when a checkpoint is due at `steps` (each multiple of
+  // checkpoints.checkpoint_freq passed), advancing the schedule.
+  bool checkpoint_due(int64_t steps);
+  // Writes DIR/checkpoint.safetensors: the learner's `tensors`/`state` (Trpo or Gail save_state,
+  // plus anything of the trainer's own) with the recorder's state under "run"; with
+  // keep_checkpoints also as checkpoints/step_N.safetensors (N: `steps`).
+  void write_checkpoint(const TensorMap& tensors, nlohmann::json state, int64_t steps) const;
 
   // After a policy update (TRPO) or a round (GAIL); `values` match the columns given above.
   void record(const Trpo& trpo, const TrpoUpdateStats& st, const std::vector<double>& values);
@@ -87,11 +117,12 @@ class OnPolicyRecorder {
   double recent_return(const Trpo& trpo) const;
   const nlohmann::json& evaluations() const { return evaluations_; }
   const EvalResult& last_eval() const { return last_eval_; }
-  double wall_s() const { return clock_.seconds(); }
+  double wall_s() const { return wall_before_ + clock_.seconds(); }  // resumed segments summed
   double eval_wall_s() const { return eval_s_; }  // of which evaluating
 
  private:
   void evaluate(const Trpo& trpo);
+  void restore(const nlohmann::json& r, const std::string& source);
 
   std::filesystem::path dir_;
   std::string algo_;
@@ -102,6 +133,9 @@ class OnPolicyRecorder {
   ProgressCsv progress_;
   ProgressLine line_;
   Stopwatch clock_;
+  double wall_before_ = 0;
+  OnPolicyRunSection checkpoints_;
+  int64_t next_checkpoint_ = 0;
   size_t episodes_logged_ = 0;
   int64_t next_eval_ = 0;
   int64_t last_eval_step_ = -1;
@@ -119,10 +153,8 @@ EvalResult evaluate_stochastic(const StochasticPolicy& policy, Env& env, int epi
 // The trainer registered as "trpo".
 TrainResult train_trpo(const TrainRequest& req);
 
-// Shared by the trpo/gail/bc trainers: the file (or defaults) with overrides, then the run
-// folder (ConfigError when it already holds a summary.json).
-ConfigFile load_request_config(const TrainRequest& req, const std::string& algo);
-std::filesystem::path make_run_dir(const TrainRequest& req, const std::string& env,
-                                   const std::string& algo, uint64_t seed);
+// The checkpoint kind of the trpo and gail trainers (read_resumed_run checks it).
+inline constexpr const char* kOnPolicyCheckpointFormat = "gairl-on-policy-checkpoint";
+inline constexpr int kOnPolicyCheckpointVersion = 1;
 
 }  // namespace gairl
