@@ -22,10 +22,12 @@
 namespace gairl::app {
 namespace {
 
-// Reference numbers (issue 5): imitation 1.0.1 GAIL with a PPO generator reaches 491.9 after
-// 196,608 steps in 106 s; sb3-contrib TRPO takes 72 s for 100,352 steps; both on 2 cores.
-constexpr double kImitationSeconds = 106.0;
-constexpr double kSb3TrpoSeconds = 72.0;
+// Reference numbers, PyTorch on OpenBLAS (one thread), 2-core machines of this kind (issue #23):
+// imitation 1.0.1 GAIL with a PPO generator takes 42.8 s for 196,608 steps; sb3-contrib TRPO was
+// 12.5x slower than gairl's TRPO on the same workload (no absolute figure was recorded). With
+// Debian's reference BLAS they had been 106 s and 72 s (issue 5), which overstated the ratios.
+constexpr double kImitationSeconds = 42.8;
+constexpr double kSb3TrpoRatio = 12.5;
 
 struct BenchOptions {
   std::string demos;  // empty: shipped dataset if present, else the controller
@@ -49,14 +51,13 @@ void run(const BenchOptions& o) {
     const TrpoBenchResult t = bench_trpo("CartPole-v1", o.trpo_steps, gail_cfg.trpo, o.seed);
     fmt::print(
         "TRPO  CartPole-v1  {} steps ({} updates) in {:.2f} s ({:.0f} steps/s), final "
-        "eval {:.1f};  sb3-contrib TRPO {} s: {:.1f}x faster\n",
-        t.steps, t.updates, t.wall_s, t.steps / t.wall_s, t.eval_mean, kSb3TrpoSeconds,
-        kSb3TrpoSeconds / t.wall_s);
+        "eval {:.1f};  sb3-contrib TRPO (OpenBLAS) was {:.1f}x slower on issue #23's run\n",
+        t.steps, t.updates, t.wall_s, t.steps / t.wall_s, t.eval_mean, kSb3TrpoRatio);
     out["trpo"] = {{"steps", t.steps},
                    {"updates", t.updates},
                    {"wall_s", t.wall_s},
                    {"eval_mean", t.eval_mean},
-                   {"speedup_vs_sb3_contrib", kSb3TrpoSeconds / t.wall_s}};
+                   {"sb3_contrib_openblas_ratio_issue23", kSb3TrpoRatio}};
     std::fflush(stdout);
   }
 
@@ -83,22 +84,16 @@ void run(const BenchOptions& o) {
   if (g.reached)
     fmt::print(
         "GAIL  reached {:.1f} >= {} after {} steps ({} rounds) in {:.2f} s training (+{:.2f} "
-        "s evaluating);  imitation 1.0.1 {} s: {:.1f}x faster\n",
-        g.eval_mean, o.target, g.steps, g.rounds, g.train_s, g.eval_s, kImitationSeconds,
-        kImitationSeconds / g.train_s);
+        "s evaluating);  imitation 1.0.1 (OpenBLAS) {} s for its fixed 196,608-step budget\n",
+        g.eval_mean, o.target, g.steps, g.rounds, g.train_s, g.eval_s, kImitationSeconds);
   else
     fmt::print("GAIL  did NOT reach {} within {} steps ({:.2f} s); last eval {:.1f}\n", o.target,
                g.steps, g.train_s, g.eval_mean);
-  out["gail"] = {{"demos", source},
-                 {"demos_return", demo_return},
-                 {"target", o.target},
-                 {"reached", g.reached},
-                 {"steps", g.steps},
-                 {"rounds", g.rounds},
-                 {"train_s", g.train_s},
-                 {"eval_s", g.eval_s},
-                 {"eval_mean", g.eval_mean},
-                 {"speedup_vs_imitation", g.reached ? kImitationSeconds / g.train_s : 0.0}};
+  out["gail"] = {{"demos", source},          {"demos_return", demo_return},
+                 {"target", o.target},       {"reached", g.reached},
+                 {"steps", g.steps},         {"rounds", g.rounds},
+                 {"train_s", g.train_s},     {"eval_s", g.eval_s},
+                 {"eval_mean", g.eval_mean}, {"imitation_openblas_budget_s", kImitationSeconds}};
   fmt::print("{}\n", out.dump());
 }
 

@@ -121,9 +121,12 @@ TEST(OnPolicyResume, GailFromAMidRunCheckpointGivesTheSameRunFolder) {
   req.steps = 2048;
   req.checkpoint_every = 512;
   req.demos = "data/demos/CartPole-v1/optimal";
-  req.overrides = {"gail.trpo.timesteps_per_batch=256", "gail.trpo.policy.hidden=[16]",
-                   "gail.trpo.value.hidden=[16]",       "gail.discriminator.hidden=[16]",
-                   "eval.eval_freq=768",                "eval.eval_episodes=2",
+  req.overrides = {"gail.trpo.timesteps_per_batch=256",
+                   "gail.trpo.policy.hidden=[16]",
+                   "gail.trpo.value.hidden=[16]",
+                   "gail.discriminator.hidden=[16]",
+                   "eval.eval_freq=768",
+                   "eval.eval_episodes=2",
                    "run.keep_checkpoints=true"};
   expect_resume_matches(train_gail, req, 1024, "gail");
 }

@@ -46,8 +46,9 @@ Cfg resolve(const TrainRequest& req, const ConfigFile& doc, const char* algo, Ap
 }
 
 void write_run_config(const fs::path& dir, const std::string& toml) {
-  write_file_atomic(dir / "config.toml",
-                    "# Resolved configuration of this run (gairl train); --resume reads it.\n" + toml);
+  write_file_atomic(
+      dir / "config.toml",
+      "# Resolved configuration of this run (gairl train); --resume reads it.\n" + toml);
 }
 
 nlohmann::json demos_json(const std::string& path, const ExpertData& x) {
@@ -163,8 +164,9 @@ TrainResult train_gail(const TrainRequest& req) {
 TrainResult train_bc(const TrainRequest& req) {
   // BC fits the demonstrations in seconds (no environment steps): nothing to checkpoint.
   if (!req.resume.empty())
-    throw ConfigError("--resume is not supported for bc (a BC run takes seconds and writes no "
-                      "checkpoint; start it again)");
+    throw ConfigError(
+        "--resume is not supported for bc (a BC run takes seconds and writes no "
+        "checkpoint; start it again)");
   if (req.checkpoint_every >= 0)
     throw ConfigError(
         "--checkpoint-every is not supported for bc (it writes no checkpoints; dqn, td3, trpo and "

@@ -111,12 +111,16 @@ NnBenchResult result(std::string name, double us, double flops, double peak) {
 
 }  // namespace
 
+double measure_gemm_peak_gflops(double seconds) {
+  GemmCase gemm;
+  return gemm.flops() / (best_us([&] { gemm.run(); }, seconds) * 1e3);
+}
+
 std::vector<NnBenchResult> run_nn_benchmarks(double seconds_per_case) {
   std::vector<NnBenchResult> out;
-  GemmCase gemm;
-  const double gemm_us = best_us([&] { gemm.run(); }, seconds_per_case);
-  const double peak = gemm.flops() / (gemm_us * 1e3);
-  out.push_back(result("gemm_100x100x256", gemm_us, gemm.flops(), peak));
+  const double peak = measure_gemm_peak_gflops(seconds_per_case);
+  const double gemm_flops = GemmCase().flops();
+  out.push_back(result("gemm_100x100x256", gemm_flops / (peak * 1e3), gemm_flops, peak));
   const int ins[] = {4, 26}, outs[] = {2, 6};
   for (int k = 0; k < 2; ++k) {
     ForwardCase f(ins[k], outs[k]);

@@ -58,6 +58,10 @@ struct NnBenchResult {
   double peak_ratio = 0;   // gflops / peak_gflops
 };
 
+// The float32 GEMM peak (GemmCase's GFLOP/s, fastest trial over `seconds`): what the other
+// benchmarks' peak_ratio divides by, measured in the same process.
+double measure_gemm_peak_gflops(double seconds = 0.5);
+
 // Times every case. Each case runs trials of a fixed number of operations (about 2 ms each) for
 // `seconds_per_case`; the fastest trial counts, which on a shared machine is the best estimate of
 // the uncontended time. The GEMM peak is measured first, the same way.

@@ -206,7 +206,9 @@ TrainResult train(const TrainRequest& req) {
                       env->observation_space().flat_dim(), env->action_space().flat_dim());
   EnvReward reward;
   OffPolicyLoop loop(cfg.loop, agent, *env, *eval_env, reward, buffer, rng);
-  const fs::path dir = resuming ? req.resume : new_run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
+  const fs::path dir =
+      resuming ? req.resume
+               : new_run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
   if (!resuming)
     write_file_atomic(dir / "config.toml",
                       "# Resolved configuration of this run (gairl train); --resume reads it.\n" +

@@ -69,9 +69,9 @@ fs::path new_run_folder(const TrainRequest& req, const std::string& env, const s
     throw ConfigError(
         fmt::format("{} already holds a finished run; choose another --out", dir.string()));
   if (fs::exists(checkpoint_path(dir)))
-    throw ConfigError(fmt::format(
-        "{} already holds a run; continue it with --resume {} or choose another --out",
-        dir.string(), dir.string()));
+    throw ConfigError(
+        fmt::format("{} already holds a run; continue it with --resume {} or choose another --out",
+                    dir.string(), dir.string()));
   ensure_dir(dir);
   return dir;
 }

@@ -66,10 +66,10 @@ OnPolicyRecorder::OnPolicyRecorder(fs::path dir, std::string algo, const std::st
             "train/step_fraction", "train/value_loss", "train/explained_variance"};
         c.insert(c.end(), columns.begin(), columns.end());
         const fs::path file = dir_ / "progress.csv";
-        return resumed ? ProgressCsv::resume(
-                             file, std::move(c),
-                             json_field<uint64_t>(*resumed, "progress_bytes", source))
-                       : ProgressCsv(file, std::move(c));
+        return resumed
+                   ? ProgressCsv::resume(file, std::move(c),
+                                         json_field<uint64_t>(*resumed, "progress_bytes", source))
+                   : ProgressCsv(file, std::move(c));
       }()),
       line_(progress, config.progress_interval),
       checkpoints_(checkpoints),
@@ -213,9 +213,9 @@ TrainResult train_trpo(const TrainRequest& req) {
         if (req.checkpoint_every >= 0) c.run.checkpoint_freq = req.checkpoint_every;
       });
   std::unique_ptr<Env> env = make_env(cfg.env);
-  const fs::path dir = resuming ? req.resume
-                                : new_run_folder(req, cfg.env, cfg.algo,
-                                                 static_cast<uint64_t>(cfg.seed));
+  const fs::path dir =
+      resuming ? req.resume
+               : new_run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
   if (!resuming)
     write_file_atomic(dir / "config.toml",
                       "# Resolved configuration of this run (gairl train); --resume reads it.\n" +
@@ -227,8 +227,8 @@ TrainResult train_trpo(const TrainRequest& req) {
     trpo.load_state(resumed.tensors, resumed.state, resumed.source);
     from = &resumed.state.at("run");
   }
-  OnPolicyRecorder rec(dir, cfg.algo, cfg.env, cfg.eval, req.progress, cfg.total_steps, {},
-                       cfg.run, from, resumed.source);
+  OnPolicyRecorder rec(dir, cfg.algo, cfg.env, cfg.eval, req.progress, cfg.total_steps, {}, cfg.run,
+                       from, resumed.source);
   const auto checkpoint = [&] {
     TensorMap tensors;
     nlohmann::json state = nlohmann::json::object();

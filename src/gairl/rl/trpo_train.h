@@ -118,7 +118,7 @@ class OnPolicyRecorder {
   const nlohmann::json& evaluations() const { return evaluations_; }
   const EvalResult& last_eval() const { return last_eval_; }
   double wall_s() const { return wall_before_ + clock_.seconds(); }  // resumed segments summed
-  double eval_wall_s() const { return eval_s_; }  // of which evaluating
+  double eval_wall_s() const { return eval_s_; }                     // of which evaluating
 
  private:
   void evaluate(const Trpo& trpo);
