@@ -43,10 +43,10 @@ add_library(gairl_fuzz_code STATIC
   ${src}/nn/init.cc
   ${src}/feedback/feedback_log.cc ${src}/feedback/feedback_event.cc ${src}/feedback/credit.cc
   ${src}/feedback/simulated_trainer.cc ${src}/feedback/outcome.cc ${src}/feedback/oracle.cc
-  ${src}/feedback/feedback_replay.cc
+  ${src}/feedback/feedback_replay.cc ${src}/feedback/feedback_record.cc
   ${src}/imitation/dataset_metadata.cc ${src}/imitation/dataset.cc ${src}/imitation/hdf5_io.cc
   ${src}/envs/scene.cc ${src}/envs/task_profile.cc
-  ${src}/server/web_feedback.cc ${src}/server/live_session.cc)
+  ${src}/server/web_feedback.cc ${src}/server/live_session.cc ${src}/server/part_texts.cc)
 target_include_directories(gairl_fuzz_code PUBLIC ${GAIRL_ROOT}/src)
 # core/paths.cc finds shipped data beside the sources (dataset_metadata checks their digests).
 target_compile_definitions(gairl_fuzz_code PRIVATE GAIRL_SOURCE_DIR="${GAIRL_ROOT}"

@@ -1,11 +1,13 @@
 // libFuzzer target: the feedback-log reader (feedback/feedback_log.h). The input is a log file's
-// bytes. Only gairl::Error may escape load_feedback_log; a log that loaded must hold only valid
-// events, and writing its header and events out again must load to the same events.
+// bytes (event lines, press records, control records). Only gairl::Error may escape
+// load_feedback_log; a log that loaded must hold only valid events, and writing its header and
+// events out again as the writer does (press records) must load to the same events.
 #include <string>
 
 #include "fuzz_util.h"
 #include "gairl/core/error.h"
 #include "gairl/feedback/feedback_log.h"
+#include "gairl/feedback/feedback_record.h"
 
 namespace {
 
@@ -29,10 +31,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   gairl::fuzz::check(log.torn_tail == !log.warning.empty(), "torn tail without a warning");
   gairl::fuzz::check(log.header.scale >= 1, "a header with scale < 1 loaded");
   std::string text = gairl::to_json(log.header).dump() + "\n";
-  for (const gairl::FeedbackEvent& e : log.events) {
+  for (const gairl::FeedbackEvent& e : log.events)
     gairl::check_feedback_value(e.value, log.header.scale, "fuzz");  // throws: a finding
-    text += gairl::to_json(e).dump() + "\n";
-  }
+  text += gairl::feedback_records_text(log.events);
   const gairl::LoadedFeedbackLog again =
       gairl::load_feedback_log(gairl::fuzz::scratch_file("written.jsonl", text));
   gairl::fuzz::check(again.events.size() == log.events.size() && !again.torn_tail,

@@ -153,7 +153,9 @@ TEST_F(ReplayLogTest, EventsGivenAgainAreCheckedNotWrittenTwice) {
     other->append(changed);
     ADD_FAILURE() << "a different event passed";
   } catch (const InvalidState& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(p.string() + ":2: the run computed again", 0), 0u)
+    EXPECT_EQ(
+        std::string(e.what()).rfind(p.string() + ": event 1 of the log: the run computed again", 0),
+        0u)
         << e.what();
   }
   EXPECT_EQ(load_feedback_log(p).events.size(), 4u);

@@ -118,7 +118,15 @@ try {
   const lines = fs.readFileSync(path.join(serveDir, 'run-0', 'feedback-web.jsonl'), 'utf8').trim().split('\n');
   const header = JSON.parse(lines[0]);
   check(header.format === 'gairl-feedback-log' && header.env === 'CartPole-v1' && header.scale === 2, 'the web log has its header');
-  const events = lines.slice(1).map((l) => JSON.parse(l));
+  // A press is one record (its credited steps in `credit`: [episode, first step, [weights]]);
+  // control records (speed, pause, resume) hold no feedback.
+  const events = [];
+  for (const record of lines.slice(1).map((l) => JSON.parse(l))) {
+    if (record.control) continue;
+    if (!record.credit) { events.push(record); continue; }
+    for (const [episode, first, weights] of record.credit)
+      weights.forEach((weight, k) => events.push({ ...record, episode, step: first + k, weight }));
+  }
   const byPress = new Map();
   for (const e of events) { if (!byPress.has(e.press)) byPress.set(e.press, []); byPress.get(e.press).push(e); }
   const expected = [...presses.map((p) => p[1]), 1];

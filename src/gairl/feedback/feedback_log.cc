@@ -15,6 +15,7 @@
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
+#include "gairl/feedback/feedback_record.h"
 
 namespace gairl {
 
@@ -46,9 +47,10 @@ FeedbackLogHeader feedback_log_header_from_json(const nlohmann::json& j, const s
   };
   get(
       "version", h.version, [](const auto& v) { return v.is_number_integer(); }, "an integer");
-  if (h.version != kFeedbackLogVersion)
-    throw IoError(fmt::format("{}: feedback log version {} is not supported (this build reads {})",
-                              where, h.version, kFeedbackLogVersion));
+  if (h.version < 1 || h.version > kFeedbackLogVersion)
+    throw IoError(fmt::format(
+        "{}: feedback log version {} is not supported (this build reads versions 1 to {})", where,
+        h.version, kFeedbackLogVersion));
   auto is_str = [](const auto& v) { return v.is_string(); };
   get("run", h.run, is_str, "a string");
   get("env", h.env, is_str, "a string");
@@ -153,13 +155,15 @@ LoadedFeedbackLog load_feedback_log(const fs::path& path) {
     if (line_no == 1) {
       out.header = feedback_log_header_from_json(j, where);
     } else {
-      FeedbackEvent e = feedback_event_from_json(j, where);
+      const size_t first = out.events.size();
+      feedback_line_events(j, where, out.events);
+      if (is_control_record(j)) out.controls.push_back(std::move(j));
       try {
-        check_feedback_value(e.value, out.header.scale, where);
+        for (size_t k = first; k < out.events.size(); ++k)
+          check_feedback_value(out.events[k].value, out.header.scale, where);
       } catch (const ConfigError& err) {
         throw IoError(err.what());
       }
-      out.events.push_back(std::move(e));
     }
     offset += static_cast<int64_t>(line.size()) + 1;
   }
@@ -251,16 +255,36 @@ void FeedbackLog::append(const std::vector<FeedbackEvent>& events) {
   for (; i < events.size() && again_seen_ < again_.size(); ++i, ++again_seen_)
     if (!(events[i] == again_[again_seen_]))
       throw InvalidState(fmt::format(
-          "{}:{}: the run computed again gave another event here ({} instead of {}): the program, "
-          "its data or the settings changed since the log was written",
-          path_.string(), again_seen_ + 2, to_json(events[i]).dump(),
+          "{}: event {} of the log: the run computed again gave another event here ({} instead of "
+          "{}): the program, its data or the settings changed since the log was written",
+          path_.string(), again_seen_ + 1, to_json(events[i]).dump(),
           to_json(again_[again_seen_]).dump()));
   const size_t first_new = i;
-  for (; i < events.size(); ++i) {
-    text += to_json(events[i]).dump();
-    text += '\n';
+  if (header_.version >= 2) {
+    text = feedback_records_text(std::vector<FeedbackEvent>(events.begin() + i, events.end()));
+  } else {  // a version-1 log reopened: its own form, one event a line
+    for (; i < events.size(); ++i) text += to_json(events[i]).dump() + "\n";
   }
   if (text.empty()) return;
+  write_locked(text);
+  events_ += static_cast<int64_t>(events.size() - first_new);
+}
+
+bool FeedbackLog::append_control(const nlohmann::json& record) {
+  if (!is_control_record(record) || !record["control"].is_string() ||
+      record["control"].get<std::string>().empty())
+    throw InvalidState(
+        fmt::format("{}: a control record needs a non-empty string 'control' (got {})",
+                    path_.string(), json_excerpt(record)));
+  if (header_.version < 2) return false;
+  const std::string text =
+      record.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  std::lock_guard<std::mutex> lock(mu_);
+  write_locked(text);
+  return true;
+}
+
+void FeedbackLog::write_locked(const std::string& text) {
   if (failed_)
     throw IoError(
         fmt::format("{}: an earlier write failed; the log accepts no more events", path_.string()));
@@ -275,7 +299,6 @@ void FeedbackLog::append(const std::vector<FeedbackEvent>& events) {
         fmt::format("{}: cannot write feedback event: {}", path_.string(), std::strerror(err)));
   }
   bytes_ += static_cast<int64_t>(text.size());
-  events_ += static_cast<int64_t>(events.size() - first_new);
 }
 
 int64_t FeedbackLog::events() const {

@@ -21,7 +21,10 @@
 
 namespace gairl {
 
-inline constexpr int kFeedbackLogVersion = 1;
+// Version 2 writes a key press as one press record (feedback_record.h) and may hold control
+// records; version 1 (one event a line) is still read, and a reopened version-1 log is appended
+// to in its own form.
+inline constexpr int kFeedbackLogVersion = 2;
 inline constexpr const char* kFeedbackLogFormat = "gairl-feedback-log";
 
 // The first line of a log.
@@ -41,10 +44,12 @@ FeedbackLogHeader feedback_log_header_from_json(const nlohmann::json& j, const s
 
 struct LoadedFeedbackLog {
   FeedbackLogHeader header;
-  std::vector<FeedbackEvent> events;  // every complete event line, in file order
-  bool torn_tail = false;             // the last line was incomplete and was left out
-  std::string warning;                // names the file, the line and why; empty if clean
-  int64_t good_bytes = 0;             // file length up to the end of the last complete line
+  std::vector<FeedbackEvent> events;     // every event of the complete lines, in file order (a
+                                         // press record gives one per credited step)
+  std::vector<nlohmann::json> controls;  // the control records, in file order (no feedback)
+  bool torn_tail = false;                // the last line was incomplete and was left out
+  std::string warning;                   // names the file, the line and why; empty if clean
+  int64_t good_bytes = 0;                // file length up to the end of the last complete line
 };
 
 // Reads a log. A torn last line (no trailing newline, or not JSON) is what a writer killed
@@ -79,12 +84,18 @@ class FeedbackLog {
   void append(const FeedbackEvent& event);
   // Several events (e.g. the credit-assignment split of one key press) with one write and one
   // fsync; all are acknowledged together when it returns.
+  // The new events are written as press records (one line per press, feedback_record.h).
   void append(const std::vector<FeedbackEvent>& events);
+  // A control record ({"control": "speed" | "pause" | "resume", …}: what the session did; it
+  // holds no feedback and readers of events skip it), written and fdatasync'ed like an event.
+  // Returns false, writing nothing, for a reopened version-1 log (its readers know no control
+  // records). InvalidState for a record without a non-empty string "control"; IoError as above.
+  bool append_control(const nlohmann::json& record);
 
   // A run computed again from the start (`gairl serve --resume`) gives the events the log holds
   // once more: the next appends are checked against `events` (the log's own, in order) and not
-  // written a second time; InvalidState naming the file and line at the first that differs.
-  // Appends after the last of them are written as usual.
+  // written a second time; InvalidState naming the file and the event (1-based) at the first that
+  // differs. Appends after the last of them are written as usual.
   void expect_again(std::vector<FeedbackEvent> events);
 
   int64_t events() const;  // events in the log, including those there before reopen()
@@ -94,6 +105,7 @@ class FeedbackLog {
  private:
   FeedbackLog(std::filesystem::path path, FeedbackLogHeader header, int fd, int64_t bytes,
               int64_t events);
+  void write_locked(const std::string& text);  // mu_ held: write, fdatasync, or fail for good
 
   std::filesystem::path path_;
   FeedbackLogHeader header_;
