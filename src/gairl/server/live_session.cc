@@ -11,6 +11,7 @@
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
+#include "gairl/server/part_texts.h"
 
 namespace gairl {
 
@@ -123,6 +124,7 @@ void LiveSession::begin_run(std::shared_ptr<WebFeedbackSource> source, std::stri
     ep_gairl_return_ = 0;
     ep_length_ = 0;
     result_ = nullptr;
+    part_ = 0;
     hrn_loss_ = accuracy_ = gairl_reward_ = nullptr;
     h_updates_ = 0;
     s = status_locked();
@@ -141,6 +143,20 @@ void LiveSession::end_run(const std::string& status, const nlohmann::json& detai
     s["result"] = detail;
   }
   publish("status", s);
+}
+
+void LiveSession::start_part(int part) {
+  nlohmann::json text;
+  {
+    std::lock_guard lk(mu_);
+    if (part == part_) return;
+    part_ = part;
+    if (part >= 1 && static_cast<size_t>(part) <= config_.parts.size())
+      text = config_.parts[part - 1];
+  }
+  if (text.is_null()) return;
+  publish("part", text);
+  log(text.value("title", ""));
 }
 
 void LiveSession::log(const std::string& line) {
@@ -175,6 +191,7 @@ nlohmann::json LiveSession::metrics_locked() const {
 }
 
 void LiveSession::show(const LiveStep& s) {
+  start_part(part_of_phase(s.phase));
   std::shared_ptr<WebFeedbackSource> source;
   int64_t id = 0;
   double t = 0;
@@ -320,6 +337,15 @@ nlohmann::json LiveSession::control(const nlohmann::json& body) {
     throw ConfigError(fmt::format(
         "{}: unknown action '{}' (expected pause, resume, reset or speed)", what, action));
   }
+  // The change is logged (the page's log and, durably, the web log) before it takes effect.
+  std::pair<nlohmann::json, std::string> change;
+  std::shared_ptr<WebFeedbackSource> source;
+  {
+    std::lock_guard lk(mu_);
+    change = control_change_locked(action, fps);
+    source = source_;
+  }
+  if (source && !change.first.is_null()) source->control(change.first);
   nlohmann::json s;
   {
     std::lock_guard lk(mu_);
@@ -331,7 +357,24 @@ nlohmann::json LiveSession::control(const nlohmann::json& body) {
   }
   cv_.notify_all();
   publish("status", s);
+  if (!change.second.empty()) log(change.second);
   return {{"ok", true}, {"action", action}, {"state", s}};
+}
+
+std::pair<nlohmann::json, std::string> LiveSession::control_change_locked(const std::string& action,
+                                                                          double fps) const {
+  nlohmann::json record = {
+      {"control", action}, {"t", now()}, {"time_received", wall_clock()}, {"frames", frames_}};
+  if (action == "speed" && fps != fps_) {
+    record["from_fps"] = fps_;
+    record["fps"] = fps;
+    record["note"] =
+        "the header's meta.fps is the session's first frame rate; from here on it is fps";
+    return {record, fmt::format("speed {:g} → {:g} fps", fps_, fps)};
+  }
+  if (action == "pause" && !paused_) return {record, "paused"};
+  if (action == "resume" && paused_) return {record, "resumed"};
+  return {nullptr, ""};
 }
 
 nlohmann::json LiveSession::status_locked() const {
@@ -344,6 +387,8 @@ nlohmann::json LiveSession::status_locked() const {
                       {"max_fps", config_.max_fps},
                       {"frames", frames_},
                       {"phase", phase_},
+                      {"part", part_},
+                      {"parts", config_.parts},
                       {"alpha", alpha_},
                       {"episode", episode_},
                       {"step", step_},

@@ -44,6 +44,7 @@ struct LiveSessionConfig {
   double max_fps = 60;          // upper bound of `speed` requests from the page
   size_t ring = 512;            // SSE messages kept for watchers that fall behind
   size_t max_episodes = 10000;  // episode records kept for the learning curve
+  nlohmann::json parts = nlohmann::json::array();  // train: part_texts_json's texts, one per part
 };
 
 class LiveSession {
@@ -58,6 +59,10 @@ class LiveSession {
   // Paces and publishes one step: waits while paused and until the frame is due, then sends its
   // frame. Throws SessionInterrupted when a reset or stop was requested.
   void show(const LiveStep& step);
+  // Part `part` (1 or 2; 0: none) is what the run shows now: once per change, its text from
+  // config.parts goes out as a "part" event and into the log. show() calls it from the step's
+  // phase.
+  void start_part(int part);
   // A progress line of the run (shown in the page's log).
   void log(const std::string& line);
   // The learners' news (H's loss, D's accuracies): kept for the snapshot, sent as "metrics".
@@ -95,6 +100,10 @@ class LiveSession {
   using Clock = std::chrono::steady_clock;
   nlohmann::json status_locked() const;   // mu_ held
   nlohmann::json metrics_locked() const;  // mu_ held
+  // The control record and log line of a control action that changes something (null and ""
+  // when it changes nothing). mu_ held.
+  std::pair<nlohmann::json, std::string> control_change_locked(const std::string& action,
+                                                               double fps) const;
   void publish(const std::string& event, const nlohmann::json& data);
   void notify_watchers();  // hub_cv_ and the message hook; hub_mu_ not held
 
@@ -112,6 +121,7 @@ class LiveSession {
   int64_t frames_ = 0;
   double last_shown_ = -1e9;
   std::string phase_;
+  int part_ = 0;  // start_part's
   double alpha_ = 0;
   int episode_ = -1, step_ = -1;
   double ep_return_ = 0;

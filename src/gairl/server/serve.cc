@@ -31,6 +31,8 @@
 #include "gairl/rl/run_output.h"
 #include "gairl/server/http_server.h"
 #include "gairl/server/live_session.h"
+#include "gairl/server/part_texts.h"
+#include "gairl/server/session_result.h"
 
 namespace gairl {
 namespace fs = std::filesystem;
@@ -214,15 +216,9 @@ void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::
     opt.on_metrics = [&session](const LiveMetrics& m) { session.metrics(m); };
     try {
       const GairlRunResult res = run_gairl(cfg, opt);
-      const nlohmann::json& a = res.summary["agents"]["gairl"];
-      session.end_run("finished", {{"return", a["eval"]["mean"]},
-                                   {"return_std", a["eval"]["std"]},
-                                   {"env_steps", a["env_steps"]},
-                                   {"feedback", res.summary["feedback"]},
-                                   {"run_dir", dir.string()}});
-      std::printf("gairl serve: run finished: GAIRL return %.1f ± %.1f; run folder %s\n",
-                  a["eval"]["mean"].get<double>(), a["eval"]["std"].get<double>(),
-                  dir.string().c_str());
+      const nlohmann::json result = session_result(res.summary, dir);
+      session.end_run("finished", result);
+      std::fputs(session_result_text(result).c_str(), stdout);
       std::fflush(stdout);
       return;
     } catch (const SessionInterrupted& e) {
@@ -305,6 +301,8 @@ ServePlan plan_serve(const ServeOptions& o) {
     p.cfg = load_gairl_config(o.config, o.overrides);
     p.sc.mode = "train";
     p.sc.env = p.cfg.env;
+    p.sc.parts = part_texts_json(
+        {make_env(p.cfg.env)->action_space().is_discrete(), p.cfg.alpha1, p.cfg.alpha});
     if (!o.resume.empty()) {
       p.out = o.resume;
       p.first_run = killed_serve_run(p.out, p.cfg);

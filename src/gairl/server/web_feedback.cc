@@ -180,6 +180,11 @@ void WebFeedbackSource::count_press(double value, size_t events) {
   }
 }
 
+bool WebFeedbackSource::control(const nlohmann::json& record) {
+  std::lock_guard serial(press_mu_);
+  return log_->append_control(record);
+}
+
 void WebFeedbackSource::continue_presses(int64_t next) {
   std::lock_guard serial(press_mu_);
   std::lock_guard lk(mu_);

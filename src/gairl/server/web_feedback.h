@@ -72,6 +72,10 @@ class WebFeedbackSource : public FeedbackSource {
   // cannot be written. `now` is the server steady clock, `wall_now` Unix time (time_received).
   PressResult press(const PressRequest& request, double now, double wall_now);
 
+  // HTTP thread: a control record (a speed change, pause or resume; FeedbackLog::append_control)
+  // into the web log, in order with the presses. False when the log takes none (version 1).
+  bool control(const nlohmann::json& record);
+
   // `gairl serve --resume`: presses continue the killed session's numbering from `next`.
   void continue_presses(int64_t next);
 
