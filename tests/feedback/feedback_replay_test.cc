@@ -90,14 +90,22 @@ TEST_F(ReplayLogTest, ReversedOrDuplicatedLinesAreRefusedNamingTheLine) {
             p.string() +
                 ":4: received at episode 0 step 20, before line 3 (episode 0 step 30): a feedback "
                 "log's events must be in the order they arrived (received step non-decreasing)");
-  ev = replay_test_events(4);
-  const FeedbackEvent repeated = ev[1];
-  ev.insert(ev.begin() + 2, repeated);  // line 4 repeats line 3
+  ev = replay_test_events(3);
+  FeedbackEvent repeated = ev[1];
+  repeated.received_at = ev[2].received_at;
+  ev.push_back(repeated);  // line 5 repeats line 3's press and step
   p = write_log(ev);
   EXPECT_EQ(replay_error_of<IoError>(p, "CartPole-v1"),
             p.string() +
-                ":4: repeats line 3 (press 1 on episode 0 step 19): a duplicated line would be "
+                ":5: repeats line 3 (press 1 on episode 0 step 19): a duplicated line would be "
                 "learnt from twice");
+  ev = replay_test_events(4);
+  const FeedbackEvent twice = ev[1];
+  ev.insert(ev.begin() + 2, twice);  // press 1's record credits step 19 twice
+  p = write_log(ev);
+  EXPECT_EQ(
+      replay_error_of<IoError>(p, "CartPole-v1"),
+      p.string() + ":3: credits press 1 to episode 0 step 19 twice: it would be learnt from twice");
   // One press credited to several steps (deep_tamer) at one received step is not a repeat.
   ev = replay_test_events(2);
   FeedbackEvent split = ev[1];

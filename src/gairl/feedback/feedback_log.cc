@@ -157,6 +157,7 @@ LoadedFeedbackLog load_feedback_log(const fs::path& path) {
     } else {
       const size_t first = out.events.size();
       feedback_line_events(j, where, out.events);
+      out.event_lines.resize(out.events.size(), line_no);
       if (is_control_record(j)) out.controls.push_back(std::move(j));
       try {
         for (size_t k = first; k < out.events.size(); ++k)

@@ -46,6 +46,7 @@ struct LoadedFeedbackLog {
   FeedbackLogHeader header;
   std::vector<FeedbackEvent> events;     // every event of the complete lines, in file order (a
                                          // press record gives one per credited step)
+  std::vector<int> event_lines;          // the line (1-based; the header is 1) of each event
   std::vector<nlohmann::json> controls;  // the control records, in file order (no feedback)
   bool torn_tail = false;                // the last line was incomplete and was left out
   std::string warning;                   // names the file, the line and why; empty if clean

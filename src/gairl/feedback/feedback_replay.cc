@@ -11,13 +11,12 @@ namespace gairl {
 
 namespace {
 
-// Line numbers in messages: the header is line 1, event i is line i + 2 (a torn tail, the only
-// line load_feedback_log leaves out, is the last one).
-int replay_line_of(size_t i) { return static_cast<int>(i) + 2; }
-
 // The writers append events in the order they arrive: received_at never goes back, and one press
 // is credited to a step at most once.
-void check_replay_log_order(const std::vector<FeedbackEvent>& events, const std::string& file) {
+// `lines`: the line of each event in `file` (a press record holds several).
+void check_replay_log_order(const std::vector<FeedbackEvent>& events, const std::vector<int>& lines,
+                            const std::string& file) {
+  auto replay_line_of = [&lines](size_t i) { return lines.at(i); };
   // (press, episode, step), or the whole line for an event without a press → its index
   std::map<std::string, size_t> seen;
   for (size_t i = 0; i < events.size(); ++i) {
@@ -30,6 +29,10 @@ void check_replay_log_order(const std::vector<FeedbackEvent>& events, const std:
           events[i - 1].received_at.episode, events[i - 1].received_at.step));
     const auto [it, fresh] = seen.emplace(
         e.press >= 0 ? fmt::format("{} {} {}", e.press, e.episode, e.step) : to_json(e).dump(), i);
+    if (!fresh && replay_line_of(i) == replay_line_of(it->second))
+      throw IoError(fmt::format(
+          "{}:{}: credits press {} to episode {} step {} twice: it would be learnt from twice",
+          file, replay_line_of(i), e.press, e.episode, e.step));
     if (!fresh)
       throw IoError(fmt::format(
           "{}:{}: repeats line {} (press {} on episode {} step {}): a duplicated line would be "
@@ -52,7 +55,7 @@ FeedbackReplay FeedbackReplay::from_log(const std::filesystem::path& path, const
         "{}: the log was recorded on {} (its header's env), but this run is on {}; replay a log "
         "of the same environment",
         path.string(), log.header.env, env));
-  check_replay_log_order(log.events, path.string());
+  check_replay_log_order(log.events, log.event_lines, path.string());
   FeedbackReplay replay(std::move(log.events));
   replay.warning_ = std::move(log.warning);
   return replay;
