@@ -13,12 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "../pipeline/tiny_run.h"
 #include "gairl/core/error.h"
 #include "gairl/core/rng.h"
 #include "gairl/envs/registry.h"
 #include "gairl/feedback/feedback_replay.h"
 #include "gairl/server/live_session.h"
 #include "gairl/server/part_texts.h"
+#include "gairl/server/serve.h"
 #include "gairl/server/session_result.h"
 #include "gairl/server/web_feedback.h"
 
@@ -218,6 +220,26 @@ TEST(SessionResult, NamesDemonstrationsOptimumAndTheReplayCommand) {
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("agents.gairl.policy"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(SessionLogTest, AFinishedServeRunPrintsItsResultAndTheReplayCommand) {
+  ServeOptions o;
+  o.overrides = testing::tiny_run_settings();
+  o.port = 0;
+  o.fps = 500;
+  o.exit_when_done = true;
+  o.handle_signals = false;
+  o.out = (dir_ / "serve").string();
+  o.on_ready = [](const std::string&, int) {};
+  ::testing::internal::CaptureStdout();
+  serve(o);
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  const fs::path policy = dir_ / "serve" / "run-0" / "policies" / "gairl";
+  EXPECT_TRUE(fs::exists(policy / "policy.json"));
+  EXPECT_NE(out.find("over 3 episodes; demonstrations "), std::string::npos) << out;  // tiny run
+  EXPECT_NE(out.find("; task optimum 500.0"), std::string::npos) << out;
+  EXPECT_NE(out.find("watch it: gairl serve --replay " + policy.string() + "\n"), std::string::npos)
+      << out;
 }
 
 }  // namespace
