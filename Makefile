@@ -30,6 +30,17 @@ TSAN_DIR := build/tsan
 FUZZ_RUNS ?= 4000
 FUZZ_SECONDS ?= 60
 GAIRL := $(BUILD_DIR)/apps/gairl
+# New build trees are configured for Ninja (Debian's ninja-build): it compiles a target's sources
+# while the libraries the target links are still being compiled, where CMake's Makefiles finish
+# each library before the next layer starts and leave one core idle behind a single unity batch
+# (docs/performance.md, "Where CI's time goes"). A tree already configured keeps its generator;
+# CMAKE_GENERATOR=... in the environment picks another for new trees.
+export CMAKE_GENERATOR ?= Ninja
+# `make test` and its steps print "ci-stage NAME SECONDS" (the Unix time) as each step begins;
+# scripts/ci-times.sh turns such a log into the table of docs/performance.md.
+STAGE = @echo "ci-stage $(1) $$(date +%s.%N)"
+CONFIGURE_MAIN = cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD) -DGAIRL_SANITIZE=$(SAN_FLAG) \
+  -DGAIRL_NATIVE=$(NATIVE_FLAG) >/dev/null
 
 .PHONY: all deps configure build run test test-fast test-asan test-web test-fuzz test-tsan \
   fuzz fuzz-build bench format clean
@@ -40,51 +51,69 @@ deps:
 	@scripts/install-deps.sh
 
 configure: deps
-	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD) -DGAIRL_SANITIZE=$(SAN_FLAG) \
-	  -DGAIRL_NATIVE=$(NATIVE_FLAG) >/dev/null
+	@$(CONFIGURE_MAIN)
 
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-run: build
+# Only the command line: no test binary, no benchmark.
+run: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target gairl
 	@scripts/run.sh $(BUILD_DIR) $(ARGS)
 
-# The command line and the unit tests (the benchmarks are built by `make bench`).
-test: configure
+# The command line and the unit tests (the benchmarks are built by `make bench`). CTest starts
+# the tests labelled `learns` first (their COST, tests/CMakeLists.txt) and prints each label's
+# time (one label per layer).
+test:
+	$(call STAGE,deps)
+	@scripts/install-deps.sh
+	$(call STAGE,configure)
+	@$(CONFIGURE_MAIN)
+	$(call STAGE,build)
 	@cmake --build $(BUILD_DIR) -j $(JOBS) --target gairl gairl_all_tests
+	$(call STAGE,ctest)
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+	$(call STAGE,web)
 	@scripts/test-web.sh $(BUILD_DIR)
 	@$(MAKE) --no-print-directory test-asan
 	@$(MAKE) --no-print-directory test-fuzz
 	@$(MAKE) --no-print-directory test-tsan
+	$(call STAGE,end)
 
 # The browser end-to-end test of `gairl serve` alone (Debian's chromium + playwright-core).
 test-web: build
 	@scripts/test-web.sh $(BUILD_DIR)
 
 # The unit tests under AddressSanitizer + UBSan. Tests named *Learns* (long learning-threshold
-# runs, already run above) are skipped here: under ASan they would take most of CI's budget.
+# runs, already run above; CTest labels <layer>-learns) are skipped here: under ASan they would
+# take most of CI's budget.
 # Flags -O1 -g1 (build type "Sanitize" adds none of its own; asserts stay on): full -g doubled
 # the compile time of the Eigen-heavy files (rl/off_policy.cc: 38 s with -O1 -g, 21 s with
 # -O1 -g1), and -g1 keeps the line tables ASan's reports need. It compiles for the same fixed
 # -march as the main build (never -march=native: at -O1 GCC 12 reports the AVX-512 intrinsics'
 # own `__m512 __Y = __Y;` as uninitialised, a false positive inside Eigen's vectorised exp).
 test-asan: deps
+	$(call STAGE,asan-configure)
 	@cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DGAIRL_SANITIZE=ON -DGAIRL_APPS=OFF \
 	  -DGAIRL_BENCH=OFF -DGAIRL_NATIVE=OFF -DCMAKE_CXX_FLAGS="-O1 -g1" >/dev/null
+	$(call STAGE,asan-build)
 	@cmake --build $(ASAN_DIR) -j $(JOBS) --target gairl_all_tests
+	$(call STAGE,asan-ctest)
 	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	  ctest --output-on-failure -j $(JOBS) -E 'Learns'
+	  ctest --output-on-failure -j $(JOBS) -LE learns
 
 # The libFuzzer targets (fuzz/CMakeLists.txt, a project of its own built by Debian's clang 14 with
 # ASan + UBSan; only the library sources they call, in unity batches, -O1 -g1). `make test` runs
 # each on its seed corpus fuzz/corpus/<target>/ for FUZZ_RUNS inputs (seed 1, so the run is the
 # same every time); `make fuzz` for FUZZ_SECONDS each, keeping what it finds in build/fuzz/corpus/.
 fuzz-build: deps
+	$(call STAGE,fuzz-configure)
 	@CC=clang-14 CXX=clang++-14 cmake -S fuzz -B $(FUZZ_DIR) >/dev/null
+	$(call STAGE,fuzz-build)
 	@cmake --build $(FUZZ_DIR) -j $(JOBS)
 
 test-fuzz: fuzz-build
+	$(call STAGE,fuzz-run)
 	@scripts/fuzz.sh $(FUZZ_DIR) runs $(FUZZ_RUNS)
 
 fuzz: fuzz-build
@@ -104,12 +133,16 @@ fuzz: fuzz-build
 TSAN_REUSED := core;nn;envs;rl;imitation;experiment
 TSAN_FROM := build/$(BUILD)
 test-tsan: deps
+	$(call STAGE,tsan-release)
 	@cmake -S . -B $(TSAN_FROM) -DCMAKE_BUILD_TYPE=$(BUILD) -DGAIRL_SANITIZE=OFF >/dev/null
 	@cmake --build $(TSAN_FROM) -j $(JOBS) --target gairl_experiment
+	$(call STAGE,tsan-configure)
 	@cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DGAIRL_APPS=OFF -DGAIRL_BENCH=OFF \
 	  -DCMAKE_CXX_FLAGS="-O1 -g1 -fsanitize=thread -DBOOST_ASIO_DISABLE_FENCED_BLOCK" -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
 	  -DGAIRL_REUSE_DIR=$(abspath $(TSAN_FROM)) -DGAIRL_REUSE_LAYERS="$(TSAN_REUSED)" >/dev/null
+	$(call STAGE,tsan-build)
 	@cmake --build $(TSAN_DIR) -j $(JOBS) --target gairl_server_tests gairl_pipeline_tests
+	$(call STAGE,tsan-run)
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
 	  $(TSAN_DIR)/tests/gairl_server_tests --gtest_filter='-*Learns*'
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \

@@ -5,6 +5,23 @@ include(GoogleTest)
 # `make test` builds these and the command line, not the benchmarks.
 add_custom_target(gairl_all_tests)
 
+# Each test binary's tests are CTest tests labelled with its layer (`apps` for the command line's),
+# so that CTest ends with each label's time. The tests named *Learns* (learning-threshold runs,
+# 10-90 s each in Release) are discovered apart, labelled <layer>-learns (one label: the
+# discovered tests' properties cannot hold a list), with a COST above every other test: `ctest -j`
+# starts them first (its order when it has no timings of an earlier run) instead of ending on one
+# of them; `ctest -LE learns` leaves them out, `ctest -L rl` runs all of rl's.
+function(gairl_discover_tests target label)
+  gtest_discover_tests(${target} TEST_FILTER "-*Learns*"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 900 LABELS ${label})
+  gtest_discover_tests(${target} TEST_FILTER "*Learns*"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 900 LABELS ${label}-learns COST 1000)
+endfunction()
+
 foreach(layer core nn envs rl imitation feedback pipeline experiment server)
   file(GLOB_RECURSE tsrcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cc)
   if(tsrcs)
@@ -22,10 +39,7 @@ foreach(layer core nn envs rl imitation feedback pipeline experiment server)
     if(layer STREQUAL "server")
       target_link_libraries(gairl_server_tests PRIVATE PkgConfig::HTTPLIB)
     endif()
-    gtest_discover_tests(gairl_${layer}_tests
-      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-      DISCOVERY_TIMEOUT 60
-      PROPERTIES TIMEOUT 900)
+    gairl_discover_tests(gairl_${layer}_tests ${layer})
   endif()
 endforeach()
 
@@ -39,8 +53,5 @@ if(GAIRL_APPS)
   endif()
   add_dependencies(gairl_apps_tests gairl)
   add_dependencies(gairl_all_tests gairl_apps_tests)
-  gtest_discover_tests(gairl_apps_tests
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 900)
+  gairl_discover_tests(gairl_apps_tests apps)
 endif()
