@@ -92,6 +92,18 @@ test-web: build
 # -O1 -g1), and -g1 keeps the line tables ASan's reports need. It compiles for the same fixed
 # -march as the main build (never -march=native: at -O1 GCC 12 reports the AVX-512 intrinsics'
 # own `__m512 __Y = __Y;` as uninitialised, a false positive inside Eigen's vectorised exp).
+# Left out here besides the learns tests; each still runs in the Release CTest with the same
+# assertions, and what it executes runs under ASan in the tests named (135 s of the step's 508 s
+# of tests on the idle 2-core machine; docs/performance.md):
+#  - Jobs/GairlTrainerResume.*/1, the six resume scenarios on one thread: their twins on two
+#    threads (/2) run here, the same StageRunner begin/train/finish that write and read the
+#    checkpoints plus the thread pool; the one-thread loop runs in every other pipeline test.
+#  - GairlTrainer.OnlyTheGairlAgentDependsOnAlpha: two whole tiny runs that differ only in alpha,
+#    compared; a whole run on one thread is Golden.* and the other GairlTrainer tests.
+#  - Discriminator.EntropyBonusKeepsLogitsSmaller: 2 x 300 updates of one discriminator on fixed
+#    data, compared; the update has no branch on entropy_coef and runs (default 1e-3) in every
+#    Discriminator and Gail test.
+ASAN_SKIP := ^Jobs/GairlTrainerResume\..*/1$$|^GairlTrainer\.OnlyTheGairlAgentDependsOnAlpha$$|^Discriminator\.EntropyBonusKeepsLogitsSmaller$$
 test-asan: deps
 	$(call STAGE,asan-configure)
 	@cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DGAIRL_SANITIZE=ON -DGAIRL_APPS=OFF \
@@ -100,7 +112,7 @@ test-asan: deps
 	@cmake --build $(ASAN_DIR) -j $(JOBS) --target gairl_all_tests
 	$(call STAGE,asan-ctest)
 	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	  ctest --output-on-failure -j $(JOBS) -LE learns
+	  ctest --output-on-failure -j $(JOBS) -LE learns -E '$(ASAN_SKIP)'
 
 # The libFuzzer targets (fuzz/CMakeLists.txt, a project of its own built by Debian's clang 14 with
 # ASan + UBSan; only the library sources they call, in unity batches, -O1 -g1). `make test` runs

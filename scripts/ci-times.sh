@@ -2,7 +2,8 @@
 # Where a `make test` (or `.ci/run`) log's time went: the wall time of each step, from the
 # "ci-stage NAME SECONDS" lines the Makefile prints as each step begins, then for each CTest run
 # its tests' summed time, its wall time, each label's time (one label per layer; <layer>-learns
-# for the learning-threshold runs) and its longest tests.
+# for the learning-threshold runs) and its longest tests, the browser test's own time and the
+# fuzz runs'.
 #   .ci/run 2>&1 | tee ci.log; scripts/ci-times.sh ci.log [N]     (N longest tests, default 8)
 # A log without ci-stage lines (older commits) still gives the CTest part.
 set -euo pipefail
@@ -36,6 +37,8 @@ awk -v top="$top" '
     for (i = 1; i <= NF; i++) if ($i ~ /^#[0-9]+:$/) { name = $(i + 1) }
     secs[++ntests] = t + 0; names[ntests] = name; sum += t; next
   }
+  /^(PASS|FAILED): browser test, / { sub(/; screenshots in .*/, ""); web = $0; next }
+  /^fuzz: .* inputs in / { fuzz = fuzz "  " $0 "\n"; next }
   in_ctest && /^Label Time Summary:/ { in_labels = 1; next }
   in_ctest && in_labels && /sec\*proc/ { labels[++nlabels] = $0; next }
   in_ctest && /^Total Test time \(real\)/ { real = $(NF - 1); in_labels = 0 }
@@ -51,5 +54,7 @@ awk -v top="$top" '
     }
     flush_ctest()
     printf "%s", report
+    if (web != "") printf "\nthe browser test (its own clock, npm ci excluded):\n  %s\n", web
+    if (fuzz != "") printf "\nthe fuzz runs:\n%s", fuzz
   }
 ' "$log"
