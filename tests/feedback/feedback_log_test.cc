@@ -337,5 +337,22 @@ TEST_F(FeedbackLogTest, DeeplyNestedLinesAreIoErrorsNotCrashes) {
   }
 }
 
+// Found by fuzz/feedback_log_fuzz.cc: a header whose "format" is a number escaped as nlohmann's
+// type_error (the process died) instead of an IoError naming the file.
+TEST_F(FeedbackLogTest, HeaderFormatOfAnotherTypeIsAnIoError) {
+  for (const char* format : {"1", "null", "[\"gairl-feedback-log\"]"}) {
+    const fs::path p = dir_ / "f.jsonl";
+    write_text(p, std::string(R"({"created":"x","env":"CartPole-v1","format":)") + format +
+                      R"(,"meta":{},"run":"r","scale":2,"version":2})" + "\n");
+    try {
+      load_feedback_log(p);
+      ADD_FAILURE() << format << " passed";
+    } catch (const IoError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(p.string() + ":1: not a gairl feedback log", 0), 0u)
+          << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace gairl

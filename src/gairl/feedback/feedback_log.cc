@@ -32,7 +32,8 @@ nlohmann::json to_json(const FeedbackLogHeader& h) {
 }
 
 FeedbackLogHeader feedback_log_header_from_json(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object() || j.value("format", "") != kFeedbackLogFormat)
+  // (value("format", "") would throw nlohmann's type_error for a "format" that is no string.)
+  if (!j.is_object() || !j.contains("format") || j["format"] != kFeedbackLogFormat)
     throw IoError(
         fmt::format("{}: not a gairl feedback log (the first line must be a header "
                     "with \"format\": \"{}\")",
