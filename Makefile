@@ -90,7 +90,8 @@ test-fuzz: fuzz-build
 fuzz: fuzz-build
 	@scripts/fuzz.sh $(FUZZ_DIR) seconds $(FUZZ_SECONDS)
 
-# The server tests (HTTP threads, SSE watchers, the run thread, the feedback log) and the pipeline's
+# The server tests (HTTP threads, SSE watchers, the run thread, the feedback log; the session-paced
+# learner/display/press hand-over, LiveDisplayHandOver.* and ServeSession.*) and the pipeline's
 # agent threads (`gairl run --jobs`: the GairlJobs tests, tiny runs on 2 and 3 threads) under
 # ThreadSanitizer. Only the layers whose objects those threads share (feedback, pipeline, server)
 # and the tests are compiled, with -fsanitize=thread -O1 -g1; the other layers' libraries are linked from

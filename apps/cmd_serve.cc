@@ -27,6 +27,18 @@ const CommandRegistrar kServe(25, [](CLI::App& root) {
   cmd->add_option("--fps", o->fps,
                   "frames per second of the shown steps (default 15, HIPPO Gym's; the page's "
                   "slider goes 1–60; up to 1000 for tests)");
+  cmd->add_option("--pace", o->pace,
+                  "session (default): the learner trains at compute speed, its budget spread "
+                  "over --minutes, and the page shows its current policy acting in a copy of the "
+                  "task; display: the page shows the learner's own steps and training goes at "
+                  "the frame rate (lockstep, HIPPO Gym's way; what --resume continues)");
+  cmd->add_option("--minutes", o->minutes,
+                  "--pace session: the session's length in minutes (default 10; 0.01–600); "
+                  "longer only where compute cannot keep up");
+  cmd->add_option("--part1-share", o->part1_share,
+                  "--pace session: Part 1's share of the session (default 0.4, 4 of 10 minutes: "
+                  "room for ~480 presses at 2/s on the imitating policy before Part 2's new "
+                  "agent; 0.05–0.95)");
   cmd->add_option("--out", o->out,
                   "serve folder; runs go to OUT/run-0, OUT/run-1 after a reset (default "
                   "runs/{env}__serve__{seed}__{time})");

@@ -132,7 +132,8 @@ TEST_F(HttpHardeningTest, NumbersOutOfRangeDuplicateKeysAndNulAre400) {
     ASSERT_TRUE(r) << b;
     EXPECT_EQ(r->status, 400) << b << " → " << r->body;
   }
-  EXPECT_NE(post("/api/feedback", bad[4])->body.find("duplicate key \\\"value\\\""), std::string::npos);
+  EXPECT_NE(post("/api/feedback", bad[4])->body.find("duplicate key \\\"value\\\""),
+            std::string::npos);
   EXPECT_NE(post("/api/feedback", bad[5])->body.find("NUL"), std::string::npos);
   EXPECT_EQ(post("/api/control", R"({"action":"speed","fps":1e400})")->status, 400);
   EXPECT_EQ(post("/api/control", R"({"action":"pause","action":"resume"})")->status, 400);

@@ -42,6 +42,7 @@ ServeOptions serve_test_options() {
   o.overrides = testing::tiny_run_settings();
   o.port = 0;
   o.fps = 500;
+  o.pace = "display";  // lockstep: the run's own steps shown (what --resume computes again)
   o.credit = "shown";
   o.exit_when_done = true;
   o.handle_signals = false;

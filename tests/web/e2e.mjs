@@ -80,7 +80,7 @@ try {
   // ---------- training: frames, keys, the durable log ----------
   const serveDir = path.join(out, 'serve');
   // Relative (gairl serve runs in the repository root), so no machine's path shows in the page.
-  const { child, url } = await serve(['--fps', '60', '--out', path.relative(root, serveDir),
+  const { child, url } = await serve(['--pace', 'display', '--fps', '60', '--out', path.relative(root, serveDir),
     '--set', 'gail.total_steps=2000', '--set', 'part2.total_steps=2000', '--set', 'eval.final_episodes=5',
     '--set', 'eval.curve_freq=1000000', '--set', 'gail.g_steps=1', '--set', 'gail.trpo.timesteps_per_batch=256'],
   'train');

@@ -19,6 +19,7 @@ enum class Stream : uint64_t {
   kCGailAgent = 11,     // the DQND/TD3D agent (c_gail only)
   kHAgent = 12,         // the DQNH/TD3H agent (H only)
   kWatchActions = 13,   // `gairl serve --watch`: the random actions it shows (its --seed)
+  kLiveDisplay = 14,    // `gairl serve --pace session`: the display's own episodes' resets
 };
 
 // The seed of `stream` under `seed`: SplitMix64 of seed + (stream + 1) golden-ratio increments,

@@ -32,6 +32,12 @@ struct ShownStep {
   StepId id() const { return {episode, step}; }
 };
 
+// A step the source showed itself, not one of the run's: the (s, a) an event naming it labels.
+struct ShownPair {
+  Vec obs;     // observation the action was chosen in
+  Vec action;  // the action, flat-encoded (Space::encode)
+};
+
 class FeedbackSource {
  public:
   virtual ~FeedbackSource() = default;
@@ -40,6 +46,10 @@ class FeedbackSource {
   // The run has moved on to Part 2 (Algorithm 1). Sources with a budget per part (the simulated
   // trainer's part1_budget) lift Part 1's limit; others ignore it.
   virtual void start_part2() {}
+  // The (s, a) of step `id` when the source showed that step itself (the live page's display of
+  // the current policy in its own environment, `gairl serve --pace session`); nullopt for a step
+  // it did not show (the run's own steps are resolved by the run).
+  virtual std::optional<ShownPair> shown_pair(StepId /*id*/) const { return std::nullopt; }
   // A checkpoint of the source's whole state (JSON), for an agent that resumes mid-training.
   // Sources that cannot be resumed (a person) say so: checkpointable() false, and save_state /
   // load_state throw InvalidState.

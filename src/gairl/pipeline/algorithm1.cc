@@ -2,6 +2,7 @@
 // paper's pseudocode is quoted in the comments that start with "Line".
 #include "gairl/pipeline/algorithm1.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "gairl/core/streams.h"
@@ -24,6 +25,7 @@ void update_h(Algorithm1& a, LabelledPairs& buffer, const char* phase) {
   // RMSprop with loss L_hrn" (the paper's L_hrn, the mean squared error of H against R_h).
   const HumanRewardTrainStats st = a.h.train(buffer);
   a.channel.count_h_updates(st.updates);
+  if (a.o.on_h) a.o.on_h(a.h);
   if (a.o.on_metrics)
     a.o.on_metrics(LiveMetrics{phase, st.loss, a.channel.counts().h_updates, {}, {}});
 }
@@ -50,6 +52,13 @@ Part1Result gairl_part1(Algorithm1& a, const std::function<void(const GailRound&
                            step_reward(part1_reward, s.obs, action_space.encode(s.action),
                                        s.result.obs, s.result.reward)});
   });
+  // The live display's copy of π_i (the generator's mode), before the first round and after each.
+  auto hand_policy = [&] {
+    if (a.o.on_policy)
+      a.o.on_policy(
+          LivePolicy{"part1", stochastic_act(gail.generator().policy()), gail.total_steps()});
+  };
+  hand_policy();
   Part1Result r;
   // Lines 3–4: "i = 0; repeat" (within Part 1's budget of gail.total_steps env steps).
   while (gail.total_steps() < a.c.gail.total_steps) {
@@ -65,6 +74,7 @@ Part1Result gairl_part1(Algorithm1& a, const std::function<void(const GailRound&
                                  a.channel.counts().h_updates,
                                  round.accuracy.expert,
                                  round.accuracy.generator});
+    hand_policy();
     if (on_round) on_round(round);
     // Line 13: "until meet discriminator requirements": D's expert and generator accuracies both
     // reach gail.stop_expert_accuracy and gail.stop_generator_accuracy (0.99).
@@ -128,6 +138,9 @@ Part2Result gairl_part2(Algorithm1& a, const RewardModel& d_frozen, const Part2S
   p.from = s.from;
   p.stop = s.stop;
   p.live = &a.o.on_step;
+  p.eval = &a.o.on_eval;
+  p.policy = &a.o.on_policy;
+  p.policy_every = std::max<int64_t>(1, a.o.policy_every);
   p.episode_offset = episode_offset;
   if (a.c.feedback.part2) p.observers.push_back(&feedback);  // lines 16–20 (feedback.part2)
   // Lines 15–16 and 21–23: "while policy improves" (here: for part2.total_steps env steps),

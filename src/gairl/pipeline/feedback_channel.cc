@@ -79,12 +79,15 @@ bool FeedbackChannel::store_feedback(LabelledPairs& buffer) {
     }
     last_press_ = e.press;
     auto it = history_.find(e.step_id());
-    if (it == history_.end()) {
+    if (it != history_.end()) {
+      buffer.add(it->second.obs, it->second.action, e.value, e.weight);
+      ++counts_.labels;
+    } else if (const std::optional<ShownPair> p = source_.shown_pair(e.step_id())) {
+      buffer.add(p->obs, p->action, e.value, e.weight);  // a step the source showed itself
+      ++counts_.labels;
+    } else {
       ++counts_.unresolved;
-      continue;
     }
-    buffer.add(it->second.obs, it->second.action, e.value, e.weight);
-    ++counts_.labels;
   }
   pending_.clear();
   return true;

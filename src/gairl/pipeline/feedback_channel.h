@@ -2,8 +2,9 @@
 // Algorithm 1. Every step goes to the feedback source (simulated trainer, replayed log or a
 // person) as it would be shown on a display at `fps`; arriving feedback is kept, and when a batch
 // is due (every `train_every` steps) store_feedback appends it to the feedback log (one durable
-// write per batch) and stores it as labelled pairs, resolved to the (s, a) each event names, in
-// the part's buffer (B1 in Part 1, B2 in Part 2). H's update on that buffer is the caller's
+// write per batch) and stores it as labelled pairs, resolved to the (s, a) each event names (a
+// step of the agent's, or one the source showed itself: FeedbackSource::shown_pair), in the
+// part's buffer (B1 in Part 1, B2 in Part 2). H's update on that buffer is the caller's
 // (algorithm1.cc: update_h).
 #pragma once
 

@@ -161,8 +161,10 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
   Curve& gairl_curve = run.curve("gairl");
   Curve& gail_curve = run.curve("gail");
   GeneratorCurve points(gail, *eval_env, c.eval, run);
-  const Part1Result part1 =
-      gairl_part1(alg, [&](const GailRound&) { points.add(gairl_curve, &gail_curve, "part1"); });
+  const Part1Result part1 = gairl_part1(alg, [&](const GailRound&) {
+    const std::optional<EvalResult> e = points.add(gairl_curve, &gail_curve, "part1");
+    if (e && o.on_eval) o.on_eval(LiveEval{"part1", e->mean, e->episodes, gail.total_steps()});
+  });
   run.say(
       fmt::format("part 1: {} env steps, {} by D's accuracies {} in {:.1f} s; {} feedback events",
                   part1.env_steps, part1.converged ? "stopped" : "budget spent (not stopped)",

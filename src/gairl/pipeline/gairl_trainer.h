@@ -35,6 +35,7 @@
 #include "gairl/imitation/bc.h"
 #include "gairl/imitation/gail.h"
 #include "gairl/rl/dqn.h"
+#include "gairl/rl/evaluate.h"
 #include "gairl/rl/off_policy.h"
 #include "gairl/rl/td3.h"
 
@@ -173,6 +174,23 @@ struct LiveMetrics {
   std::optional<double> d_generator;  // D's accuracy on the generator's pairs
 };
 
+// A learning-curve evaluation of the feedback-trained agent (its greedy policy), for the page.
+struct LiveEval {
+  const char* phase;  // "part1" or "part2"
+  double mean_return;
+  int episodes;
+  int64_t env_steps;  // the part's env steps
+};
+
+// The policy the feedback-trained agent acts by now (Part 1: the generator's mode; Part 2: the
+// GAIRL agent's greedy policy), a copy of its own that another thread may act with: the live
+// page's session-paced display shows it.
+struct LivePolicy {
+  const char* phase;  // "part1" or "part2"
+  ActFn act;
+  int64_t env_steps;  // the part's env steps when it was taken
+};
+
 struct GairlRunOptions {
   std::filesystem::path out_dir;  // run folder; created; must not hold a feedback log already
   bool progress = false;          // a progress line per stage on stderr
@@ -185,6 +203,14 @@ struct GairlRunOptions {
   // Called with H's loss after each update from feedback and with D's accuracies after each
   // Part 1 round (the live page's metrics). Runs on the training thread.
   std::function<void(const LiveMetrics&)> on_metrics;
+  // Called with each learning-curve evaluation of the feedback-trained agent (training thread).
+  std::function<void(const LiveEval&)> on_eval;
+  // Called with a copy of the agent's current policy: at Part 1's start and after each GAIL round
+  // (TRPO update), at Part 2's first step and every policy_every of its steps. Training thread.
+  std::function<void(const LivePolicy&)> on_policy;
+  int64_t policy_every = 500;
+  // Called with H right after it learnt from feedback (training thread; H may be copied).
+  std::function<void(const HumanRewardNet&)> on_h;
   // When true (the live server) only Part 1 and the GAIRL agent train: the baselines are skipped.
   bool gairl_only = false;
   // Continue the run in out_dir (killed, or stopped by stop_after): Part 1 is computed again —

@@ -66,9 +66,15 @@ class Part2CurveObserver : public LoopObserver {
       (*p_.live)(LiveStep{"part2", p_.episode_offset + static_cast<int>(e.episode), e.episode_step,
                           loop.env(), e.env_reward, e.terminated, e.truncated, p_.config.alpha,
                           step_reward(p_.reward, e.obs, e.action_flat, e.next_obs, e.env_reward)});
+    if (p_.policy && *p_.policy && (e.env_steps == 1 || e.env_steps % p_.policy_every == 0)) {
+      auto pi = std::make_shared<Policy>(loop.agent().policy());
+      (*p_.policy)(LivePolicy{"part2", [pi](const Vec& o) { return pi->act(o); }, e.env_steps});
+    }
   }
   void on_eval(OffPolicyLoop&, const EvalEvent& e) override {
     p_.curve.add(p_.offset + e.env_steps, e.result);
+    if (p_.eval && *p_.eval)
+      (*p_.eval)(LiveEval{"part2", e.result.mean, e.result.episodes, e.env_steps});
     if (p_.log)
       p_.log(fmt::format("  {:<6} step {:>7}  return {:7.1f} ± {:5.1f}", p_.name, e.env_steps,
                          e.result.mean, e.result.std));

@@ -56,6 +56,11 @@ struct Part2Context {
   // The live page's hook (the GAIRL agent), with the episodes numbered from `episode_offset`.
   const std::function<void(const LiveStep&)>* live = nullptr;
   int episode_offset = 0;
+  // The live page's other hooks (the GAIRL agent): its curve evaluations, and a copy of its
+  // greedy policy at its first step and every `policy_every` steps.
+  const std::function<void(const LiveEval&)>* eval = nullptr;
+  const std::function<void(const LivePolicy&)>* policy = nullptr;
+  int64_t policy_every = 500;
 };
 
 struct Part2Result {

@@ -23,7 +23,8 @@ nlohmann::json stage_params_json(const Vec& v) {
 }
 }  // namespace
 
-void GeneratorCurve::add(Curve& a, Curve* b, const char* name) {
+std::optional<EvalResult> GeneratorCurve::add(Curve& a, Curve* b, const char* name) {
+  std::optional<EvalResult> last;
   while (gail_.total_steps() >= next_) {
     const EvalResult r = evaluate(eval_env_, stochastic_act(gail_.generator().policy()),
                                   eval_.curve_episodes, static_cast<uint64_t>(eval_.seed));
@@ -32,7 +33,9 @@ void GeneratorCurve::add(Curve& a, Curve* b, const char* name) {
     run_.say(fmt::format("  {:<6} step {:>7}  return {:7.1f} ± {:5.1f}", name, gail_.total_steps(),
                          r.mean, r.std));
     next_ += eval_.curve_freq;
+    last = r;
   }
+  return last;
 }
 
 nlohmann::json BcAgent::train(StageRunner& run, const AgentCheckpoints&,

@@ -33,8 +33,9 @@ class GeneratorCurve {
  public:
   GeneratorCurve(Gail& gail, Env& eval_env, const PipelineEvalConfig& eval, const StageRunner& run)
       : gail_(gail), eval_env_(eval_env), eval_(eval), run_(run), next_(eval.curve_freq) {}
-  // The points due at the generator's step count, to `a` and (when given) `b`.
-  void add(Curve& a, Curve* b, const char* name);
+  // The points due at the generator's step count, to `a` and (when given) `b`; the last one
+  // added (none: nothing was due).
+  std::optional<EvalResult> add(Curve& a, Curve* b, const char* name);
   int64_t next() const { return next_; }  // the step of the next point
   void set_next(int64_t step) { next_ = step; }
   Env& eval_env() const { return eval_env_; }

@@ -133,7 +133,7 @@ class BeastServer : public HttpTransport {
 
   const HttpServerConfig& cfg;
   HttpApi& api;
-  HttpConnectionLimits limits;  // at accept
+  HttpConnectionLimits limits;        // at accept
   std::atomic<bool> stopping{false};  // connections close; no keep-alive, no more stream writes
 
  private:

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <optional>
@@ -33,6 +34,9 @@ double wall_clock() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+// The part a phase of the run belongs to ("part2": 2; Part 1 otherwise).
+int live_part_of(const std::string& phase) { return phase == "part2" ? 2 : 1; }
+
 // Rejects keys other than `allowed`, naming the first unknown one.
 void only_keys(const nlohmann::json& body, const std::set<std::string>& allowed,
                const std::string& what) {
@@ -50,6 +54,7 @@ LiveSession::LiveSession(LiveSessionConfig config)
     : config_(std::move(config)), epoch_(Clock::now()), fps_(config_.fps) {
   if (!(config_.fps >= 1 && config_.fps <= 1000))
     throw ConfigError(fmt::format("--fps must be in [1, 1000] (got {})", config_.fps));
+  check_session_settings(config_.pace, config_.plan);
   if (config_.mode != "train" && config_.mode != "replay" && config_.mode != "watch")
     throw ConfigError("live session mode must be train, replay or watch (got " + config_.mode +
                       ")");
@@ -123,8 +128,13 @@ void LiveSession::begin_run(std::shared_ptr<WebFeedbackSource> source, std::stri
     ep_gairl_return_ = 0;
     ep_length_ = 0;
     result_ = nullptr;
-    hrn_loss_ = accuracy_ = gairl_reward_ = nullptr;
+    hrn_loss_ = accuracy_ = gairl_reward_ = eval_ = h_agree_ = progress_ = nullptr;
     h_updates_ = 0;
+    part_ = 0;
+    clock_ = SessionClock(config_.plan);
+    if (paused_) clock_.pause(now());
+    last_progress_ = -1e9;
+    display_closed_ = false;
     s = status_locked();
   }
   publish("run", s);
@@ -158,23 +168,84 @@ void LiveSession::metrics(const LiveMetrics& m) {
     std::lock_guard lk(mu_);
     if (m.hrn_loss && std::isfinite(*m.hrn_loss)) hrn_loss_ = *m.hrn_loss;
     h_updates_ = m.h_updates;
+    // D learns in Part 1 only: in Part 2 its accuracies stay Part 1's last, labelled so.
     if (m.d_expert && m.d_generator)
-      accuracy_ = {{"expert", *m.d_expert}, {"generator", *m.d_generator}};
+      accuracy_ = {{"expert", *m.d_expert}, {"generator", *m.d_generator}, {"part", 1}};
     j = metrics_locked();
   }
   j["phase"] = m.phase;
+  j["part"] = live_part_of(m.phase);
   j["t"] = now();
   publish("metrics", j);
 }
 
 nlohmann::json LiveSession::metrics_locked() const {
-  return {{"hrn_loss", hrn_loss_},
-          {"h_updates", h_updates_},
-          {"accuracy", accuracy_},
-          {"gairl_reward", gairl_reward_}};
+  return {{"hrn_loss", hrn_loss_},         {"h_updates", h_updates_}, {"accuracy", accuracy_},
+          {"gairl_reward", gairl_reward_}, {"eval", eval_},           {"h_agree", h_agree_}};
 }
 
-void LiveSession::show(const LiveStep& s) {
+void LiveSession::eval(const LiveEval& e) {
+  nlohmann::json j;
+  {
+    std::lock_guard lk(mu_);
+    eval_ = {{"part", live_part_of(e.phase)},
+             {"return", e.mean_return},
+             {"episodes", e.episodes},
+             {"env_steps", e.env_steps}};
+    j = metrics_locked();
+  }
+  j["phase"] = e.phase;
+  j["part"] = live_part_of(e.phase);
+  j["t"] = now();
+  publish("metrics", j);
+}
+
+void LiveSession::set_h_agree(double share, int presses) {
+  std::lock_guard lk(mu_);
+  h_agree_ = {{"share", share}, {"presses", presses}};
+}
+
+std::optional<nlohmann::json> LiveSession::progress_locked(bool force) {
+  const double t = now();
+  if (!force && t - last_progress_ < 0.5) return std::nullopt;
+  last_progress_ = t;
+  progress_ = clock_.progress(t, paused_);
+  return progress_;
+}
+
+void LiveSession::learner_step(int part) {
+  std::optional<nlohmann::json> progress;
+  bool new_part = false;
+  {
+    std::unique_lock lk(mu_);
+    if (stop_ || reset_) throw SessionInterrupted(stop_);
+    new_part = part != part_;
+    part_ = part;
+    double ahead = clock_.step(part, now());
+    // Ahead of the schedule: wait (woken by the controls); paused: the clock stands still.
+    while (paused_ || ahead > 0) {
+      if (paused_)
+        cv_.wait(lk);
+      else
+        cv_.wait_for(lk, std::chrono::duration<double>(std::min(ahead, 0.25)));
+      if (stop_ || reset_) throw SessionInterrupted(stop_);
+      ahead = clock_.ahead(now());
+    }
+    progress = progress_locked(new_part);
+  }
+  if (new_part) publish("part", {{"part", part}});
+  if (progress) publish("progress", *progress);
+}
+
+void LiveSession::close_display() {
+  {
+    std::lock_guard lk(mu_);
+    display_closed_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool LiveSession::show(const LiveStep& s, const DisplayFrame* display) {
   std::shared_ptr<WebFeedbackSource> source;
   int64_t id = 0;
   double t = 0;
@@ -182,6 +253,7 @@ void LiveSession::show(const LiveStep& s) {
     std::unique_lock lk(mu_);
     for (;;) {
       if (stop_ || reset_) throw SessionInterrupted(stop_);
+      if (display && display_closed_) return false;
       if (paused_) {
         cv_.wait(lk);
         continue;
@@ -214,6 +286,7 @@ void LiveSession::show(const LiveStep& s) {
     ep_return_ += s.reward;
     ++ep_length_;
   }
+  if (source && display) source->remember(StepId{s.episode, s.step}, display->pair);
   if (source) source->shown(id, StepId{s.episode, s.step}, t);
   nlohmann::json frame = {{"id", id},
                           {"episode", s.episode},
@@ -225,7 +298,12 @@ void LiveSession::show(const LiveStep& s) {
                           {"terminated", s.terminated},
                           {"truncated", s.truncated},
                           {"t", t},
-                          {"scene", s.env.scene().to_json()}};
+                          {"scene", s.env.scene().to_json()},
+                          {"part", display ? display->part : live_part_of(s.phase)}};
+  if (display) {
+    frame["h"] = finite_or_null(display->h);
+    frame["policy"] = display->policy;
+  }
   std::lock_guard lk(mu_);
   frame["return"] = ep_return_;
   // Null until a GAIRL reward was shown (always in replay and watch sessions).
@@ -247,6 +325,7 @@ void LiveSession::show(const LiveStep& s) {
     publish("episode", episode);  // under mu_ too: a new watcher's snapshot has it or will get it
   }
   notify_watchers();
+  return true;
 }
 
 nlohmann::json LiveSession::feedback(const nlohmann::json& body) {
@@ -286,8 +365,13 @@ nlohmann::json LiveSession::feedback(const nlohmann::json& body) {
   for (const StepWeight& w : p.weights)
     steps.push_back({{"episode", w.id.episode}, {"step", w.id.step}, {"weight", w.weight}});
   const WebFeedbackStats st = source->stats();
-  nlohmann::json counts = {{"presses", st.presses}, {"goal", st.goal}, {"good", st.good},
-                           {"bad", st.bad},         {"fail", st.fail}, {"events", st.events}};
+  nlohmann::json counts = {{"presses", st.presses},
+                           {"goal", st.goal},
+                           {"good", st.good},
+                           {"bad", st.bad},
+                           {"fail", st.fail},
+                           {"events", st.events},
+                           {"credited_steps", st.events}};
   publish("feedback", {{"press", p.press}, {"value", r.value}, {"counts", counts}});
   return {{"ok", true},
           {"press", p.press},
@@ -321,16 +405,26 @@ nlohmann::json LiveSession::control(const nlohmann::json& body) {
         "{}: unknown action '{}' (expected pause, resume, reset or speed)", what, action));
   }
   nlohmann::json s;
+  std::optional<nlohmann::json> progress;
   {
     std::lock_guard lk(mu_);
-    if (action == "pause") paused_ = true;
-    if (action == "resume") paused_ = false;
+    if (action == "pause") {
+      paused_ = true;
+      clock_.pause(now());
+    }
+    if (action == "resume") {
+      paused_ = false;
+      clock_.resume(now());
+    }
     if (action == "reset") reset_ = true;
     if (action == "speed") fps_ = fps;
+    if (config_.pace == "session" && status_ == "training" && part_ > 0)
+      progress = progress_locked(true);
     s = status_locked();
   }
   cv_.notify_all();
   publish("status", s);
+  if (progress) publish("progress", *progress);
   return {{"ok", true}, {"action", action}, {"state", s}};
 }
 
@@ -348,7 +442,13 @@ nlohmann::json LiveSession::status_locked() const {
                       {"episode", episode_},
                       {"step", step_},
                       {"watchers", watchers.load()},
-                      {"episodes_done", episodes_.size()}};
+                      {"episodes_done", episodes_.size()},
+                      {"pace", config_.pace}};
+  if (config_.pace == "session") {
+    j["minutes"] = config_.plan.minutes;
+    j["part1_share"] = config_.plan.part1_share;
+    if (!progress_.is_null()) j["progress"] = progress_;
+  }
   if (config_.mode == "train") {
     const int n = feedback_scale(config_.env);
     j["keys"] = {{"goal", n}, {"good", 1}, {"bad", -1}, {"fail", -n}};
@@ -357,10 +457,15 @@ nlohmann::json LiveSession::status_locked() const {
   }
   if (source_) {
     const WebFeedbackStats st = source_->stats();
-    j["feedback"] = {{"presses", st.presses},     {"goal", st.goal},
-                     {"good", st.good},           {"bad", st.bad},
-                     {"fail", st.fail},           {"events", st.events},
-                     {"delivered", st.delivered}, {"simulated", st.simulated}};
+    j["feedback"] = {{"presses", st.presses},
+                     {"goal", st.goal},
+                     {"good", st.good},
+                     {"bad", st.bad},
+                     {"fail", st.fail},
+                     {"events", st.events},
+                     {"credited_steps", st.events},
+                     {"delivered", st.delivered},
+                     {"simulated", st.simulated}};
   } else {
     j["feedback"] = nullptr;
   }

@@ -14,10 +14,12 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "gairl/pipeline/gairl_trainer.h"
+#include "gairl/server/session_clock.h"
 #include "gairl/server/web_feedback.h"
 
 namespace gairl {
@@ -44,6 +46,20 @@ struct LiveSessionConfig {
   double max_fps = 60;          // upper bound of `speed` requests from the page
   size_t ring = 512;            // SSE messages kept for watchers that fall behind
   size_t max_episodes = 10000;  // episode records kept for the learning curve
+  // "display": the run's own steps are shown, training paced to the frame rate (lockstep);
+  // "session": the learner runs on `plan`'s schedule (learner_step) and a display of its
+  // current policy is shown (show with a DisplayFrame).
+  std::string pace = "display";
+  SessionPlan plan;  // session pace: minutes, Part 1's share, the parts' budgets
+};
+
+// What a session-paced display adds to its frame: the shown (s, a) (presses credited to the step
+// are resolved to it), H's prediction for it and the part whose policy acts.
+struct DisplayFrame {
+  ShownPair pair;
+  double h = 0;
+  int part = 1;
+  int64_t policy = 0;  // the version of the policy acting (LiveDisplay::policy_version)
 };
 
 class LiveSession {
@@ -56,8 +72,21 @@ class LiveSession {
   // The run ended: status "finished" (with the run's summary), "stopped" or "error" (message).
   void end_run(const std::string& status, const nlohmann::json& detail = {});
   // Paces and publishes one step: waits while paused and until the frame is due, then sends its
-  // frame. Throws SessionInterrupted when a reset or stop was requested.
-  void show(const LiveStep& step);
+  // frame. Throws SessionInterrupted when a reset or stop was requested. `display`: a step of the
+  // session-paced display (its pair is remembered by the run's source for the presses on it).
+  // Returns false (nothing shown) for a display step once close_display() was called.
+  bool show(const LiveStep& step, const DisplayFrame* display = nullptr);
+  // Session pace: the display ends (the learner is done); its show() calls return false.
+  void close_display();
+  // Session pace, the learner's thread: one learner step of `part` (1 or 2). Waits while paused
+  // and while the learner is ahead of the session's schedule; publishes `progress` at most twice
+  // a second. Throws SessionInterrupted when a reset or stop was requested.
+  void learner_step(int part);
+  // Session pace: the share of the person's recent presses whose sign H now agrees with, sent
+  // with the next metrics.
+  void set_h_agree(double share, int presses);
+  // The learner's latest learning-curve evaluation: kept, sent as "metrics" with "eval".
+  void eval(const LiveEval& e);
   // A progress line of the run (shown in the page's log).
   void log(const std::string& line);
   // The learners' news (H's loss, D's accuracies): kept for the snapshot, sent as "metrics".
@@ -95,6 +124,8 @@ class LiveSession {
   using Clock = std::chrono::steady_clock;
   nlohmann::json status_locked() const;   // mu_ held
   nlohmann::json metrics_locked() const;  // mu_ held
+  // mu_ held: the `progress` message, when the last one is half a second old (or `force`).
+  std::optional<nlohmann::json> progress_locked(bool force);
   void publish(const std::string& event, const nlohmann::json& data);
   void notify_watchers();  // hub_cv_ and the message hook; hub_mu_ not held
 
@@ -120,6 +151,12 @@ class LiveSession {
   // metrics (null until the learners report them)
   nlohmann::json hrn_loss_, accuracy_, gairl_reward_;
   int64_t h_updates_ = 0;
+  nlohmann::json eval_, h_agree_;  // null until reported
+  int part_ = 0;                   // the part the learner is in (0: not started)
+  SessionClock clock_;             // session pace
+  double last_progress_ = -1e9;
+  bool display_closed_ = false;
+  nlohmann::json progress_;  // the last progress message (null: display pace or none yet)
   nlohmann::json episodes_ = nlohmann::json::array();  // {"episode","phase","return","length"}
   std::deque<std::string> log_lines_;
   std::string last_frame_;  // the last frame message, for new watchers

@@ -30,6 +30,7 @@
 #include "gairl/rl/policy.h"
 #include "gairl/rl/run_output.h"
 #include "gairl/server/http_server.h"
+#include "gairl/server/live_display.h"
 #include "gairl/server/live_session.h"
 
 namespace gairl {
@@ -136,6 +137,14 @@ int killed_serve_run(const fs::path& out, const GairlRunConfig& cfg) {
   if (fs::exists(dir / "summary.json"))
     throw ConfigError(what + ": " + dir.string() +
                       " finished already (summary.json); nothing to resume");
+  // A session-paced run's presses name the display's steps, whose (s, a) are in no log: the run
+  // cannot be computed again with them.
+  const nlohmann::json& meta = load_feedback_log(dir / "feedback-web.jsonl").header.meta;
+  if (meta.value("pace", std::string("display")) == "session")
+    throw ConfigError(what + ": " + dir.string() +
+                      " was a --pace session run, which cannot be computed again (its presses "
+                      "were on the display's own steps, which are not recorded); only --pace "
+                      "display sessions resume");
   check_resumed_settings(dir, cfg, what);
   return last;
 }
@@ -143,18 +152,16 @@ int killed_serve_run(const fs::path& out, const GairlRunConfig& cfg) {
 // The page's source for run folder `dir`: a new web log, or (again: --resume) the killed run's,
 // reopened to be appended to, with its earlier presses' numbering continued.
 std::shared_ptr<WebFeedbackSource> web_source(const ServeOptions& o, const GairlRunConfig& cfg,
-                                              const fs::path& dir, bool again,
+                                              const std::string& pace, const fs::path& dir,
+                                              bool again,
                                               const std::vector<FeedbackEvent>& recorded) {
   const CreditConfig credit{credit_mode_from_string(o.credit)};
   FeedbackLogHeader header;
   header.run = dir.filename().string();  // run_gairl's run id
   header.env = cfg.env;
   header.scale = feedback_scale(cfg.env);
-  header.meta = {{"source", "web"},
-                 {"credit", to_string(credit.mode)},
-                 {"fps", o.fps},
-                 {"seed", cfg.seed},
-                 {"simulated", o.simulated}};
+  header.meta = {{"source", "web"},  {"credit", to_string(credit.mode)}, {"fps", o.fps},
+                 {"seed", cfg.seed}, {"simulated", o.simulated},         {"pace", pace}};
   const fs::path log = dir / "feedback-web.jsonl";
   auto source = std::make_shared<WebFeedbackSource>(
       header.run, cfg.env, credit,
@@ -171,7 +178,7 @@ std::shared_ptr<WebFeedbackSource> web_source(const ServeOptions& o, const Gairl
 // Training runs, one per reset, until the session stops or (exit_when_done) a run ends; the
 // first is run-`first`, computed again from its recorded feedback when `resume`.
 void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::path& out,
-                    LiveSession& session, int first, bool resume) {
+                    LiveSession& session, const std::string& pace, int first, bool resume) {
   for (int r = first;; ++r) {
     const fs::path dir = out / fmt::format("run-{}", r);
     const bool again = resume && r == first;
@@ -179,7 +186,7 @@ void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::
       throw ConfigError("--out " + out.string() + ": " + dir.string() + " already holds a run");
     std::vector<FeedbackEvent> recorded;
     if (again) recorded = recorded_session_feedback(dir, cfg.env);
-    auto source = web_source(o, cfg, dir, again, recorded);
+    auto source = web_source(o, cfg, pace, dir, again, recorded);
     std::unique_ptr<CatchUpFeedback> catch_up;
     if (!recorded.empty()) {
       const StepId last = recorded.back().received_at;
@@ -212,8 +219,18 @@ void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::
       session.show(s);
     };
     opt.on_metrics = [&session](const LiveMetrics& m) { session.metrics(m); };
+    opt.on_eval = [&session](const LiveEval& e) { session.eval(e); };
+    // --pace session: the learner runs on the session's schedule, a display thread shows its
+    // current policy (the hooks above for the run's own steps are replaced).
+    std::unique_ptr<LiveDisplay> display;
+    if (pace == "session") {
+      display = std::make_unique<LiveDisplay>(session, cfg);
+      display->attach(opt, *source);
+      display->start();
+    }
     try {
       const GairlRunResult res = run_gairl(cfg, opt);
+      if (display) display->finish();
       const nlohmann::json& a = res.summary["agents"]["gairl"];
       session.end_run("finished", {{"return", a["eval"]["mean"]},
                                    {"return_std", a["eval"]["std"]},
@@ -226,11 +243,13 @@ void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::
       std::fflush(stdout);
       return;
     } catch (const SessionInterrupted& e) {
+      display.reset();
       session.end_run(e.stop() ? "stopped" : "reset");
       if (e.stop()) return;
       session.log(
           fmt::format("reset: starting over in {}", (out / fmt::format("run-{}", r + 1)).string()));
     } catch (const Error& e) {
+      display.reset();
       session.end_run("error", {{"message", e.what()}});
       throw;
     }
@@ -269,6 +288,7 @@ void check_serve_options(const ServeOptions& o) {
     throw ConfigError("--replay and --watch exclude each other");
   if (o.credit != "shown" && o.credit != "deep_tamer")
     throw ConfigError("--credit must be shown or deep_tamer (got " + o.credit + ")");
+  check_session_settings(o.pace, SessionPlan{o.minutes, o.part1_share, {0, 0}});
   if (o.port < 0 || o.port > 65535)
     throw ConfigError(fmt::format("--port must be in [0, 65535] (got {})", o.port));
   if (o.episodes < 0) throw ConfigError("--episodes must be >= 0");
@@ -305,6 +325,10 @@ ServePlan plan_serve(const ServeOptions& o) {
     p.cfg = load_gairl_config(o.config, o.overrides);
     p.sc.mode = "train";
     p.sc.env = p.cfg.env;
+    // --resume computes the killed run again in lockstep: only display-paced runs resume.
+    p.sc.pace = o.resume.empty() ? o.pace : "display";
+    p.sc.plan =
+        SessionPlan{o.minutes, o.part1_share, {p.cfg.gail.total_steps, p.cfg.part2.total_steps}};
     if (!o.resume.empty()) {
       p.out = o.resume;
       p.first_run = killed_serve_run(p.out, p.cfg);
@@ -340,9 +364,14 @@ void announce_serve(const ServeOptions& o, const ServePlan& p, const std::string
     o.on_ready(url, port);
     return;
   }
-  std::printf("gairl serve: %s %s at %.0f fps\n  open %s\n  Ctrl-C stops the server%s\n",
+  const std::string pace = p.sc.mode != "train" ? ""
+                           : p.sc.pace == "session"
+                               ? fmt::format(", a {:g}-minute session", p.sc.plan.minutes)
+                               : ", paced to the display";
+  std::printf("gairl serve: %s %s at %.0f fps%s\n  open %s\n  Ctrl-C stops the server%s\n",
               p.sc.mode == "train" ? "training" : p.sc.mode.c_str(), p.sc.env.c_str(), o.fps,
-              url.c_str(), p.out.empty() ? "" : (" (runs go to " + p.out.string() + "/)").c_str());
+              pace.c_str(), url.c_str(),
+              p.out.empty() ? "" : (" (runs go to " + p.out.string() + "/)").c_str());
   std::fflush(stdout);
 }
 
@@ -366,7 +395,7 @@ void serve(const ServeOptions& o) {
 
   try {
     if (p.sc.mode == "train")
-      serve_training(o, p.cfg, p.out, session, p.first_run, !o.resume.empty());
+      serve_training(o, p.cfg, p.out, session, p.sc.pace, p.first_run, !o.resume.empty());
     else
       serve_playback(o, *p.env, p.policy.get(), session);
   } catch (...) {

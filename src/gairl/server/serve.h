@@ -16,23 +16,30 @@ struct ServeOptions {
   std::string bind = "127.0.0.1";      // listen address; another than loopback only when asked
   int port = 8765;                     // 0 = any free port (tests)
   double fps = 15;                     // frame rate the shown steps run at (HIPPO Gym: 15)
-  std::string out;                     // serve folder; runs go to OUT/run-0, OUT/run-1 (after a
-                                       // reset), …; default runs/{env}__serve__{seed}__{time}
-  std::string resume;                  // serve folder of a killed session: its last run is
-                                       // computed again with the feedback it was given (not
-                                       // shown), then goes on live; the same config and --set
-                                       // as that session's
-  std::string replay;                  // policy folder (or a run folder holding one): show it
-                                       // acting, no training
-  std::string watch;                   // task id: random actions, no training (the drawing)
-  bool simulated = false;              // mix in the simulated trainer's feedback (CartPole-v1)
-  std::string credit = "deep_tamer";   // credit assignment of presses: shown | deep_tamer
-  int max_watchers = 32;               // SSE streams at once
-  int episodes = 0;                    // replay/watch: stop after this many episodes (0: never)
-  bool exit_when_done = false;         // stop serving when the run ends (default: keep the
-                                       // page up with the result until Ctrl-C)
-  uint64_t seed = 0;                   // replay/watch: first episode's seed (episode i: seed+i)
-  bool handle_signals = true;          // SIGINT/SIGTERM stop the session cleanly
+  // "session" (default): the learner runs at compute speed, its budget spread over `minutes`
+  // (Part 1 gets part1_share of them), and the page shows its current policy acting in an
+  // environment of its own; "display": the page shows the learner's own steps and training
+  // goes at the frame rate (lockstep, HIPPO Gym's way; the only pace --resume continues).
+  std::string pace = "session";
+  double minutes = 10;                // session pace: the session's length, in [0.01, 600]
+  double part1_share = 0.4;           // session pace: Part 1's share of it, in [0.05, 0.95]
+  std::string out;                    // serve folder; runs go to OUT/run-0, OUT/run-1 (after a
+                                      // reset), …; default runs/{env}__serve__{seed}__{time}
+  std::string resume;                 // serve folder of a killed session: its last run is
+                                      // computed again with the feedback it was given (not
+                                      // shown), then goes on live; the same config and --set
+                                      // as that session's
+  std::string replay;                 // policy folder (or a run folder holding one): show it
+                                      // acting, no training
+  std::string watch;                  // task id: random actions, no training (the drawing)
+  bool simulated = false;             // mix in the simulated trainer's feedback (CartPole-v1)
+  std::string credit = "deep_tamer";  // credit assignment of presses: shown | deep_tamer
+  int max_watchers = 32;              // SSE streams at once
+  int episodes = 0;                   // replay/watch: stop after this many episodes (0: never)
+  bool exit_when_done = false;        // stop serving when the run ends (default: keep the
+                                      // page up with the result until Ctrl-C)
+  uint64_t seed = 0;                  // replay/watch: first episode's seed (episode i: seed+i)
+  bool handle_signals = true;         // SIGINT/SIGTERM stop the session cleanly
   // Called with the page's address (token included) once the server listens; default: printed.
   std::function<void(const std::string& url, int port)> on_ready;
 };

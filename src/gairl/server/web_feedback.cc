@@ -96,7 +96,34 @@ PressResult WebFeedbackSource::press(const PressRequest& r, double now, double w
   std::lock_guard lk(mu_);
   for (FeedbackEvent& e : events) queue_.push_back(e);
   count_press(r.value, events.size());
+  RecentPress recent{r.value, {}};
+  for (const StepWeight& w : result.weights)
+    if (auto it = pairs_.find(w.id); it != pairs_.end())
+      recent.pairs.emplace_back(it->second, w.weight);
+  if (!recent.pairs.empty()) recent_.push_back(std::move(recent));
+  if (recent_.size() > kRecentPresses) recent_.pop_front();
   return result;
+}
+
+void WebFeedbackSource::remember(StepId id, ShownPair pair) {
+  std::lock_guard lk(mu_);
+  if (pairs_.insert_or_assign(id, std::move(pair)).second) pair_order_.push_back(id);
+  if (pair_order_.size() > kFrames) {
+    pairs_.erase(pair_order_.front());
+    pair_order_.pop_front();
+  }
+}
+
+std::optional<ShownPair> WebFeedbackSource::shown_pair(StepId id) const {
+  std::lock_guard lk(mu_);
+  auto it = pairs_.find(id);
+  if (it == pairs_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::vector<WebFeedbackSource::RecentPress> WebFeedbackSource::recent_presses() const {
+  std::lock_guard lk(mu_);
+  return {recent_.begin(), recent_.end()};
 }
 
 void WebFeedbackSource::check_press(const PressRequest& r) const {

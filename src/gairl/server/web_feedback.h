@@ -6,10 +6,12 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gairl/feedback/credit.h"
@@ -75,6 +77,20 @@ class WebFeedbackSource : public FeedbackSource {
   // `gairl serve --resume`: presses continue the killed session's numbering from `next`.
   void continue_presses(int64_t next);
 
+  // Display thread (`gairl serve --pace session`): the (s, a) of display step `id`, given before
+  // its frame is shown; the run resolves the presses credited to it here (shown_pair). The
+  // latest 2048 are kept.
+  void remember(StepId id, ShownPair pair);
+  std::optional<ShownPair> shown_pair(StepId id) const override;
+  // The person's latest presses (at most kRecentPresses), each with the remembered pairs it was
+  // credited to and their weights: what the page's "H agrees" share is computed on.
+  struct RecentPress {
+    double value = 0;
+    std::vector<std::pair<ShownPair, double>> pairs;
+  };
+  static constexpr size_t kRecentPresses = 20;
+  std::vector<RecentPress> recent_presses() const;
+
   WebFeedbackStats stats() const;
   int scale() const { return scale_; }
   const std::string& run_id() const { return run_; }
@@ -110,6 +126,9 @@ class WebFeedbackSource : public FeedbackSource {
   int64_t next_press_ = 0;
   int64_t last_sim_press_ = -2;
   WebFeedbackStats stats_;
+  std::map<StepId, ShownPair> pairs_;  // remember()'s, oldest first in pair_order_
+  std::deque<StepId> pair_order_;
+  std::deque<RecentPress> recent_;
 };
 
 // `gairl serve --resume`: a killed session's run is computed again from its start. Until the run
