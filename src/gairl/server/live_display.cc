@@ -48,7 +48,7 @@ LiveDisplay::~LiveDisplay() {
 void LiveDisplay::attach(GairlRunOptions& o, const WebFeedbackSource& source) {
   o.on_step = [this](const LiveStep& s) {
     check();
-    session_.learner_step(std::string(s.phase) == "part2" ? 2 : 1);
+    session_.learner_step(live_part(s.phase));
   };
   o.on_policy = [this](const LivePolicy& p) { hand_policy(p); };
   o.on_h = [this, &source](const HumanRewardNet& h) {
@@ -66,7 +66,7 @@ void LiveDisplay::hand_policy(const LivePolicy& p) {
   auto act = std::make_shared<const ActFn>(p.act);
   std::lock_guard lk(mu_);
   snap_.act = std::move(act);
-  snap_.part = std::string(p.phase) == "part2" ? 2 : 1;
+  snap_.part = live_part(p.phase);
   ++snap_.version;
   cv_.notify_all();
 }

@@ -34,9 +34,6 @@ double wall_clock() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// The part a phase of the run belongs to ("part2": 2; Part 1 otherwise).
-int live_part_of(const std::string& phase) { return phase == "part2" ? 2 : 1; }
-
 // Rejects keys other than `allowed`, naming the first unknown one.
 void only_keys(const nlohmann::json& body, const std::set<std::string>& allowed,
                const std::string& what) {
@@ -49,6 +46,8 @@ void only_keys(const nlohmann::json& body, const std::set<std::string>& allowed,
     }
 }
 }  // namespace
+
+int live_part(const std::string& phase) { return phase == "part2" ? 2 : 1; }
 
 LiveSession::LiveSession(LiveSessionConfig config)
     : config_(std::move(config)), epoch_(Clock::now()), fps_(config_.fps) {
@@ -174,7 +173,7 @@ void LiveSession::metrics(const LiveMetrics& m) {
     j = metrics_locked();
   }
   j["phase"] = m.phase;
-  j["part"] = live_part_of(m.phase);
+  j["part"] = live_part(m.phase);
   j["t"] = now();
   publish("metrics", j);
 }
@@ -182,59 +181,6 @@ void LiveSession::metrics(const LiveMetrics& m) {
 nlohmann::json LiveSession::metrics_locked() const {
   return {{"hrn_loss", hrn_loss_},         {"h_updates", h_updates_}, {"accuracy", accuracy_},
           {"gairl_reward", gairl_reward_}, {"eval", eval_},           {"h_agree", h_agree_}};
-}
-
-void LiveSession::eval(const LiveEval& e) {
-  nlohmann::json j;
-  {
-    std::lock_guard lk(mu_);
-    eval_ = {{"part", live_part_of(e.phase)},
-             {"return", e.mean_return},
-             {"episodes", e.episodes},
-             {"env_steps", e.env_steps}};
-    j = metrics_locked();
-  }
-  j["phase"] = e.phase;
-  j["part"] = live_part_of(e.phase);
-  j["t"] = now();
-  publish("metrics", j);
-}
-
-void LiveSession::set_h_agree(double share, int presses) {
-  std::lock_guard lk(mu_);
-  h_agree_ = {{"share", share}, {"presses", presses}};
-}
-
-std::optional<nlohmann::json> LiveSession::progress_locked(bool force) {
-  const double t = now();
-  if (!force && t - last_progress_ < 0.5) return std::nullopt;
-  last_progress_ = t;
-  progress_ = clock_.progress(t, paused_);
-  return progress_;
-}
-
-void LiveSession::learner_step(int part) {
-  std::optional<nlohmann::json> progress;
-  bool new_part = false;
-  {
-    std::unique_lock lk(mu_);
-    if (stop_ || reset_) throw SessionInterrupted(stop_);
-    new_part = part != part_;
-    part_ = part;
-    double ahead = clock_.step(part, now());
-    // Ahead of the schedule: wait (woken by the controls); paused: the clock stands still.
-    while (paused_ || ahead > 0) {
-      if (paused_)
-        cv_.wait(lk);
-      else
-        cv_.wait_for(lk, std::chrono::duration<double>(std::min(ahead, 0.25)));
-      if (stop_ || reset_) throw SessionInterrupted(stop_);
-      ahead = clock_.ahead(now());
-    }
-    progress = progress_locked(new_part);
-  }
-  if (new_part) publish("part", {{"part", part}});
-  if (progress) publish("progress", *progress);
 }
 
 void LiveSession::close_display() {
@@ -299,7 +245,7 @@ bool LiveSession::show(const LiveStep& s, const DisplayFrame* display) {
                           {"truncated", s.truncated},
                           {"t", t},
                           {"scene", s.env.scene().to_json()},
-                          {"part", display ? display->part : live_part_of(s.phase)}};
+                          {"part", display ? display->part : live_part(s.phase)}};
   if (display) {
     frame["h"] = finite_or_null(display->h);
     frame["policy"] = display->policy;

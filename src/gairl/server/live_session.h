@@ -53,6 +53,9 @@ struct LiveSessionConfig {
   SessionPlan plan;  // session pace: minutes, Part 1's share, the parts' budgets
 };
 
+// The part (1 or 2) a phase of the run ("part1", "part2") belongs to.
+int live_part(const std::string& phase);
+
 // What a session-paced display adds to its frame: the shown (s, a) (presses credited to the step
 // are resolved to it), H's prediction for it and the part whose policy acts.
 struct DisplayFrame {

@@ -1,0 +1,63 @@
+// LiveSession, `gairl serve --pace session`'s side: the learner's schedule, the progress
+// message and the learner's news that only a session-paced run reports (eval, H's agreement).
+#include <algorithm>
+#include <chrono>
+
+#include "gairl/server/live_session.h"
+
+namespace gairl {
+
+void LiveSession::eval(const LiveEval& e) {
+  nlohmann::json j;
+  {
+    std::lock_guard lk(mu_);
+    eval_ = {{"part", live_part(e.phase)},
+             {"return", e.mean_return},
+             {"episodes", e.episodes},
+             {"env_steps", e.env_steps}};
+    j = metrics_locked();
+  }
+  j["phase"] = e.phase;
+  j["part"] = live_part(e.phase);
+  j["t"] = now();
+  publish("metrics", j);
+}
+
+void LiveSession::set_h_agree(double share, int presses) {
+  std::lock_guard lk(mu_);
+  h_agree_ = {{"share", share}, {"presses", presses}};
+}
+
+std::optional<nlohmann::json> LiveSession::progress_locked(bool force) {
+  const double t = now();
+  if (!force && t - last_progress_ < 0.5) return std::nullopt;
+  last_progress_ = t;
+  progress_ = clock_.progress(t, paused_);
+  return progress_;
+}
+
+void LiveSession::learner_step(int part) {
+  std::optional<nlohmann::json> progress;
+  bool new_part = false;
+  {
+    std::unique_lock lk(mu_);
+    if (stop_ || reset_) throw SessionInterrupted(stop_);
+    new_part = part != part_;
+    part_ = part;
+    double ahead = clock_.step(part, now());
+    // Ahead of the schedule: wait (woken by the controls); paused: the clock stands still.
+    while (paused_ || ahead > 0) {
+      if (paused_)
+        cv_.wait(lk);
+      else
+        cv_.wait_for(lk, std::chrono::duration<double>(std::min(ahead, 0.25)));
+      if (stop_ || reset_) throw SessionInterrupted(stop_);
+      ahead = clock_.ahead(now());
+    }
+    progress = progress_locked(new_part);
+  }
+  if (new_part) publish("part", {{"part", part}});
+  if (progress) publish("progress", *progress);
+}
+
+}  // namespace gairl
