@@ -62,9 +62,14 @@ struct SessionDriver {
     return stream;
   }
   std::optional<nlohmann::json> last_frame() {
-    const std::vector<nlohmann::json> frames = session_events(text(), "frame");
-    if (frames.empty()) return std::nullopt;
-    return frames.back();
+    std::lock_guard lk(mu);
+    const std::string head = "event: frame\ndata: ";
+    for (size_t f = stream.rfind(head); f != std::string::npos; f = stream.rfind(head, f - 1)) {
+      const size_t d = f + head.size(), end = stream.find('\n', d);
+      if (end != std::string::npos) return nlohmann::json::parse(stream.substr(d, end - d));
+      if (f == 0) break;
+    }
+    return std::nullopt;
   }
 };
 
@@ -73,7 +78,9 @@ void drive_session(SessionDriver& d, int port, const std::string& token) {
   const httplib::Headers auth = {{"Authorization", "Bearer " + token}};
   auto post = [&](const char* path, const nlohmann::json& body) {
     auto r = c.Post(path, auth, body.dump(), "application/json");
-    if (!r || r->status != 200) throw std::runtime_error(std::string(path) + " failed");
+    if (!r || r->status != 200)
+      throw std::runtime_error(std::string(path) + " " + body.dump() + ": " +
+                               (r ? std::to_string(r->status) + " " + r->body : "no answer"));
     return nlohmann::json::parse(r->body);
   };
   std::optional<nlohmann::json> frame;
