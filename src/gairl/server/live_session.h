@@ -14,10 +14,12 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "gairl/pipeline/gairl_trainer.h"
+#include "gairl/server/session_clock.h"
 #include "gairl/server/web_feedback.h"
 
 namespace gairl {
@@ -45,6 +47,20 @@ struct LiveSessionConfig {
   size_t ring = 512;            // SSE messages kept for watchers that fall behind
   size_t max_episodes = 10000;  // episode records kept for the learning curve
   nlohmann::json parts = nlohmann::json::array();  // train: part_texts_json's texts, one per part
+  // "display": the run's own steps are shown, training paced to the frame rate (lockstep);
+  // "session": the learner runs on `plan`'s schedule (learner_step) and a display of its
+  // current policy is shown (show with a DisplayFrame).
+  std::string pace = "display";
+  SessionPlan plan;  // session pace: minutes, Part 1's share, the parts' budgets
+};
+
+// What a session-paced display adds to its frame: the shown (s, a) (presses credited to the step
+// are resolved to it), H's prediction for it and the part whose policy acts.
+struct DisplayFrame {
+  ShownPair pair;
+  double h = 0;
+  int part = 1;
+  int64_t policy = 0;  // the version of the policy acting (LiveDisplay::policy_version)
 };
 
 class LiveSession {
@@ -57,11 +73,24 @@ class LiveSession {
   // The run ended: status "finished" (with the run's summary), "stopped" or "error" (message).
   void end_run(const std::string& status, const nlohmann::json& detail = {});
   // Paces and publishes one step: waits while paused and until the frame is due, then sends its
-  // frame. Throws SessionInterrupted when a reset or stop was requested.
-  void show(const LiveStep& step);
-  // Part `part` (1 or 2; 0: none) is what the run shows now: once per change, its text from
-  // config.parts goes out as a "part" event and into the log. show() calls it from the step's
-  // phase.
+  // frame. Throws SessionInterrupted when a reset or stop was requested. `display`: a step of the
+  // session-paced display (its pair is remembered by the run's source for the presses on it).
+  // Returns false (nothing shown) for a display step once close_display() was called.
+  bool show(const LiveStep& step, const DisplayFrame* display = nullptr);
+  // Session pace: the display ends (the learner is done); its show() calls return false.
+  void close_display();
+  // Session pace, the learner's thread: one learner step of `part` (1 or 2). Waits while paused
+  // and while the learner is ahead of the session's schedule; publishes `progress` at most twice
+  // a second. Throws SessionInterrupted when a reset or stop was requested.
+  void learner_step(int part);
+  // Session pace: the share of the person's recent presses whose sign H now agrees with, sent
+  // with the next metrics.
+  void set_h_agree(double share, int presses);
+  // The learner's latest learning-curve evaluation: kept, sent as "metrics" with "eval".
+  void eval(const LiveEval& e);
+  // Part `part` (1 or 2; 0: none) is what the run is in now: once per change, its text from
+  // config.parts goes out as a "part" event and into the log. Display pace: show() calls it from
+  // the step's phase; session pace: learner_step() from the learner's part.
   void start_part(int part);
   // A progress line of the run (shown in the page's log).
   void log(const std::string& line);
@@ -104,6 +133,8 @@ class LiveSession {
   // when it changes nothing). mu_ held.
   std::pair<nlohmann::json, std::string> control_change_locked(const std::string& action,
                                                                double fps) const;
+  // mu_ held: the `progress` message, when the last one is half a second old (or `force`).
+  std::optional<nlohmann::json> progress_locked(bool force);
   void publish(const std::string& event, const nlohmann::json& data);
   void notify_watchers();  // hub_cv_ and the message hook; hub_mu_ not held
 
@@ -121,7 +152,7 @@ class LiveSession {
   int64_t frames_ = 0;
   double last_shown_ = -1e9;
   std::string phase_;
-  int part_ = 0;  // start_part's
+  int part_ = 0;  // start_part's: the part shown (display pace) or trained (session pace)
   double alpha_ = 0;
   int episode_ = -1, step_ = -1;
   double ep_return_ = 0;
@@ -130,6 +161,11 @@ class LiveSession {
   // metrics (null until the learners report them)
   nlohmann::json hrn_loss_, accuracy_, gairl_reward_;
   int64_t h_updates_ = 0;
+  nlohmann::json eval_, h_agree_;  // null until reported
+  SessionClock clock_;             // session pace
+  double last_progress_ = -1e9;
+  bool display_closed_ = false;
+  nlohmann::json progress_;  // the last progress message (null: display pace or none yet)
   nlohmann::json episodes_ = nlohmann::json::array();  // {"episode","phase","return","length"}
   std::deque<std::string> log_lines_;
   std::string last_frame_;  // the last frame message, for new watchers
