@@ -1,22 +1,29 @@
-// The live page's logic: the event stream (frames, episodes, feedback, status), the feedback keys
-// and buttons, the controls, the learning curve and the reconnect message. window.gairlPage
-// exposes the page's state for the browser test.
+// The live page's logic: the event stream (frames, episodes, feedback, progress, status), the
+// feedback keys and buttons, the controls, the parts' progress, what H makes of the presses, the
+// learning curve, the readable log, the first-visit guide, the part notes, the end screen and the
+// reconnect message. Fields an older backend (or `--pace display`) does not send read "—".
+// window.gairlPage exposes the page's state for the browser tests and the scripted person.
 'use strict';
 
 (function () {
   const $ = (id) => document.getElementById(id);
+  const F = window.GairlFormat;
   const token = new URLSearchParams(location.search).get('token') || '';
   const page = {
     framesDrawn: 0,       // frames painted
     frame: null,          // the frame on screen
     shownAt: 0,           // s, performance clock, when it was painted
-    presses: [],          // server answers to this page's presses
+    presses: [],          // server answers to this page's presses: {..., kind, step_id, sent, acked} (ms)
     errors: [],           // failed presses or controls
     state: null,          // the last status
     episodes: [],         // {episode, phase, return, length}
     received: [],         // "episode:step" of the latest frames received (the test checks credit)
-    metrics: {},          // the last metrics: hrn_loss, h_updates, accuracy, gairl_reward
+    metrics: {},          // the last metrics: hrn_loss, h_updates, accuracy, gairl_reward, eval, h_agree
+    progress: null,       // the last progress event
+    parts: [],            // the `part` events received
+    log: [],              // the log lines as shown
     connected: false,
+    introOpen: false,
   };
   window.gairlPage = page;
 
@@ -25,11 +32,13 @@
   let pending = null;     // the newest frame received, not yet painted
   let scale = 2;          // value of N (from the status)
   let paused = false, mode = 'train';
+  let shownPart;          // 1 or 2: the part of the step on screen
 
   function headers() {
     return { 'Content-Type': 'application/json', Authorization: 'Bearer ' + token };
   }
   function message(text) { $('message').textContent = text || ''; }
+  const partOf = (phase) => ({ part1: 1, part2: 2 })[phase];
 
   // ---- canvas sizing: the drawing follows the window, at the display's pixel density ----
   function fit(c, cssHeightFromWidth) {
@@ -42,7 +51,7 @@
   }
   window.addEventListener('resize', () => {
     if (fit(canvas) && page.frame) GairlScene.drawScene(ctx, page.frame.scene, canvas.width, canvas.height);
-    if (fit(curve, 200 / 360)) drawCurve();
+    if (fit(curve, 130 / 420)) drawCurve();
   });
 
   function paint() {
@@ -54,11 +63,11 @@
       page.frame = f;
       page.shownAt = performance.now() / 1000;
       page.framesDrawn++;
-      $('episode').textContent = f.episode;
-      $('step').textContent = f.step;
-      $('ret').textContent = (f.return ?? 0).toFixed(1);
-      $('alpha').textContent = f.alpha;
-      if (f.gairl_reward != null) $('m-gairl').textContent = f.gairl_reward.toFixed(3);
+      $('ep-step').textContent = `${F.num(f.episode)} · ${F.num(f.step)}`;
+      $('ret').textContent = F.num(f.return ?? 0, 1);
+      $('alpha').textContent = F.sig(f.alpha);
+      $('m-h').textContent = F.signed(f.h);
+      if (f.gairl_reward != null) $('m-gairl').textContent = F.signed(f.gairl_reward);
       if (f.phase) setPhase(f.phase);
     }
     requestAnimationFrame(paint);
@@ -68,12 +77,25 @@
   function setPhase(p) {
     const names = { part1: 'Part 1 · GAIL + feedback', part2: 'Part 2 · GAIRL', replay: 'replay', watch: 'watch (random actions)' };
     $('phase').textContent = names[p] || p;
+    const n = partOf(p);
+    $('agent-part').textContent = n === 1 ? 'Part 1 · GAIL generator' : n === 2 ? 'Part 2 · new agent' : p;
+    if (n !== shownPart) { shownPart = n; partTags(); }
   }
+  // Each metric names the part it comes from: D trains in Part 1 only, so in Part 2 its
+  // accuracies are Part 1's last; H's loss is from the part it was reported in.
+  function partTags() {
+    const m = page.metrics;
+    const hp = m.hrn_part ?? m.part ?? (m.hrn_loss == null ? undefined : shownPart);
+    $('hrn-part').textContent = hp ? 'Part ' + hp : '—';
+    const ap = (m.accuracy && m.accuracy.part) || 1;
+    $('acc-part').textContent = shownPart === 2 && ap === 1 ? "Part 1's last" : 'Part ' + ap;
+  }
+
 
   // ---- learning curve: true return per episode, its running mean, and the episode's summed
   // GAIRL reward (what the agent optimises) on its own axis at the right ----
   function drawCurve() {
-    fit(curve, 200 / 360);
+    fit(curve, 130 / 420);
     const w = curve.width, h = curve.height, eps = page.episodes;
     cctx.clearRect(0, 0, w, h);
     cctx.fillStyle = '#fafbfc';
@@ -134,12 +156,15 @@
     cctx.lineWidth = 1;
   }
 
+
   // ---- status from the server ----
   function applyStatus(s) {
+    const prev = page.state;
     page.state = s;
     mode = s.mode;
     $('env').textContent = s.env;
-    $('status').textContent = s.status + (s.run_dir ? ' · ' + s.run_dir : '');
+    $('status').textContent = s.status;
+    $('status').title = s.run_dir || '';
     $('watchers').textContent = s.watchers;
     paused = !!s.paused;
     $('paused-overlay').classList.toggle('hidden', !paused);
@@ -150,33 +175,122 @@
       scale = s.keys.goal;
       document.querySelector('#btn-goal .val').textContent = '+' + scale;
       document.querySelector('#btn-fail .val').textContent = '−' + scale;
+      document.querySelectorAll('#intro .n').forEach((el) => { el.textContent = scale; });
     }
     const training = s.mode === 'train' && s.feedback !== null;
     for (const id of ['btn-goal', 'btn-good', 'btn-bad', 'btn-fail']) $(id).disabled = !training;
     if (s.feedback) applyCounts(s.feedback);
     applyMetrics(s.metrics || {});
-    if (s.status === 'finished' && s.result && s.result.return !== undefined)
-      message(`run finished: GAIRL return ${s.result.return.toFixed(1)} ± ${s.result.return_std.toFixed(1)}`);
-    else if (s.status === 'error' && s.result) message('run failed: ' + s.result.message);
+    if (s.progress) applyProgress(s.progress);
+    $('start-box').classList.toggle('hidden', s.status !== 'waiting');
+    if (s.minutes && document.activeElement !== $('minutes')) $('minutes').value = s.minutes;
+    // An older backend logs neither speed changes nor pauses (the contract's does, with `pace`).
+    if (prev && s.pace === undefined && prev.run_dir === s.run_dir) {
+      if (prev.fps !== s.fps) addLog(`speed ${prev.fps} → ${s.fps} fps`);
+      if (!!prev.paused !== paused) addLog(paused ? 'paused' : 'resumed');
+    }
+    showResult(s);
+    introGoal(s.env);
   }
-  // H's loss (with its update count), D's accuracies, the last shown step's GAIRL reward.
-  function applyMetrics(m) {
-    page.metrics = m;
+  // The end screen: the final evaluation beside the demonstrations' return, the saved policy and
+  // the command that replays it (--replay also takes the run folder).
+  function showResult(s) {
+    const r = s.result;
+    const done = s.status === 'finished' && r && r.return !== undefined && s.mode === 'train';
+    $('end-card').classList.toggle('hidden', !done);
+    if (s.status === 'error' && r) message('run failed: ' + r.message);
+    if (!done) return;
+    const eps = r.episodes ? ` over ${r.episodes} episodes` : '';
+    $('r-return').textContent = `${F.num(r.return, 1)} ± ${F.num(r.return_std, 1)}${eps}`;
+    $('r-demos').textContent = F.num(r.demos_return, 1);
+    $('r-optimum').textContent = F.num(r.optimum, 0);
+    // An older backend names only the run folder; gairl run saves the GAIRL agent in policies/gairl.
+    const policy = r.policy_dir || (r.run_dir ? r.run_dir + '/policies/gairl' : null);
+    $('r-policy').textContent = policy || '—';
+    $('r-replay').textContent = r.replay_command || (r.run_dir ? 'gairl serve --replay ' + r.run_dir : '—');
+    message('');
+  }
+  // H's loss (with its update count), D's accuracies, the learner's latest greedy evaluation,
+  // H's agreement with the recent presses.
+  function applyMetrics(update) {
+    const m = page.metrics = { ...page.metrics, ...update };  // a field left out keeps its value
     $('m-hrn').textContent = m.hrn_loss == null ? '—'
-      : m.hrn_loss.toFixed(4) + (m.h_updates ? ` (${m.h_updates} updates)` : '');
+      : F.sig(m.hrn_loss) + (m.h_updates ? ` after ${F.num(m.h_updates)} updates` : '');
     $('m-acc').textContent = m.accuracy == null ? '—'
-      : `expert ${m.accuracy.expert.toFixed(2)} · generator ${m.accuracy.generator.toFixed(2)}`;
-    if (m.gairl_reward !== undefined)
-      $('m-gairl').textContent = m.gairl_reward == null ? '—' : m.gairl_reward.toFixed(3);
+      : `expert ${F.num(m.accuracy.expert, 2)} · generator ${F.num(m.accuracy.generator, 2)}`;
+    partTags();
+    if (m.gairl_reward !== undefined) $('m-gairl').textContent = F.signed(m.gairl_reward);
+    const e = m.eval;
+    $('m-eval').textContent = !e ? '—' : `${F.num(e.return, 1)} (Part ${e.part}, ${F.num(e.episodes)} ep)`;
+    $('m-eval').title = e ? `after ${F.num(e.env_steps)} learner steps` : '';
+    const a = m.h_agree;
+    $('m-agree').textContent = !a || !a.presses ? '—' : `${F.percent(a.share)} of ${a.presses}`;
   }
   function applyCounts(c) {
-    for (const k of ['presses', 'goal', 'good', 'bad', 'fail', 'events']) $('c-' + k).textContent = c[k];
+    for (const k of ['presses', 'goal', 'good', 'bad', 'fail']) $('c-' + k).textContent = F.num(c[k]);
+    $('c-events').textContent = F.num(c.credited_steps ?? c.events);
+  }
+  // A bar per part (env steps done of its budget, time left) and the session's time left.
+  function applyProgress(p) {
+    page.progress = p;
+    for (const n of [1, 2]) {
+      const q = (p.parts || []).find((x) => x.part === n);
+      const el = $('pp-' + n);
+      const frac = q && q.budget > 0 ? Math.min(1, q.steps / q.budget) : 0;
+      el.querySelector('.fill').style.width = (100 * frac).toFixed(1) + '%';
+      el.classList.toggle('now', p.part === n);
+      el.querySelector('.txt').textContent = !q ? '—'
+        : `${F.num(q.steps)} / ${F.num(q.budget)} steps · ${q.steps >= q.budget ? 'done' : F.duration(q.seconds_left) + ' left'}`;
+    }
+    $('session-left').textContent = 'session ' + (F.absent(p.session_seconds_left) ? '—'
+      : F.duration(p.session_seconds_left) + ' left' + (p.paused ? ' (paused)' : ''));
+    $('learner-rate').textContent = 'learner ' + (F.absent(p.learner_steps_per_s) ? '—' : F.num(p.learner_steps_per_s) + ' steps/s');
   }
   function addLog(line) {
     const el = $('log');
-    el.textContent += line + '\n';
+    const text = F.logLine(line);
+    page.log.push(text);
+    el.textContent += text + '\n';
     el.scrollTop = el.scrollHeight;
   }
+  // A part starts: its title and text (the backend's) over the canvas until OK, and in the log.
+  function showPart(p) {
+    page.parts.push(p);
+    $('part-title').textContent = p.title || `Part ${p.part}`;
+    $('part-text').textContent = p.text || '';
+    $('part-card').classList.remove('hidden');
+    addLog(`— ${p.title || 'Part ' + p.part} —`);
+  }
+
+  // ---- the first-visit guide: the keys, the goal, the two parts (again with "?") ----
+  const goals = {
+    'CartPole-v1': 'keep the pole upright and the cart on the track (an episode lasts at most 500 steps)',
+    'MountainCar-v0': 'get the car up to the flag on the right; it must swing back and forth to gain speed',
+    'LunarLander-v2': 'land gently on the pad between the two flags, upright, without wasting fuel',
+    'InvertedDoublePendulum-v4': 'keep the two-link pole balanced upright on the cart',
+    'Hopper-v4': 'hop forward without falling', 'HalfCheetah-v4': 'run forward as fast as it can',
+  };
+  function introGoal(env) {
+    $('intro-env').textContent = env || 'the task';
+    $('intro-goal').textContent = goals[env] || 'do well at its task';
+  }
+  const introKey = 'gairl.intro.seen';
+  function intro(open) {
+    page.introOpen = open;
+    $('intro').classList.toggle('hidden', !open);
+    if (open) $('btn-intro-ok').focus();
+    else { try { localStorage.setItem(introKey, '1'); } catch { /* storage off: shown again next time */ } }
+  }
+  let seen = false;
+  try { seen = localStorage.getItem(introKey) === '1'; } catch { /* storage off */ }
+  intro(!seen);
+  $('btn-intro-ok').addEventListener('click', () => intro(false));
+  $('btn-help').addEventListener('click', (e) => { e.currentTarget.blur(); intro(true); });
+  $('btn-part-ok').addEventListener('click', (e) => { e.currentTarget.blur(); $('part-card').classList.add('hidden'); });
+  $('btn-copy').addEventListener('click', (e) => {
+    e.currentTarget.blur();
+    if (navigator.clipboard) navigator.clipboard.writeText($('r-replay').textContent).catch(() => {});
+  });
 
   // ---- the event stream; EventSource reconnects by itself, the banner says so ----
   function connect() {
@@ -197,25 +311,29 @@
       $('banner').classList.remove('hidden');
       $('conn').textContent = 'disconnected'; $('conn').className = 'badge down';
     };
-    es.addEventListener('state', (e) => {
-      const s = JSON.parse(e.data);
+    const on = (name, fn) => es.addEventListener(name, (e) => fn(JSON.parse(e.data)));
+    on('state', (s) => {
       page.episodes = s.episodes || [];
       $('log').textContent = '';
+      page.log = [];
+      page.state = null;  // a snapshot is no change: nothing to log
       (s.log || []).forEach(addLog);
       applyStatus(s);
       drawCurve();
     });
-    es.addEventListener('status', (e) => applyStatus(JSON.parse(e.data)));
-    es.addEventListener('run', (e) => { page.episodes = []; drawCurve(); applyStatus(JSON.parse(e.data)); });
-    es.addEventListener('frame', (e) => {
-      pending = JSON.parse(e.data);
-      page.received.push(pending.episode + ':' + pending.step);
+    on('status', applyStatus);
+    on('run', (s) => { page.episodes = []; page.state = null; page.metrics = {}; drawCurve(); applyStatus(s); });
+    on('frame', (f) => {
+      pending = f;
+      page.received.push(f.episode + ':' + f.step);
       if (page.received.length > 4000) page.received.splice(0, 2000);
     });
-    es.addEventListener('episode', (e) => { page.episodes.push(JSON.parse(e.data)); drawCurve(); });
-    es.addEventListener('feedback', (e) => applyCounts(JSON.parse(e.data).counts));
-    es.addEventListener('metrics', (e) => applyMetrics(JSON.parse(e.data)));
-    es.addEventListener('log', (e) => addLog(JSON.parse(e.data).line));
+    on('episode', (ep) => { page.episodes.push(ep); drawCurve(); });
+    on('feedback', (j) => applyCounts(j.counts));
+    on('metrics', applyMetrics);
+    on('progress', applyProgress);
+    on('part', showPart);
+    on('log', (j) => addLog(j.line));
   }
 
   // ---- feedback ----
@@ -235,10 +353,11 @@
     const body = { value, step_id: page.frame.id, client_time: performance.now() / 1000, shown_time: page.shownAt };
     flash(kind, value);
     try {
+      const sent = performance.now();
       const r = await fetch('/api/feedback', { method: 'POST', headers: headers(), body: JSON.stringify(body) });
       const j = await r.json();
       if (!r.ok) { page.errors.push(j); message(j.error || ('HTTP ' + r.status)); return; }
-      page.presses.push({ ...j, kind, step_id: body.step_id });
+      page.presses.push({ ...j, kind, step_id: body.step_id, sent, acked: performance.now() });
       applyCounts(j.counts);
       message('');
     } catch (err) {
@@ -259,6 +378,11 @@
                    g: 'goal', G: 'goal', f: 'fail', F: 'fail' };
   window.addEventListener('keydown', (e) => {
     if (e.ctrlKey || e.metaKey || e.altKey) return;
+    if (page.introOpen) {  // the guide takes no feedback: Enter or Escape closes it
+      if (e.key === 'Enter' || e.key === 'Escape') { e.preventDefault(); intro(false); }
+      return;
+    }
+    if (document.activeElement === $('minutes')) return;
     if (e.key === ' ' || e.code === 'Space') {
       e.preventDefault();
       if (!e.repeat) control({ action: paused ? 'resume' : 'pause' });
@@ -275,6 +399,12 @@
   $('btn-reset').addEventListener('click', (e) => {
     e.currentTarget.blur();
     if (confirm('Start the training over? The current run stops; its folder is kept.')) control({ action: 'reset' });
+  });
+  $('btn-start').addEventListener('click', (e) => {
+    e.currentTarget.blur();
+    const minutes = Math.round(Number($('minutes').value));
+    if (!(minutes >= 1 && minutes <= 120)) { message('the session length must be 1–120 minutes'); return; }
+    control({ action: 'start', minutes });
   });
   $('fps').addEventListener('input', () => { $('fps-value').textContent = $('fps').value; });
   $('fps').addEventListener('change', () => { control({ action: 'speed', fps: Number($('fps').value) }); $('fps').blur(); });

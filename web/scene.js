@@ -1,5 +1,7 @@
 // Draws a frame's scene (the environment's 2-D primitives, src/gairl/envs/scene.h) on a canvas:
-// the view box is fitted into the canvas with its aspect ratio kept, y pointing up.
+// the view box is fitted into the canvas with its aspect ratio kept, y pointing up. Also the
+// page's number formats for people (GairlFormat): "—" for what is absent, rounded figures,
+// durations as m:ss, log lines with their JSON objects and long decimals made readable.
 'use strict';
 
 (function (global) {
@@ -81,4 +83,42 @@
   }
 
   global.GairlScene = { drawScene, css };
+
+  const absent = (v) => v === null || v === undefined || (typeof v === 'number' && !Number.isFinite(v));
+  // A figure to `digits` decimals with thousands separators; "—" when absent.
+  function num(v, digits = 0) {
+    if (absent(v)) return '—';
+    return Number(v).toLocaleString('en-US', { minimumFractionDigits: digits, maximumFractionDigits: digits });
+  }
+  // A figure with about three significant digits (losses, rewards), e.g. 0.0123, 1.23, 123.
+  function sig(v) {
+    if (absent(v)) return '—';
+    const a = Math.abs(v);
+    return num(v, a >= 100 || a === 0 ? 0 : a >= 10 ? 1 : a >= 1 ? 2 : Math.min(4, 2 - Math.floor(Math.log10(a))));
+  }
+  function signed(v) { return absent(v) ? '—' : (v > 0 ? '+' : v < 0 ? '−' : '') + sig(Math.abs(v)); }
+  function percent(share) { return absent(share) ? '—' : Math.round(100 * share) + ' %'; }
+  // Seconds as m:ss (h:mm:ss from an hour on).
+  function duration(s) {
+    if (absent(s)) return '—';
+    const t = Math.max(0, Math.round(s)), h = Math.floor(t / 3600), m = Math.floor((t % 3600) / 60), x = t % 60;
+    const two = (v) => String(v).padStart(2, '0');
+    return h ? `${h}:${two(m)}:${two(x)}` : `${m}:${two(x)}`;
+  }
+  // A JSON value as words: {"expert":0.4912,"generator":0.13} → "expert 0.491, generator 0.13".
+  function words(v) {
+    if (typeof v === 'number') return sig(v);
+    if (Array.isArray(v)) return v.map(words).join(', ');
+    if (v && typeof v === 'object') return Object.entries(v).map(([k, x]) => `${k.replace(/_/g, ' ')} ${words(x)}`).join(', ');
+    return String(v);
+  }
+  // A log line for people: a line that is JSON, or holds flat JSON objects, is put in words, and
+  // decimals longer than three places are rounded.
+  function logLine(line) {
+    let s = String(line);
+    try { const j = JSON.parse(s); if (j && typeof j === 'object') return words(j); } catch { /* not JSON */ }
+    s = s.replace(/\{[^{}]*\}/g, (m) => { try { return words(JSON.parse(m)); } catch { return m; } });
+    return s.replace(/-?\d+\.\d{4,}(e[+-]?\d+)?/gi, (m) => sig(Number(m)));
+  }
+  global.GairlFormat = { absent, num, sig, signed, percent, duration, logLine };
 })(window);

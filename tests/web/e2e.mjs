@@ -2,7 +2,9 @@
 // Starts a training session on a tiny CartPole config, opens the page, checks that frames arrive
 // and the canvas changes, presses every feedback key and checks the server's durable web log
 // holds the right values credited to steps the page was shown, pauses and resumes, checks the
-// reconnect message when the server goes away, and saves one screenshot per task.
+// reconnect message when the server goes away, and saves one screenshot per task. Also the page
+// parts of #20: the first-visit guide (shown once, dismissed with Enter), the progress bars
+// (advancing under session pace), readable metrics and log, and the end screen with the result.
 //   node tests/web/e2e.mjs GAIRL_BINARY OUT_DIR
 import { spawn } from 'node:child_process';
 import { createRequire } from 'node:module';
@@ -74,21 +76,39 @@ const canvasHash = (page) => page.evaluate(() => {
 });
 
 const browser = await chromium.launch({ executablePath: chromiumPath, headless: true, args: ['--no-sandbox'] });
-const context = await browser.newContext({ viewport: { width: 1400, height: 860 } });
+// 1280×720: the size the page is laid out for (nothing essential below the fold).
+const context = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+// A backend with session pace (#20) takes --pace: lockstep keeps the checks below to the frame
+// rate; one short session-paced run checks the progress bars.
+const paced = /--pace/.test(await new Promise((resolve) => {
+  const c = spawn(gairl, ['serve', '--help']);
+  let t = '';
+  c.stdout.on('data', (d) => { t += d; });
+  c.on('exit', () => resolve(t));
+}));
+const lockstep = paced ? ['--pace', 'display'] : [];
+const tiny = ['--set', 'gail.total_steps=2000', '--set', 'part2.total_steps=2000', '--set', 'eval.final_episodes=5',
+  '--set', 'eval.curve_freq=1000000', '--set', 'gail.g_steps=1', '--set', 'gail.trpo.timesteps_per_batch=256'];
 const t0 = Date.now();
 try {
   // ---------- training: frames, keys, the durable log ----------
   const serveDir = path.join(out, 'serve');
   // Relative (gairl serve runs in the repository root), so no machine's path shows in the page.
-  const { child, url } = await serve(['--fps', '60', '--out', path.relative(root, serveDir),
-    '--set', 'gail.total_steps=2000', '--set', 'part2.total_steps=2000', '--set', 'eval.final_episodes=5',
-    '--set', 'eval.curve_freq=1000000', '--set', 'gail.g_steps=1', '--set', 'gail.trpo.timesteps_per_batch=256'],
-  'train');
+  const { child, url } = await serve(['--fps', '60', '--out', path.relative(root, serveDir), ...lockstep, ...tiny],
+    'train');
   const page = await context.newPage();
   const consoleErrors = [];
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
   page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
   await page.goto(url);
+  // The first visit shows the guide; keys give no feedback while it is open; Enter closes it.
+  check(await page.isVisible('#intro'), 'the first visit shows the guide');
+  check((await page.textContent('#intro-goal')).includes('pole'), 'the guide names the goal of the task');
+  await page.keyboard.press('ArrowUp');
+  await sleep(300);
+  check(await page.evaluate(() => window.gairlPage.presses.length === 0), 'no feedback while the guide is open');
+  await page.keyboard.press('Enter');
+  check(!(await page.isVisible('#intro')), 'Enter dismisses the guide');
   await waitFor(page, () => window.gairlPage.framesDrawn >= 20, null, 30000, 'frames arrive and are drawn');
   check(await page.evaluate(() => window.gairlPage.connected), 'the event stream is connected');
   const h1 = await canvasHash(page);
@@ -148,7 +168,7 @@ try {
   const shown = await page.evaluate(() => ({ g: document.getElementById('m-gairl').textContent,
     h: document.getElementById('m-hrn').textContent, a: document.getElementById('m-acc').textContent }));
   check(Number.isFinite(Number(shown.g)), `the GAIRL reward of the step is shown (${shown.g})`);
-  check(/^\d+\.\d{4}/.test(shown.h), `the HRN loss is shown (${shown.h})`);
+  check(/^\d+(\.\d{1,4})?( after \d+ updates)?$/.test(shown.h), `the HRN loss is shown, rounded (${shown.h})`);
   check(/expert [01]\.\d\d · generator [01]\.\d\d/.test(shown.a), `D's accuracies are shown (${shown.a})`);
 
   // Pause with space: the frames stop; space again resumes.
@@ -166,11 +186,21 @@ try {
   // Speed slider: 30 fps is taken by the server.
   await page.evaluate(() => { const s = document.getElementById('fps'); s.value = 30; s.dispatchEvent(new Event('change')); });
   await waitFor(page, () => window.gairlPage.state && window.gairlPage.state.fps === 30, null, 5000, 'the speed slider sets 30 fps');
+  await waitFor(page, () => window.gairlPage.log.some((l) => /^speed 60 → 30 fps/.test(l)), null, 5000, 'the log says the speed changed');
+  check(await page.evaluate(() => window.gairlPage.log.some((l) => /^paused/.test(l)) && window.gairlPage.log.some((l) => /^resumed/.test(l))),
+    'the log says paused and resumed');
+  const longDecimals = await page.evaluate(() => [...document.querySelectorAll('aside b, #log, header, .progress')]
+    .map((e) => e.textContent).filter((t) => /\d\.\d{5}/.test(t) || /\{"/.test(t)));
+  check(longDecimals.length === 0, `no long decimals or raw JSON on the page (${longDecimals.join(' | ')})`);
+  const below = await page.evaluate(() => [...document.querySelectorAll('#canvas-wrap, #keys, aside .panel, .progress')]
+    .filter((e) => e.getBoundingClientRect().bottom > window.innerHeight + 1).map((e) => e.id || e.className));
+  check(below.length === 0, `nothing essential below the fold at 1280×720 (${below.join(', ')})`);
 
   // A second watcher sees the same run, the counts included.
   const other = await context.newPage();
   await other.goto(url);
   await waitFor(other, () => window.gairlPage.framesDrawn >= 5, null, 10000, 'a second watcher gets frames');
+  check(!(await other.isVisible('#intro')), 'the guide is not shown again in the same browser');
   check((await other.textContent('#c-presses')) === '7', 'the second watcher sees the counts');
   await other.close();
 
@@ -189,6 +219,44 @@ try {
   await waitFor(page, () => !document.getElementById('banner').classList.contains('hidden'), null, 5000, 'the connection-lost banner shows');
   check((await page.textContent('#banner')).includes('reconnecting'), 'the banner says it reconnects');
   await page.close();
+
+  // ---------- the end screen: a tiny run at full frame rate, to its result ----------
+  {
+    const s = await serve(['--fps', '1000', '--out', path.relative(root, path.join(out, 'serve-end')), ...lockstep,
+      '--set', 'gail.total_steps=600', '--set', 'part2.total_steps=600', '--set', 'eval.final_episodes=5',
+      '--set', 'eval.curve_freq=1000000', '--set', 'gail.g_steps=1', '--set', 'gail.trpo.timesteps_per_batch=200'], 'end');
+    const p = await context.newPage();
+    await p.goto(s.url);
+    await p.keyboard.press('Enter');  // another port, another origin: the guide shows again
+    if (await waitFor(p, () => !document.getElementById('end-card').classList.contains('hidden'), null, 30000, 'the end screen appears')) {
+      const r = await p.evaluate(() => ({ ret: document.getElementById('r-return').textContent,
+        replay: document.getElementById('r-replay').textContent, policy: document.getElementById('r-policy').textContent }));
+      check(/^\d+(,\d{3})*\.\d ± \d+(,\d{3})*\.\d/.test(r.ret), `the end screen gives the final evaluation (${r.ret})`);
+      const arg = r.replay.replace(/^gairl serve --replay /, '');
+      check(arg !== r.replay && fs.existsSync(path.resolve(root, arg)), `the end screen gives a replay command that names a folder (${r.replay})`);
+      check(fs.existsSync(path.resolve(root, r.policy)), `the end screen names the saved policy (${r.policy})`);
+      await p.screenshot({ path: path.join(out, 'screenshots', 'end.png') });
+    }
+    await p.close();
+    check((await stop(s.child)) === 0, 'the finished session stops cleanly');
+  }
+
+  // ---------- session pace (when the backend has it): the progress bars advance ----------
+  if (paced) {
+    const s = await serve(['--minutes', '1', '--out', path.relative(root, path.join(out, 'serve-paced')), ...tiny], 'paced');
+    const p = await context.newPage();
+    await p.goto(s.url);
+    await waitFor(p, () => window.gairlPage.progress && window.gairlPage.progress.parts, null, 15000, 'session pace: progress arrives');
+    const at = await p.evaluate(() => window.gairlPage.progress.parts.map((q) => q.steps).reduce((a, b) => a + b, 0));
+    await waitFor(p, (n) => window.gairlPage.progress.parts.map((q) => q.steps).reduce((a, b) => a + b, 0) > n, at, 10000,
+      'session pace: the progress advances');
+    const bar = await p.evaluate(() => document.querySelector('#pp-1 .txt').textContent);
+    check(/steps/.test(bar), `session pace: the Part 1 bar reads its steps (${bar})`);
+    await p.close();
+    check((await stop(s.child)) === 0, 'session pace: gairl serve stops cleanly');
+  } else {
+    console.log('skip session pace (this gairl serve has no --pace): the progress bars read "—"');
+  }
 
 
   // ---------- one screenshot per task (random actions, no training) ----------
