@@ -6,7 +6,9 @@
 #   make fuzz    the libFuzzer targets of fuzz/ for FUZZ_SECONDS each (default 60)
 #   make test-tsan  the server and live-session tests and `gairl run --jobs`'s threads under
 #                ThreadSanitizer alone
-#   make bench   benchmarks (figures printed; see docs/performance.md)
+#   make bench   benchmarks (figures printed; see docs/performance.md), then the live benchmark
+#                (scripts/bench-live.sh $(LIVE_ARGS): a scripted person in chromium on `gairl serve`,
+#                two 10-minute CartPole sessions per seed; BENCH_LIVE=0 skips it)
 #   make format  clang-format every source file
 # Switches: BUILD=Debug (default Release), SANITIZE=1 (ASan + UBSan for the main build), JOBS=N,
 # NATIVE=1 (-march=native into build/Release-native: faster, but its numbers are this CPU's).
@@ -29,6 +31,8 @@ FUZZ_DIR := build/fuzz
 TSAN_DIR := build/tsan
 FUZZ_RUNS ?= 4000
 FUZZ_SECONDS ?= 60
+BENCH_LIVE ?= 1
+LIVE_ARGS ?=
 GAIRL := $(BUILD_DIR)/apps/gairl
 
 .PHONY: all deps configure build run test test-fast test-asan test-web test-fuzz test-tsan \
@@ -117,6 +121,7 @@ test-tsan: deps
 
 bench: build
 	@scripts/bench.sh $(BUILD_DIR)
+	@if [ "$(BENCH_LIVE)" = 1 ]; then scripts/bench-live.sh $(BUILD_DIR) $(LIVE_ARGS); fi
 
 format:
 	@git ls-files '*.cc' '*.h' | xargs clang-format -i

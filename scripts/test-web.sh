@@ -14,15 +14,8 @@ for a in "$@"; do
     *) build=$a ;;
   esac
 done
-gairl="$build/apps/gairl"
-chromium=${CHROMIUM:-/usr/bin/chromium}
-[ -x "$gairl" ] || { echo "test-web: $gairl is not built" >&2; exit 1; }
-command -v node >/dev/null || { echo "test-web: node is missing (scripts/install-deps.sh)" >&2; exit 1; }
-[ -x "$chromium" ] || { echo "test-web: $chromium is missing (scripts/install-deps.sh)" >&2; exit 1; }
-if [ ! -f web/node_modules/playwright-core/package.json ]; then
-  echo "test-web: npm ci (playwright-core from web/package-lock.json)"
-  (cd web && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --silent)
-fi
+. scripts/web-prereqs.sh
+web_prereqs test-web
 CHROMIUM="$chromium" node tests/web/e2e.mjs "$gairl" "$build/web-test"
 if [ $update_docs = 1 ]; then
   mkdir -p docs/screenshots
