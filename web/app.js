@@ -221,7 +221,8 @@
     partTags();
     if (m.gairl_reward !== undefined) $('m-gairl').textContent = F.signed(m.gairl_reward);
     const e = m.eval;
-    $('m-eval').textContent = !e ? '—' : `${F.num(e.return, 1)} (Part ${e.part}, ${F.num(e.episodes)} ep)`;
+    $('m-eval').textContent = !e ? '—' : F.num(e.return, 1);
+    $('eval-part').textContent = !e ? '' : `Part ${e.part} · ${F.num(e.episodes)} ep`;
     $('m-eval').title = e ? `after ${F.num(e.env_steps)} learner steps` : '';
     const a = m.h_agree;
     $('m-agree').textContent = !a || !a.presses ? '—' : `${F.percent(a.share)} of ${a.presses}`;

@@ -11,6 +11,7 @@ import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { checkContract } from './page-contract.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
@@ -219,6 +220,9 @@ try {
   await waitFor(page, () => !document.getElementById('banner').classList.contains('hidden'), null, 5000, 'the connection-lost banner shows');
   check((await page.textContent('#banner')).includes('reconnecting'), 'the banner says it reconnects');
   await page.close();
+
+  // ---------- the page against the backend contract of #20 (a stub server) ----------
+  await checkContract(context, check, root, path.join(out, 'contract.png'));
 
   // ---------- the end screen: a tiny run at full frame rate, to its result ----------
   {

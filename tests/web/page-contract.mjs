@@ -1,0 +1,104 @@
+// The page against the #20 backend contract (progress, part notes, H's prediction and agreement,
+// the learner's evaluation, credited steps, part-tagged metrics, the waiting state's Start, the
+// end screen's result), served by a stub: a small node HTTP server that serves web/ and an event
+// stream of hand-written messages, so the page's handling of every field is checked whether or
+// not the real backend sends it yet. Called by e2e.mjs: await checkContract(context, check, root,
+// screenshot path or null).
+import http from 'node:http';
+import fs from 'node:fs';
+import path from 'node:path';
+
+const files = { '/': 'index.html', '/app.js': 'app.js', '/scene.js': 'scene.js', '/style.css': 'style.css' };
+const types = { html: 'text/html', js: 'text/javascript', css: 'text/css' };
+const scene = { view: [-2.4, 2.4, -0.8, 2.4], background: [1, 1, 1, 1],
+  shapes: [{ kind: 'polygon', label: 'cart', points: [[-0.2, -0.12], [0.2, -0.12], [0.2, 0.12], [-0.2, 0.12]], fill: [0, 0, 0, 1] }] };
+const status = (over) => ({ env: 'CartPole-v1', mode: 'train', status: 'training', run_dir: 'runs/x/run-0', paused: false,
+  fps: 15, phase: 'part2', alpha: 1, watchers: 1, keys: { goal: 2, good: 1, bad: -1, fail: -2 }, pace: 'session', minutes: 10,
+  part1_share: 0.4, feedback: { presses: 12, goal: 1, good: 6, bad: 4, fail: 1, credited_steps: 1234 },
+  metrics: { hrn_loss: 0.01234567, h_updates: 40, part: 2, accuracy: { expert: 0.491234567, generator: 0.1312345, part: 1 },
+    eval: { part: 2, return: 187.25, episodes: 10, env_steps: 45000 }, h_agree: { share: 0.8, presses: 20 } },
+  progress: { part: 2, paused: false, session_seconds: 600, session_seconds_left: 312.4, learner_steps_per_s: 180.2,
+    parts: [{ part: 1, steps: 30720, budget: 30720, seconds_left: 0 }, { part: 2, steps: 40000, budget: 80000, seconds_left: 310.7 }] },
+  ...over });
+
+function stub(root) {
+  const watchers = [], controls = [];
+  const server = http.createServer((req, res) => {
+    const u = new URL(req.url, 'http://x');
+    if (files[u.pathname]) {
+      const f = files[u.pathname];
+      res.writeHead(200, { 'Content-Type': types[f.split('.').pop()] });
+      return res.end(fs.readFileSync(path.join(root, 'web', f)));
+    }
+    if (u.pathname === '/api/events') {
+      res.writeHead(200, { 'Content-Type': 'text/event-stream', 'Cache-Control': 'no-store' });
+      watchers.push(res);
+      return;
+    }
+    if (u.pathname === '/api/control' && req.method === 'POST') {
+      let body = '';
+      req.on('data', (d) => { body += d; });
+      req.on('end', () => {
+        controls.push(JSON.parse(body));
+        res.writeHead(200, { 'Content-Type': 'application/json' });
+        res.end(JSON.stringify({ ok: true, state: status({ status: 'training' }) }));
+      });
+      return;
+    }
+    res.writeHead(404);
+    res.end();
+  });
+  const send = (event, data) => { for (const w of watchers) w.write(`event: ${event}\ndata: ${JSON.stringify(data)}\n\n`); };
+  return new Promise((resolve) => server.listen(0, '127.0.0.1', () =>
+    resolve({ url: `http://127.0.0.1:${server.address().port}/?token=t`, send, controls, watchers,
+      close: () => { for (const w of watchers) w.end(); server.close(); } })));
+}
+
+export async function checkContract(context, check, root, shot) {
+  const s = await stub(root);
+  const page = await context.newPage();
+  const text = (id) => page.textContent('#' + id);
+  try {
+    await page.goto(s.url);
+    await page.keyboard.press('Enter');  // the first-visit guide (a new origin)
+    for (let i = 0; i < 50 && !s.watchers.length; i++) await new Promise((r) => setTimeout(r, 100));
+    s.send('state', { ...status({}), episodes: [], log: ['part 1: 30720 env steps, D\'s accuracies {"expert":0.4912345678,"generator":0.131234567}'] });
+    s.send('frame', { id: 7, episode: 3, step: 41, phase: 'part2', part: 2, alpha: 1, return: 41, gairl_reward: 0.61234, h: 0.4234567, scene });
+    s.send('part', { part: 2, title: 'Part 2: a new agent', text: 'It starts from scratch on c_gail + α·H.' });
+    await page.waitForFunction(() => window.gairlPage.framesDrawn >= 1 && window.gairlPage.parts.length >= 1, null, { timeout: 5000 });
+    check((await text('pp-2')).includes('40,000 / 80,000 steps · 5:11 left'), `contract: Part 2's bar (${await text('pp-2')})`);
+    check((await text('pp-1')).includes('done'), `contract: Part 1's bar says done (${await text('pp-1')})`);
+    const width = await page.evaluate(() => document.querySelector('#pp-2 .fill').style.width);
+    check(/^50(\.0)?%$/.test(width), `contract: Part 2's bar is half full (${width})`);
+    check((await text('session-left')) === 'session 5:12 left', `contract: the session's time left (${await text('session-left')})`);
+    check((await text('m-eval')) === '187.3' && (await text('eval-part')) === 'Part 2 · 10 ep',
+      `contract: the latest evaluation (${await text('m-eval')}, ${await text('eval-part')})`);
+    check((await text('m-h')) === '+0.423', `contract: H's prediction for the shown step (${await text('m-h')})`);
+    check((await text('m-agree')) === '80 % of 20', `contract: H's agreement (${await text('m-agree')})`);
+    check((await text('c-events')) === '1,234' && (await text('c-presses')) === '12', 'contract: presses and credited steps');
+    check((await text('acc-part')) === "Part 1's last" && (await text('hrn-part')) === 'Part 2', 'contract: metrics name their part');
+    check((await text('m-hrn')) === '0.0123 after 40 updates', `contract: H's loss rounded (${await text('m-hrn')})`);
+    check(await page.isVisible('#part-card') && (await text('part-title')) === 'Part 2: a new agent', 'contract: the part note shows');
+    check((await text('log')).includes('expert 0.491, generator 0.131'), `contract: the log in words (${await text('log')})`);
+
+    if (shot) await page.screenshot({ path: shot });
+    s.send('status', status({ status: 'waiting' }));
+    await page.waitForSelector('#start-box:not(.hidden)', { timeout: 5000 });
+    await page.fill('#minutes', '7');
+    await page.click('#btn-start');
+    await page.waitForSelector('#start-box.hidden', { state: 'attached', timeout: 5000 });
+    check(JSON.stringify(s.controls) === '[{"action":"start","minutes":7}]', `contract: Start posts the minutes (${JSON.stringify(s.controls)})`);
+
+    s.send('status', status({ status: 'finished', result: { return: 498.123, return_std: 3.456, episodes: 100, demos_return: 271.2,
+      optimum: 500, policy_dir: 'runs/x/run-0/policies/gairl', replay_command: 'gairl serve --replay runs/x/run-0/policies/gairl', run_dir: 'runs/x/run-0' } }));
+    await page.waitForSelector('#end-card:not(.hidden)', { timeout: 5000 });
+    check((await text('r-return')) === '498.1 ± 3.5 over 100 episodes' && (await text('r-demos')) === '271.2' && (await text('r-optimum')) === '500',
+      `contract: the end screen (${await text('r-return')}, ${await text('r-demos')}, ${await text('r-optimum')})`);
+    check((await text('r-replay')) === 'gairl serve --replay runs/x/run-0/policies/gairl', 'contract: the end screen\'s replay command');
+  } catch (e) {
+    check(false, 'contract: ' + String(e && e.stack || e));
+  } finally {
+    await page.close();
+    s.close();
+  }
+}
