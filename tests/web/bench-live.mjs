@@ -106,8 +106,11 @@ const got = await page.evaluate(() => ({ state: window.gairlPage.state, log: win
   metrics: window.gairlPage.metrics, presses: window.gairlPage.presses.map((p) => p.acked - p.sent),
   errors: window.gairlPage.errors }));
 await browser.close();
-child.kill('SIGINT');
-await new Promise((r) => child.once('exit', r));
+if (child.exitCode === null && child.signalCode === null) {
+  const exited = new Promise((r) => child.once('exit', r));
+  child.kill('SIGINT');
+  await exited;
+}
 
 const r = got.state.result || {};
 const demoLine = got.log.find((l) => / demonstrations \(.*\), return /.test(l));
