@@ -184,10 +184,10 @@
     if (s.progress) applyProgress(s.progress);
     $('start-box').classList.toggle('hidden', s.status !== 'waiting');
     if (s.minutes && document.activeElement !== $('minutes')) $('minutes').value = s.minutes;
-    // An older backend logs neither speed changes nor pauses (the contract's does, with `pace`).
-    if (prev && s.pace === undefined && prev.run_dir === s.run_dir) {
-      if (prev.fps !== s.fps) addLog(`speed ${prev.fps} → ${s.fps} fps`);
-      if (!!prev.paused !== paused) addLog(paused ? 'paused' : 'resumed');
+    // Speed changes and pauses in the log; a backend that logs them itself (#20) is not repeated.
+    if (prev && prev.run_dir === s.run_dir) {
+      if (prev.fps !== s.fps) controlLog(`speed ${prev.fps} → ${s.fps} fps`);
+      if (!!prev.paused !== paused) controlLog(paused ? 'paused' : 'resumed');
     }
     showResult(s);
     introGoal(s.env);
@@ -246,6 +246,21 @@
     $('session-left').textContent = 'session ' + (F.absent(p.session_seconds_left) ? '—'
       : F.duration(p.session_seconds_left) + ' left' + (p.paused ? ' (paused)' : ''));
     $('learner-rate').textContent = 'learner ' + (F.absent(p.learner_steps_per_s) ? '—' : F.num(p.learner_steps_per_s) + ' steps/s');
+  }
+  // A control's log line, from the page when the server's (sent before or after the status that
+  // shows the change) is not there within 3 s either side.
+  const recent = { page: new Map(), server: new Map() };
+  function controlLog(line) {
+    const now = performance.now();
+    if (now - (recent.server.get(line) ?? -1e9) < 3000) return;
+    recent.page.set(line, now);
+    addLog(line);
+  }
+  function serverLog(line) {
+    const now = performance.now();
+    recent.server.set(line, now);
+    if (now - (recent.page.get(line) ?? -1e9) < 3000) { recent.page.delete(line); return; }
+    addLog(line);
   }
   function addLog(line) {
     const el = $('log');
@@ -334,7 +349,7 @@
     on('metrics', applyMetrics);
     on('progress', applyProgress);
     on('part', showPart);
-    on('log', (j) => addLog(j.line));
+    on('log', (j) => serverLog(j.line));
   }
 
   // ---- feedback ----
