@@ -269,13 +269,14 @@
     el.textContent += text + '\n';
     el.scrollTop = el.scrollHeight;
   }
-  // A part starts: its title and text (the backend's) over the canvas until OK, and in the log.
+  // A part starts (or, on connecting, is going on): its title and text (the backend's, which also
+  // logs the title) over the canvas until OK; once per part and page.
   function showPart(p) {
+    if (!p || page.parts.some((q) => q.part === p.part)) return;
     page.parts.push(p);
     $('part-title').textContent = p.title || `Part ${p.part}`;
     $('part-text').textContent = p.text || '';
     $('part-card').classList.remove('hidden');
-    addLog(`— ${p.title || 'Part ' + p.part} —`);
   }
 
   // ---- the first-visit guide: the keys, the goal, the two parts (again with "?") ----
@@ -335,10 +336,11 @@
       page.state = null;  // a snapshot is no change: nothing to log
       (s.log || []).forEach(addLog);
       applyStatus(s);
+      if (s.part && Array.isArray(s.parts)) showPart(s.parts.find((q) => q.part === s.part));
       drawCurve();
     });
     on('status', applyStatus);
-    on('run', (s) => { page.episodes = []; page.state = null; page.metrics = {}; drawCurve(); applyStatus(s); });
+    on('run', (s) => { page.episodes = []; page.state = null; page.metrics = {}; page.parts = []; drawCurve(); applyStatus(s); });
     on('frame', (f) => {
       pending = f;
       page.received.push(f.episode + ':' + f.step);
@@ -399,6 +401,7 @@
       return;
     }
     if (document.activeElement === $('minutes')) return;
+    if (e.key === 'Enter' && !$('part-card').classList.contains('hidden')) { $('part-card').classList.add('hidden'); return; }
     if (e.key === ' ' || e.code === 'Space') {
       e.preventDefault();
       if (!e.repeat) control({ action: paused ? 'resume' : 'pause' });
