@@ -63,7 +63,9 @@
       page.frame = f;
       page.shownAt = performance.now() / 1000;
       page.framesDrawn++;
-      $('ep-step').textContent = `${F.num(f.episode)} · ${F.num(f.step)}`;
+      // Session pace numbers the display's episodes from 1e9 (apart from the learner's): shown from 0.
+      const ep = f.episode >= 1e9 ? f.episode - 1e9 : f.episode;
+      $('ep-step').textContent = `${F.num(ep)} · ${F.num(f.step)}`;
       $('ret').textContent = F.num(f.return ?? 0, 1);
       $('alpha').textContent = F.sig(f.alpha);
       $('m-h').textContent = F.signed(f.h);
