@@ -114,7 +114,51 @@ endif()
 # from it, or under share/gairl when installed. Never an absolute path of this machine in the repo.
 set(GAIRL_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
+# The Python module (python/: `import gairl`, docs/python.md) needs pybind11 and Python's headers
+# (Debian: pybind11-dev, python3-dev). It is never built with a sanitizer: an instrumented
+# extension needs the sanitizer runtime preloaded into python3 (LD_PRELOAD), which the tests'
+# interpreter is not; so the ASan, TSan (GAIRL_REUSE_LAYERS) and fuzz builds leave it out.
+option(GAIRL_PYTHON "Build the Python module gairl (pybind11) when pybind11 and Python are found" ON)
+set(GAIRL_PYTHON_BUILT OFF)
+if(GAIRL_PYTHON)
+  if(GAIRL_SANITIZE OR GAIRL_REUSE_LAYERS OR CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+    message(STATUS "gairl: Python module not built (sanitizer build)")
+  else()
+    # The interpreter whose NumPy the module uses: -DPython3_EXECUTABLE=… if given, else the
+    # first of `python3` on PATH and Debian's own that imports numpy (a python3 earlier on PATH,
+    # e.g. pyenv's, may lack Debian's python3-numpy).
+    if(NOT Python3_EXECUTABLE)
+      find_program(GAIRL_PATH_PYTHON3 python3)
+      foreach(candidate ${GAIRL_PATH_PYTHON3} /usr/bin/python3)
+        execute_process(COMMAND ${candidate} -c "import numpy" RESULT_VARIABLE numpy_rc
+                        OUTPUT_QUIET ERROR_QUIET)
+        if(numpy_rc EQUAL 0)
+          set(Python3_EXECUTABLE ${candidate} CACHE FILEPATH "Python of the gairl module")
+          break()
+        endif()
+      endforeach()
+    endif()
+    find_package(Python3 3.9 COMPONENTS Interpreter Development.Module NumPy)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 2.10 CONFIG QUIET)
+    if(Python3_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND)
+      set(GAIRL_PYTHON_BUILT ON)
+      # The layers the module links (python/CMakeLists.txt), compiled as position-independent
+      # code so that a shared object can hold them.
+      set(GAIRL_PYTHON_LAYERS core envs)
+    else()
+      message(STATUS "gairl: Python module not built: needs pybind11 >= 2.10 and a Python 3 "
+                     "with its development files and NumPy (Debian: pybind11-dev python3-dev "
+                     "python3-numpy; -DPython3_EXECUTABLE=… picks the interpreter; "
+                     "-DGAIRL_PYTHON=OFF silences this)")
+    endif()
+  endif()
+endif()
+
 add_subdirectory(src/gairl)
+if(GAIRL_PYTHON_BUILT)
+  add_subdirectory(python)
+endif()
 if(GAIRL_APPS)
   add_subdirectory(apps)
 endif()

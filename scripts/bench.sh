@@ -17,3 +17,9 @@ for sub in "bench nn" "env bench" "bench rl" "bench gail"; do
     "$gairl" $sub
   fi
 done
+# The Python module's figures (bench/python_bench.py), with the interpreter CMake chose for it.
+if [ -d "$build/python/gairl" ]; then
+  python=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$build/CMakeCache.txt")
+  echo "== python (bench/python_bench.py)"
+  PYTHONPATH="$build/python" "${python:-python3}" "$(dirname "$0")/../bench/python_bench.py" --cli "$gairl"
+fi

@@ -44,3 +44,20 @@ if(GAIRL_APPS)
     DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 900)
 endif()
+
+# The Python module's tests (tests/python/, pytest): built and run with the others when the
+# module is (GAIRL_PYTHON_BUILT, top-level CMakeLists.txt), never in the sanitizer builds. A run
+# that collects no test exits with 5, which CTest counts as a failure like any non-zero status.
+if(TARGET _gairl)
+  add_dependencies(gairl_all_tests _gairl gairl_python_package)
+  set(gairl_py_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" PYTHONDONTWRITEBYTECODE=1)
+  if(GAIRL_APPS)
+    list(APPEND gairl_py_env "GAIRL_CLI=$<TARGET_FILE:gairl>")
+  endif()
+  add_test(NAME python
+    COMMAND ${Python3_EXECUTABLE} -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/python -q
+            -p no:cacheprovider
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python PROPERTIES ENVIRONMENT "${gairl_py_env}" LABELS python
+                       TIMEOUT 900)
+endif()

@@ -15,6 +15,12 @@ function(gairl_layer name)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cc)
   if(srcs)
     add_library(gairl_${name} STATIC ${srcs})
+    if(name IN_LIST GAIRL_PYTHON_LAYERS)
+      # Linked into the Python module (a shared object) as well as the executables. No semantic
+      # interposition: inlining across a library's own functions stays as without -fPIC.
+      set_target_properties(gairl_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+      target_compile_options(gairl_${name} PRIVATE -fno-semantic-interposition)
+    endif()
     target_include_directories(gairl_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
     target_link_libraries(gairl_${name} PUBLIC ${L_DEPS})
   else()

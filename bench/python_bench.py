@@ -1,0 +1,79 @@
+"""Steps per second of gairl's environments from Python (`make bench`; docs/python.md):
+one gairl.make("CartPole-v1") with random actions (the per-step cost of the Python layer is
+this figure against `gairl env bench`'s C++ one) and gairl.vector.make("CartPole-v1", 64).
+Usage: PYTHONPATH=BUILD/python python3 bench/python_bench.py [--cli BUILD/apps/gairl]
+One JSON line per case."""
+
+import argparse
+import json
+import subprocess
+import time
+
+import numpy as np
+
+import gairl
+
+
+def timed(step_batch, min_seconds):
+    """Calls step_batch() (which returns the steps it made) until min_seconds have passed."""
+    step_batch()  # warm-up
+    steps, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < min_seconds:
+        steps += step_batch()
+    return steps / (time.perf_counter() - t0)
+
+
+def single_env(env_id, seconds):
+    env = gairl.make(env_id)
+    env.reset(seed=0)
+    actions = np.random.default_rng(0).integers(0, env.action_space.n, 10_000).tolist()
+
+    def batch():
+        for a in actions:
+            _, _, term, trunc, _ = env.step(a)
+            if term or trunc:
+                env.reset()
+        return len(actions)
+
+    return timed(batch, seconds)
+
+
+def vector_env(env_id, num_envs, seconds):
+    vec = gairl.vector.make(env_id, num_envs, seed=0)
+    vec.reset()
+    vec.action_space.seed(0)
+    actions = [vec.action_space.sample() for _ in range(200)]
+
+    def batch():
+        for a in actions:
+            vec.step(a)
+        return len(actions) * num_envs
+
+    return timed(batch, seconds)
+
+
+def cpp_steps_per_s(cli, env_id):
+    out = subprocess.run([cli, "env", "bench", "--env", env_id], capture_output=True, text=True,
+                         check=True).stdout
+    return json.loads(out.strip().splitlines()[-1])["steps_per_s"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cli", help="the gairl executable, for the C++ figure to compare with")
+    ap.add_argument("--seconds", type=float, default=2.0, help="time per case (default 2)")
+    args = ap.parse_args()
+    env_id = "CartPole-v1"
+    py = single_env(env_id, args.seconds)
+    line = {"case": "python single env", "env": env_id, "steps_per_s": round(py)}
+    if args.cli:
+        cpp = cpp_steps_per_s(args.cli, env_id)
+        line.update(cpp_steps_per_s=cpp, python_overhead_us_per_step=round(1e6 / py - 1e6 / cpp, 2))
+    print(json.dumps(line), flush=True)
+    vec = vector_env(env_id, 64, args.seconds)
+    print(json.dumps({"case": "python vector env", "env": env_id, "num_envs": 64,
+                      "steps_per_s": round(vec)}), flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,292 @@
+// The Python module _gairl: errors, conversions, and the environments (one, and a batch stepped
+// in C++ with the GIL released). The Gymnasium-facing classes are Python (python/gairl/); this
+// file only exposes the C++ objects they wrap.
+#include <fmt/format.h>
+
+#include <cstring>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gairl/core/error.h"
+#include "gairl/envs/env.h"
+#include "gairl/envs/registry.h"
+#include "python/bindings.h"
+
+namespace gairl::py_bind {
+
+nlohmann::json to_json(py::handle value, const std::string& what) {
+  if (value.is_none()) return nullptr;
+  if (py::isinstance<py::bool_>(value)) return value.cast<bool>();
+  if (py::isinstance<py::int_>(value)) return value.cast<int64_t>();
+  if (py::isinstance<py::float_>(value)) return value.cast<double>();
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  if (py::isinstance<py::dict>(value)) {
+    nlohmann::json out = nlohmann::json::object();
+    for (auto [k, v] : value.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(k))
+        throw ConfigError(fmt::format("{}: keys must be strings, got {}", what,
+                                      py::repr(k).cast<std::string>()));
+      const auto key = k.cast<std::string>();
+      out[key] = to_json(v, what + "." + key);
+    }
+    return out;
+  }
+  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+    nlohmann::json out = nlohmann::json::array();
+    size_t i = 0;
+    for (py::handle v : value) out.push_back(to_json(v, fmt::format("{}[{}]", what, i++)));
+    return out;
+  }
+  if (py::hasattr(value, "tolist") && py::hasattr(value, "dtype"))  // NumPy scalar or array
+    return to_json(value.attr("tolist")(), what);
+  throw ConfigError(fmt::format("{}: expected None, bool, int, float, str, list or dict, got {}",
+                                what, py::str(value.get_type().attr("__name__")).cast<std::string>()));
+}
+
+py::object from_json(const nlohmann::json& value) {
+  switch (value.type()) {
+    case nlohmann::json::value_t::null:
+      return py::none();
+    case nlohmann::json::value_t::boolean:
+      return py::bool_(value.get<bool>());
+    case nlohmann::json::value_t::number_integer:
+      return py::int_(value.get<int64_t>());
+    case nlohmann::json::value_t::number_unsigned:
+      return py::int_(value.get<uint64_t>());
+    case nlohmann::json::value_t::number_float:
+      return py::float_(value.get<double>());
+    case nlohmann::json::value_t::string:
+      return py::str(value.get<std::string>());
+    case nlohmann::json::value_t::array: {
+      py::list out;
+      for (const auto& v : value) out.append(from_json(v));
+      return py::object(std::move(out));
+    }
+    case nlohmann::json::value_t::object: {
+      py::dict out;
+      for (const auto& [k, v] : value.items()) out[py::str(k)] = from_json(v);
+      return py::object(std::move(out));
+    }
+    default:
+      return py::none();  // binary and discarded values do not occur in gairl's documents
+  }
+}
+
+py::array_t<float> vec_to_numpy(const Vec& v) {
+  py::array_t<float> out(static_cast<py::ssize_t>(v.size()));
+  if (v.size() > 0) std::memcpy(out.mutable_data(), v.data(), sizeof(float) * v.size());
+  return out;
+}
+
+py::array_t<float> columns_to_numpy(const Mat& m) {
+  py::array_t<float> out({static_cast<py::ssize_t>(m.cols()), static_cast<py::ssize_t>(m.rows())});
+  if (m.size() > 0) std::memcpy(out.mutable_data(), m.data(), sizeof(float) * m.size());
+  return out;
+}
+
+py::dict space_to_py(const Space& s) {
+  py::dict d;
+  if (s.is_discrete()) {
+    d["kind"] = "discrete";
+    d["n"] = s.n();
+  } else {
+    d["kind"] = "box";
+    d["low"] = vec_to_numpy(s.low());
+    d["high"] = vec_to_numpy(s.high());
+  }
+  return d;
+}
+
+Action action_from_py(const Space& space, py::handle value, const std::string& what) {
+  if (space.is_discrete()) {
+    if (py::isinstance<py::bool_>(value) || !py::hasattr(value, "__index__"))
+      throw InvalidAction(fmt::format("{}: expected an integer in {}, got {}", what,
+                                      space.describe(), py::repr(value).cast<std::string>()));
+    return Action::discrete(value.attr("__index__")().cast<int>());
+  }
+  const auto arr = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(value);
+  if (!arr || arr.ndim() != 1 || arr.shape(0) != space.dim())
+    throw InvalidAction(fmt::format("{}: expected a float32 array of shape ({},) in {}, got {}",
+                                    what, space.dim(), space.describe(),
+                                    py::repr(value).cast<std::string>()));
+  return Action::box(Eigen::Map<const Vec>(arr.data(), space.dim()));
+}
+
+py::object action_to_py(const Action& a) {
+  if (a.is_discrete()) return py::int_(a.index);
+  return vec_to_numpy(a.values);
+}
+
+namespace {
+
+py::dict spec_to_py(const EnvSpec& s) {
+  py::dict d;
+  d["id"] = s.id;
+  d["max_episode_steps"] = s.max_episode_steps > 0 ? py::object(py::int_(s.max_episode_steps))
+                                                    : py::object(py::none());
+  d["reward_threshold"] = s.reward_threshold != 0 ? py::object(py::float_(s.reward_threshold))
+                                                   : py::object(py::none());
+  return d;
+}
+
+// One environment: the object gairl.make's Python class wraps.
+class PyEnvCore {
+ public:
+  PyEnvCore(const std::string& id, py::handle options)
+      : env_(make_env(id, to_json(options, id + " options"))) {}
+
+  py::array_t<float> reset(std::optional<uint64_t> seed) {
+    return vec_to_numpy(seed ? env_->reset(*seed) : env_->reset());
+  }
+  py::array_t<float> reset_replay(py::handle episode) {
+    return vec_to_numpy(env_->reset_replay(to_json(episode, env_->id() + " replay episode")));
+  }
+  py::tuple step(py::handle action) {
+    StepResult r = env_->step(action_from_py(env_->action_space(), action, env_->id() + " action"));
+    return py::make_tuple(vec_to_numpy(r.obs), r.reward, r.terminated, r.truncated);
+  }
+  const Env& env() const { return *env_; }
+
+ private:
+  std::unique_ptr<Env> env_;
+};
+
+// num_envs copies of one task stepped together; an episode that ends is reset at once
+// (Gymnasium 0.29's autoreset), its last observation returned beside the new one.
+class PyVectorCore {
+ public:
+  PyVectorCore(const std::string& id, int num_envs, py::handle options) {
+    if (num_envs < 1)
+      throw ConfigError(fmt::format("{}: num_envs must be at least 1, got {}", id, num_envs));
+    const nlohmann::json opts = to_json(options, id + " options");
+    for (int i = 0; i < num_envs; ++i) envs_.push_back(make_env(id, opts));
+  }
+
+  int num_envs() const { return static_cast<int>(envs_.size()); }
+  const Env& first() const { return *envs_.front(); }
+  int obs_dim() const { return first().observation_space().dim(); }
+
+  py::array_t<float> reset(const std::vector<std::optional<uint64_t>>& seeds) {
+    if (seeds.size() != envs_.size())
+      throw ConfigError(fmt::format("{}: reset needs {} seeds (one per environment), got {}",
+                                    first().id(), envs_.size(), seeds.size()));
+    py::array_t<float> obs({num_envs(), obs_dim()});
+    float* o = obs.mutable_data();
+    py::gil_scoped_release nogil;
+    for (size_t i = 0; i < envs_.size(); ++i) {
+      const Vec v = seeds[i] ? envs_[i]->reset(*seeds[i]) : envs_[i]->reset();
+      std::memcpy(o + i * obs_dim(), v.data(), sizeof(float) * v.size());
+    }
+    return obs;
+  }
+
+  // Returns (obs, rewards, terminated, truncated, final_obs); final_obs rows are the last
+  // observations of the episodes that ended (zeros elsewhere).
+  py::tuple step(py::handle actions) {
+    std::vector<Action> acts = parse_actions(actions);
+    const py::ssize_t n = num_envs(), d = obs_dim();
+    py::array_t<float> obs({n, d}), final_obs({n, d});
+    py::array_t<double> rewards(n);
+    py::array_t<bool> terminated(n), truncated(n);
+    float* o = obs.mutable_data();
+    float* f = final_obs.mutable_data();
+    double* r = rewards.mutable_data();
+    bool* te = terminated.mutable_data();
+    bool* tr = truncated.mutable_data();
+    {
+      py::gil_scoped_release nogil;
+      std::memset(f, 0, sizeof(float) * n * d);
+      for (py::ssize_t i = 0; i < n; ++i) {
+        StepResult s = envs_[i]->step(acts[i]);
+        r[i] = s.reward;
+        te[i] = s.terminated;
+        tr[i] = s.truncated;
+        if (s.terminated || s.truncated) {
+          std::memcpy(f + i * d, s.obs.data(), sizeof(float) * d);
+          s.obs = envs_[i]->reset();
+        }
+        std::memcpy(o + i * d, s.obs.data(), sizeof(float) * d);
+      }
+    }
+    return py::make_tuple(obs, rewards, terminated, truncated, final_obs);
+  }
+
+ private:
+  // Every action is checked before any environment steps, so a bad batch changes nothing.
+  std::vector<Action> parse_actions(py::handle actions) const {
+    const Space& space = first().action_space();
+    const std::string what = first().id() + " actions";
+    const auto n = static_cast<size_t>(num_envs());
+    std::vector<Action> acts;
+    acts.reserve(n);
+    if (space.is_discrete()) {
+      const py::array arr = py::array::ensure(actions);
+      if (!arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) != n ||
+          (arr.dtype().kind() != 'i' && arr.dtype().kind() != 'u'))
+        throw InvalidAction(fmt::format("{}: expected an integer array of shape ({},), got {}",
+                                        what, n, py::repr(actions).cast<std::string>()));
+      const auto ints = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(arr);
+      for (size_t i = 0; i < n; ++i) acts.push_back(Action::discrete(static_cast<int>(ints.data()[i])));
+    } else {
+      const auto arr =
+          py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(actions);
+      if (!arr || arr.ndim() != 2 || static_cast<size_t>(arr.shape(0)) != n ||
+          arr.shape(1) != space.dim())
+        throw InvalidAction(fmt::format("{}: expected a float32 array of shape ({}, {}), got {}",
+                                        what, n, space.dim(), py::repr(actions).cast<std::string>()));
+      for (size_t i = 0; i < n; ++i)
+        acts.push_back(Action::box(Eigen::Map<const Vec>(arr.data() + i * space.dim(), space.dim())));
+    }
+    for (size_t i = 0; i < n; ++i)
+      if (!space.contains(acts[i])) space.check(acts[i], fmt::format("{}[{}]", what, i));
+    return acts;
+  }
+
+  std::vector<std::unique_ptr<Env>> envs_;
+};
+
+}  // namespace
+
+void bind_envs(py::module_& m) {
+  m.def("env_ids", &env_ids, "Every environment id gairl.make accepts.");
+  py::class_<PyEnvCore>(m, "EnvCore", "One C++ environment (wrapped by gairl.make's class).")
+      .def(py::init<const std::string&, py::handle>(), py::arg("id"), py::arg("options"))
+      .def("reset", &PyEnvCore::reset, py::arg("seed") = py::none())
+      .def("reset_replay", &PyEnvCore::reset_replay, py::arg("episode"))
+      .def("step", &PyEnvCore::step, py::arg("action"))
+      .def_property_readonly("spec", [](const PyEnvCore& e) { return spec_to_py(e.env().spec()); })
+      .def_property_readonly("observation_space",
+                             [](const PyEnvCore& e) { return space_to_py(e.env().observation_space()); })
+      .def_property_readonly("action_space",
+                             [](const PyEnvCore& e) { return space_to_py(e.env().action_space()); })
+      .def_property_readonly("elapsed_steps", [](const PyEnvCore& e) { return e.env().elapsed_steps(); });
+  py::class_<PyVectorCore>(m, "VectorCore", "num_envs C++ environments stepped together.")
+      .def(py::init<const std::string&, int, py::handle>(), py::arg("id"), py::arg("num_envs"),
+           py::arg("options"))
+      .def("reset", &PyVectorCore::reset, py::arg("seeds"))
+      .def("step", &PyVectorCore::step, py::arg("actions"))
+      .def_property_readonly("num_envs", &PyVectorCore::num_envs)
+      .def_property_readonly("spec", [](const PyVectorCore& v) { return spec_to_py(v.first().spec()); })
+      .def_property_readonly("observation_space",
+                             [](const PyVectorCore& v) { return space_to_py(v.first().observation_space()); })
+      .def_property_readonly("action_space",
+                             [](const PyVectorCore& v) { return space_to_py(v.first().action_space()); });
+}
+
+}  // namespace gairl::py_bind
+
+PYBIND11_MODULE(_gairl, m) {
+  namespace py = pybind11;
+  m.doc() = "gairl's C++ core (import gairl, not this module)";
+  // Base first: pybind11 tries translators newest first, so the subclasses are matched before it.
+  auto& error = py::register_exception<gairl::Error>(m, "Error", PyExc_RuntimeError);
+  py::register_exception<gairl::InvalidAction>(m, "InvalidAction", error.ptr());
+  py::register_exception<gairl::InvalidState>(m, "InvalidState", error.ptr());
+  py::register_exception<gairl::ConfigError>(m, "ConfigError", error.ptr());
+  py::register_exception<gairl::IoError>(m, "IoError", error.ptr());
+  py::register_exception<gairl::TrainingDiverged>(m, "TrainingDiverged", error.ptr());
+  py::register_exception<gairl::ShapeError>(m, "ShapeError", error.ptr());
+  gairl::py_bind::bind_envs(m);
+}

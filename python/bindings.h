@@ -1,0 +1,38 @@
+// Shared pieces of the Python module _gairl (python/bindings.cc): JSON <-> Python conversion,
+// NumPy copies of Eigen data, and the functions that register each part of the module.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "gairl/core/space.h"
+#include "gairl/core/types.h"
+
+namespace gairl::py_bind {
+
+namespace py = pybind11;
+
+// None, bool, int, float, str, list/tuple, dict (str keys) and NumPy scalars/arrays (as lists).
+// Anything else throws ConfigError naming `what` and the Python type.
+nlohmann::json to_json(py::handle value, const std::string& what);
+py::object from_json(const nlohmann::json& value);
+
+// A float32 copy of `v`, shape (n,).
+py::array_t<float> vec_to_numpy(const Vec& v);
+// A copy of the column-major d x T matrix `m` as a C-ordered (T, d) float32 array.
+py::array_t<float> columns_to_numpy(const Mat& m);
+// {"kind": "discrete", "n"} or {"kind": "box", "low", "high"} (float32 arrays).
+py::dict space_to_py(const Space& s);
+// One action of `space` from Python: an integer (anything with __index__) for Discrete, a
+// float32-convertible 1-D array of dim values for a Box. Throws InvalidAction naming `what`.
+Action action_from_py(const Space& space, py::handle value, const std::string& what);
+// The Python value of an action: int for Discrete, a float32 array for a Box.
+py::object action_to_py(const Action& a);
+
+void bind_envs(py::module_& m);
+
+}  // namespace gairl::py_bind

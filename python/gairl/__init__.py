@@ -1,0 +1,17 @@
+"""gairl from Python: the environments with Gymnasium's API (one, or a batch stepped in C++). docs/python.md.
+
+    import gairl
+    env = gairl.make("CartPole-v1")
+    obs, info = env.reset(seed=0)
+"""
+
+from . import spaces, vector
+from ._gairl import (ConfigError, Error, InvalidAction, InvalidState, IoError, ShapeError,
+                     TrainingDiverged, env_ids)
+from .envs import GairlEnv, make, register_envs
+
+__version__ = "0.1.0"
+
+__all__ = ["ConfigError", "Error", "GairlEnv", "InvalidAction", "InvalidState", "IoError",
+           "ShapeError", "TrainingDiverged", "env_ids", "make", "register_envs", "spaces",
+           "vector"]
