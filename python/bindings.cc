@@ -19,7 +19,12 @@ namespace gairl::py_bind {
 nlohmann::json to_json(py::handle value, const std::string& what) {
   if (value.is_none()) return nullptr;
   if (py::isinstance<py::bool_>(value)) return value.cast<bool>();
-  if (py::isinstance<py::int_>(value)) return value.cast<int64_t>();
+  if (py::isinstance<py::int_>(value)) {
+    // Non-negative integers as unsigned, as nlohmann's parser reads them from a file: readers
+    // that ask is_number_unsigned() (a recorded seed) then accept what Python hands them.
+    if (value.cast<py::int_>() >= py::int_(0)) return value.cast<uint64_t>();
+    return value.cast<int64_t>();
+  }
   if (py::isinstance<py::float_>(value)) return value.cast<double>();
   if (py::isinstance<py::str>(value)) return value.cast<std::string>();
   if (py::isinstance<py::dict>(value)) {
