@@ -157,3 +157,17 @@ def test_spaces_sample_contains_seed():
     s = [disc.sample() for _ in range(50)]
     assert set(int(x) for x in s) == {0, 1, 2, 3}
     assert disc.contains(3) and not disc.contains(4) and not disc.contains(1.0)
+
+
+def test_register_envs_with_or_without_gymnasium():
+    if not gairl.spaces.HAVE_GYMNASIUM:
+        with pytest.raises(ImportError, match="needs gymnasium"):
+            gairl.register_envs()
+        return
+    import gymnasium
+
+    assert "gairl/CartPole-v1" in gairl.register_envs()
+    env = gymnasium.make("gairl/MountainCar-v0", reward="paper")
+    obs, _ = env.reset(seed=4)
+    assert np.array_equal(obs, gairl.make("MountainCar-v0").reset(seed=4)[0])
+    assert env.spec.max_episode_steps == 200
