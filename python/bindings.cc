@@ -1,6 +1,7 @@
 // The Python module _gairl: errors, conversions, and the environments (one, and a batch stepped
 // in C++ with the GIL released). The Gymnasium-facing classes are Python (python/gairl/); this
-// file only exposes the C++ objects they wrap.
+// file only exposes the C++ objects they wrap. Policies, datasets and the feedback log are in
+// bindings_data.cc.
 #include <fmt/format.h>
 
 #include <cstring>
@@ -294,4 +295,5 @@ PYBIND11_MODULE(_gairl, m) {
   py::register_exception<gairl::TrainingDiverged>(m, "TrainingDiverged", error.ptr());
   py::register_exception<gairl::ShapeError>(m, "ShapeError", error.ptr());
   gairl::py_bind::bind_envs(m);
+  gairl::py_bind::bind_data(m);
 }

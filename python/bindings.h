@@ -1,4 +1,4 @@
-// Shared pieces of the Python module _gairl (python/bindings.cc): JSON <-> Python conversion,
+// Shared pieces of the Python module _gairl (python/bindings*.cc): JSON <-> Python conversion,
 // NumPy copies of Eigen data, and the functions that register each part of the module.
 #pragma once
 
@@ -34,5 +34,6 @@ Action action_from_py(const Space& space, py::handle value, const std::string& w
 py::object action_to_py(const Action& a);
 
 void bind_envs(py::module_& m);
+void bind_data(py::module_& m);
 
 }  // namespace gairl::py_bind

@@ -2,7 +2,10 @@
 
 - The shipped reference rollouts (tests/data/reference/) replayed from Python equal what
   `gairl env replay` (C++) writes for them, for all seven ids; CartPole and MountainCar also
-  reproduce Gymnasium's own recording to float32 rounding."""
+  reproduce Gymnasium's own recording to float32 rounding.
+- Seeded episodes: `gairl demos record` (C++) runs a shipped demonstrator for seeds s, s+1;
+  gairl.make + gairl.Policy from Python with reset(seed=s) give the same observations,
+  actions, rewards and flags, read back with gairl.Dataset."""
 
 import json
 
@@ -10,7 +13,7 @@ import numpy as np
 import pytest
 
 import gairl
-from conftest import load_reference, reference_file
+from conftest import REPO, load_reference, reference_file
 
 IDS = ["CartPole-v1", "MountainCar-v0", "LunarLander-v2", "LunarLanderContinuous-v2",
        "InvertedDoublePendulum-v4", "Hopper-v4", "HalfCheetah-v4"]
@@ -60,3 +63,35 @@ def test_gymnasium_recording_reproduced_from_python(env_id):
         assert [s[1] for s in steps] == ep["rewards"]
         assert [s[2] for s in steps] == ep["terminated"]
         assert [s[3] for s in steps] == ep["truncated"]
+
+
+DEMONSTRATED = ["CartPole-v1", "MountainCar-v0", "LunarLander-v2", "InvertedDoublePendulum-v4",
+                "Hopper-v4", "HalfCheetah-v4"]
+
+
+@pytest.mark.parametrize("env_id", DEMONSTRATED)
+def test_seeded_episodes_equal_cpp(env_id, cli, tmp_path):
+    policy_dir = REPO / "data" / "demonstrators" / env_id / "optimal"
+    cli("demos", "record", policy_dir, "--out", tmp_path / "d", "--episodes", 2, "--seed", 7,
+        "--max-steps", 120)
+    cpp = gairl.Dataset.load(tmp_path / "d")
+    policy = gairl.Policy.load(policy_dir)
+    env = gairl.make(env_id)
+    for i, want in enumerate(cpp.episodes):
+        obs, _ = env.reset(seed=7 + i)
+        observations, actions, rewards, terms, truncs = [obs], [], [], [], []
+        for t in range(120):
+            a = policy.act(obs)
+            obs, r, te, tr, _ = env.step(a)
+            observations.append(obs)
+            actions.append(a)
+            rewards.append(r)
+            terms.append(te)
+            truncs.append(tr or (t == 119 and not te))
+            if te or tr:
+                break
+        assert np.array_equal(np.stack(observations), want.observations)
+        assert np.array_equal(np.array(actions), want.actions)
+        assert np.array_equal(np.array(rewards), want.rewards)
+        assert np.array_equal(np.array(terms), want.terminations)
+        assert np.array_equal(np.array(truncs), want.truncations)

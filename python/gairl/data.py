@@ -1,0 +1,135 @@
+"""Saved policies, demonstration datasets (Minari layout) and the feedback log."""
+
+import dataclasses
+import json
+import os
+
+import numpy as np
+
+from . import _gairl, spaces
+
+
+class Policy:
+    """A policy folder as gairl's agents save it (policy.json + model.safetensors).
+
+    act(obs): the evaluation action (argmax / deterministic / mean) for one observation
+    (shape (d,): an int or a float32 array) or a batch (shape (N, d): an int64 array (N,) or a
+    float32 array (N, k)). q_values(obs) for DQN policies, mean_action(obs) for Gaussian ones."""
+
+    def __init__(self, core):
+        self._core = core
+        self.observation_space = spaces.from_core(core.observation_space)
+        self.action_space = spaces.from_core(core.action_space)
+
+    @classmethod
+    def load(cls, folder):
+        return cls(_gairl.PolicyCore.load(os.fspath(folder)))
+
+    def act(self, obs):
+        return self._core.act(obs)
+
+    def __call__(self, obs):
+        return self._core.act(obs)
+
+    def q_values(self, obs):
+        return self._core.q_values(obs)
+
+    def mean_action(self, obs):
+        return self._core.mean_action(obs)
+
+    def save(self, folder):
+        self._core.save(os.fspath(folder))
+
+    kind = property(lambda self: self._core.kind)  # "q_greedy", "deterministic", …
+    algo = property(lambda self: self._core.algo)
+    env_id = property(lambda self: self._core.env_id)
+    extra = property(lambda self: self._core.extra)
+
+    def __repr__(self):
+        return f"<gairl.Policy {self.algo} {self.kind} on {self.env_id}>"
+
+
+@dataclasses.dataclass
+class EpisodeData:
+    """One episode as Minari's EpisodeData holds it: observations (T+1, d) float32, actions
+    (T,) int64 (Discrete) or (T, k) float32 (Box), rewards (T,) float64, terminations and
+    truncations (T,) bool."""
+
+    id: int
+    observations: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    terminations: np.ndarray
+    truncations: np.ndarray
+    infos: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def total_steps(self):
+        return len(self.rewards)
+
+
+class Dataset:
+    """A Minari-layout dataset folder (data/main_data.hdf5 + data/metadata.json), read and
+    validated by gairl's C++ reader. episodes: a list of EpisodeData; metadata: metadata.json."""
+
+    def __init__(self, folder, raw):
+        self.folder = os.fspath(folder)
+        self.env_id = raw["env_id"]
+        self.observation_space = spaces.from_core(raw["observation_space"])
+        self.action_space = spaces.from_core(raw["action_space"])
+        self.episodes = [EpisodeData(**e) for e in raw["episodes"]]
+        with open(os.path.join(self.folder, "data", "metadata.json"), encoding="utf-8") as f:
+            self.metadata = json.load(f)
+
+    @classmethod
+    def load(cls, folder):
+        return cls(folder, _gairl.read_dataset(os.fspath(folder)))
+
+    @staticmethod
+    def write(folder, env_id, episodes, **info):
+        """Writes episodes (EpisodeData or dicts with its fields) recorded on env_id as a
+        dataset folder; info: dataset_id, algorithm_name, author, author_email,
+        code_permalink, description. Returns the dataset read back."""
+        rows = [dataclasses.asdict(e) if isinstance(e, EpisodeData) else dict(e)
+                for e in episodes]
+        _gairl.write_dataset(os.fspath(folder), env_id, rows, info)
+        return Dataset.load(folder)
+
+    @property
+    def total_episodes(self):
+        return len(self.episodes)
+
+    @property
+    def total_steps(self):
+        return sum(e.total_steps for e in self.episodes)
+
+    def __len__(self):
+        return len(self.episodes)
+
+    def __iter__(self):
+        return iter(self.episodes)
+
+    def __getitem__(self, i):
+        return self.episodes[i]
+
+    def iterate_episodes(self):
+        return iter(self.episodes)
+
+    def __repr__(self):
+        return f"<gairl.Dataset {self.metadata.get('dataset_id')}: {len(self)} episodes>"
+
+
+class FeedbackLog(list):
+    """A feedback log (feedback.jsonl) as a list of event dicts (run, episode, step, value,
+    source, time_given, time_received, weight, press, received_episode, received_step); header, torn_tail and
+    warning as gairl's loader reports them."""
+
+    def __init__(self, loaded):
+        super().__init__(loaded["events"])
+        self.header = loaded["header"]
+        self.torn_tail = loaded["torn_tail"]
+        self.warning = loaded["warning"]
+
+
+def load_feedback_log(path):
+    return FeedbackLog(_gairl.load_feedback_log(os.fspath(path)))
