@@ -1,8 +1,9 @@
 // The Python module _gairl, second part: saved policies, demonstration datasets (Minari layout),
-// and the feedback log, converted to and from NumPy arrays and Python dicts.
+// the feedback log and whole GAIRL runs, converted to and from NumPy arrays and Python dicts.
 #include <fmt/format.h>
 
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -10,7 +11,9 @@
 #include "gairl/envs/registry.h"
 #include "gairl/feedback/feedback_log.h"
 #include "gairl/imitation/dataset.h"
+#include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/rl/policy.h"
+#include "gairl/rl/run_output.h"
 #include "python/bindings.h"
 
 namespace gairl::py_bind {
@@ -201,12 +204,43 @@ void bind_feedback_log(py::module_& m) {
   }, py::arg("path"), "Reads a feedback log (JSON Lines).");
 }
 
+// `gairl run` (apps/cmd_run.cc) without --resume: the run folder is locked as there, and a
+// folder that already holds a run is refused by run_gairl itself.
+void bind_run(py::module_& m) {
+  m.def("run", [](const std::string& config, const std::vector<std::string>& overrides,
+                  const std::string& out, int jobs, bool progress) {
+    const GairlRunConfig cfg = load_gairl_config(config, overrides);
+    const std::filesystem::path dir =
+        out.empty() ? default_run_dir(cfg.env, "gairl", static_cast<uint64_t>(cfg.seed))
+                    : std::filesystem::path(out);
+    GairlRunOptions opt;
+    opt.out_dir = dir;
+    opt.progress = progress;
+    opt.jobs = jobs;
+    nlohmann::json summary;
+    {
+      py::gil_scoped_release nogil;
+      RunFolderLock lock(dir);
+      try {
+        summary = run_gairl(cfg, opt).summary;
+      } catch (...) {
+        lock.release_if_unused();  // a run refused before it wrote anything leaves no folder
+        throw;
+      }
+    }
+    py::dict result = py::reinterpret_borrow<py::dict>(from_json(summary));
+    result["run_dir"] = dir.string();
+    return result;
+  }, py::arg("config"), py::arg("overrides"), py::arg("out"), py::arg("jobs"), py::arg("progress"));
+}
+
 }  // namespace
 
 void bind_data(py::module_& m) {
   bind_policy(m);
   bind_dataset(m);
   bind_feedback_log(m);
+  bind_run(m);
 }
 
 }  // namespace gairl::py_bind

@@ -1,5 +1,5 @@
 """gairl from Python: the environments with Gymnasium's API (one, or a batch stepped in C++),
-saved policies, demonstration datasets and the feedback log. docs/python.md.
+saved policies, demonstration datasets, the feedback log and whole GAIRL runs. docs/python.md.
 
     import gairl
     env = gairl.make("CartPole-v1")
@@ -9,12 +9,12 @@ saved policies, demonstration datasets and the feedback log. docs/python.md.
 from . import spaces, vector
 from ._gairl import (ConfigError, Error, InvalidAction, InvalidState, IoError, ShapeError,
                      TrainingDiverged, env_ids)
-from .data import Dataset, EpisodeData, FeedbackLog, Policy, load_feedback_log
+from .data import Dataset, EpisodeData, FeedbackLog, Policy, load_feedback_log, run
 from .envs import GairlEnv, make, register_envs
 
 __version__ = "0.1.0"
 
 __all__ = ["ConfigError", "Dataset", "EpisodeData", "Error", "FeedbackLog", "GairlEnv",
            "InvalidAction", "InvalidState", "IoError", "Policy", "ShapeError",
-           "TrainingDiverged", "env_ids", "load_feedback_log", "make", "register_envs",
+           "TrainingDiverged", "env_ids", "load_feedback_log", "make", "register_envs", "run",
            "spaces", "vector"]

@@ -1,4 +1,4 @@
-"""Saved policies, demonstration datasets (Minari layout) and the feedback log."""
+"""Saved policies, demonstration datasets (Minari layout), the feedback log and whole runs."""
 
 import dataclasses
 import json
@@ -133,3 +133,25 @@ class FeedbackLog(list):
 
 def load_feedback_log(path):
     return FeedbackLog(_gairl.load_feedback_log(os.fspath(path)))
+
+
+def _toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        return repr(v.item() if isinstance(v, np.generic) else v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"override value {v!r}: expected bool, number, str or list")
+
+
+def run(config=None, overrides=None, out=None, jobs=1, progress=False):
+    """`gairl run`: the whole GAIRL experiment of a TOML config (None: the built-in default)
+    with overrides ({"alpha": 0.5, "part2.total_steps": 20000}, as --set), into the folder `out`
+    (None: runs/{env}__gairl__{seed}__{time}). Returns summary.json's content plus "run_dir".
+    The GIL is released while it trains."""
+    sets = [f"{k}={_toml_value(v)}" for k, v in (overrides or {}).items()]
+    return _gairl.run("" if config is None else os.fspath(config), sets,
+                      "" if out is None else os.fspath(out), int(jobs), bool(progress))

@@ -1,4 +1,4 @@
-"""Policies, datasets and the feedback log through NumPy."""
+"""Policies, datasets and the feedback log through NumPy; gairl.run equals `gairl run`."""
 
 import json
 
@@ -91,3 +91,28 @@ def test_feedback_log_as_dicts(tmp_path):
     path.write_text(json.dumps(header) + "\n" + json.dumps(dict(event, value=3.0)) + "\n\n")
     with pytest.raises(gairl.IoError, match="feedback.jsonl"):
         gairl.load_feedback_log(path)
+
+
+TINY = {"gail.total_steps": 2048, "gail.g_steps": 1, "gail.trpo.timesteps_per_batch": 512,
+        "part2.total_steps": 1500, "part2.learning_starts": 500, "dqn.buffer_size": 5000,
+        "dqn.net.hidden": [32, 32], "bc.max_epochs": 5, "eval.final_episodes": 3,
+        "eval.test_runs": 2, "eval.curve_freq": 1000, "eval.curve_episodes": 1,
+        "feedback.train_every": 100, "hrn.updates_per_feedback": 5}  # tests/pipeline/tiny_run.h
+
+
+def test_run_gives_the_golden_numbers(tmp_path):
+    summary = gairl.run(overrides=TINY, out=tmp_path / "run")
+    with open(REPO / "tests" / "data" / "golden" / "tiny-run.json", encoding="utf-8") as f:
+        golden = json.load(f)
+    for name, want in golden["agents"].items():
+        for key in ("env_steps", "eval", "test_runs"):
+            assert summary["agents"][name][key] == want[key], f"{name}.{key}"
+    assert summary["feedback"] == golden["feedback"]
+    log = gairl.load_feedback_log(tmp_path / "run" / "feedback.jsonl")
+    assert len(log) == summary["feedback"]["events"] and not log.torn_tail
+    assert gairl.Policy.load(tmp_path / "run" / "policies" / "gairl").env_id == "CartPole-v1"
+    with pytest.raises(gairl.ConfigError, match="feedback"):
+        gairl.run(overrides=TINY, out=tmp_path / "run")  # a folder holding a run is refused
+    with pytest.raises(gairl.ConfigError, match="nosuchkey"):
+        gairl.run(overrides={"nosuchkey": 1}, out=tmp_path / "other")
+    assert not (tmp_path / "other").exists()
