@@ -225,6 +225,7 @@ TEST(SessionResult, NamesDemonstrationsOptimumAndTheReplayCommand) {
 TEST_F(SessionLogTest, AFinishedServeRunPrintsItsResultAndTheReplayCommand) {
   ServeOptions o;
   o.overrides = testing::tiny_run_settings();
+  o.pace = "display";  // lockstep at 500 fps: the tiny run ends in seconds (session pace: minutes)
   o.port = 0;
   o.fps = 500;
   o.exit_when_done = true;
