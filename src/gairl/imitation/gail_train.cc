@@ -45,12 +45,6 @@ Cfg resolve(const TrainRequest& req, const ConfigFile& doc, const char* algo, Ap
   return cfg;
 }
 
-void write_run_config(const fs::path& dir, const std::string& toml) {
-  write_file_atomic(
-      dir / "config.toml",
-      "# Resolved configuration of this run (gairl train); --resume reads it.\n" + toml);
-}
-
 nlohmann::json demos_json(const std::string& path, const ExpertData& x) {
   return {{"path", path},
           {"episodes", x.episodes},
@@ -91,9 +85,7 @@ TrainResult train_gail(const TrainRequest& req) {
   ExpertData expert = load_demonstrations(cfg.demos, *env, cfg.demo_episodes);
   const nlohmann::json demos = demos_json(cfg.demos, expert);
   const fs::path dir =
-      resuming ? req.resume
-               : new_run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
-  if (!resuming) write_run_config(dir, settings_to_toml(cfg));
+      run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed), settings_to_toml(cfg));
 
   Gail gail(std::move(env), std::move(expert), cfg.gail, static_cast<uint64_t>(cfg.seed));
   nlohmann::json rounds = nlohmann::json::array();
@@ -131,23 +123,11 @@ TrainResult train_gail(const TrainRequest& req) {
     if (rec.checkpoint_due(gail.total_steps())) checkpoint();
     return true;
   });
-  const EvalResult& eval = rec.finish(gail.generator());
+  rec.finish(gail.generator());
   gail.discriminator().save(dir / "discriminator");
   checkpoint();
 
-  RunSummary s;
-  s.algo = cfg.algo;
-  s.env = cfg.env;
-  s.seed = static_cast<uint64_t>(cfg.seed);
-  s.env_steps = gail.total_steps();
-  s.updates = gail.generator().updates();
-  s.episodes = static_cast<int64_t>(gail.generator().episodes().size());
-  s.wall_s = rec.wall_s();
-  s.eval = eval;
-  s.config = settings_to_json(cfg);
-  s.extra["evaluations"] = rec.evaluations();
-  s.extra["eval_wall_s"] = rec.eval_wall_s();
-  s.extra["policy"] = "policy";
+  RunSummary s = rec.summary(gail.generator(), cfg.env, cfg.seed, settings_to_json(cfg));
   s.extra["reward"] = "c_gail";
   s.extra["demos"] = demos;
   s.extra["discriminator"] = {
@@ -180,8 +160,8 @@ TrainResult train_bc(const TrainRequest& req) {
       });
   std::unique_ptr<Env> env = make_env(cfg.env);
   const ExpertData expert = load_demonstrations(cfg.demos, *env, cfg.demo_episodes);
-  const fs::path dir = new_run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
-  write_run_config(dir, settings_to_toml(cfg));
+  const fs::path dir =
+      run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed), settings_to_toml(cfg));
 
   Stopwatch clock;
   MonitorCsv monitor(dir / "monitor.csv", cfg.env);  // no training episodes: header only

@@ -207,12 +207,7 @@ TrainResult train(const TrainRequest& req) {
   EnvReward reward;
   OffPolicyLoop loop(cfg.loop, agent, *env, *eval_env, reward, buffer, rng);
   const fs::path dir =
-      resuming ? req.resume
-               : new_run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
-  if (!resuming)
-    write_file_atomic(dir / "config.toml",
-                      "# Resolved configuration of this run (gairl train); --resume reads it.\n" +
-                          settings_to_toml(cfg));
+      run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed), settings_to_toml(cfg));
 
   const nlohmann::json config_json = settings_to_json(cfg);
   std::unique_ptr<RunRecorder> rec;

@@ -76,4 +76,14 @@ fs::path new_run_folder(const TrainRequest& req, const std::string& env, const s
   return dir;
 }
 
+fs::path run_folder(const TrainRequest& req, const std::string& env, const std::string& algo,
+                    uint64_t seed, const std::string& settings_toml) {
+  if (!req.resume.empty()) return req.resume;
+  const fs::path dir = new_run_folder(req, env, algo, seed);
+  write_file_atomic(
+      dir / "config.toml",
+      "# Resolved configuration of this run (gairl train); --resume reads it.\n" + settings_toml);
+  return dir;
+}
+
 }  // namespace gairl

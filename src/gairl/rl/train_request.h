@@ -62,4 +62,10 @@ ResumedRun read_resumed_run(const TrainRequest& req, const std::string& format, 
 std::filesystem::path new_run_folder(const TrainRequest& req, const std::string& env,
                                      const std::string& algo, uint64_t seed);
 
+// The folder a trainer writes to: --resume's as it is, or a new one (new_run_folder) holding
+// `settings_toml` (the resolved settings) as config.toml, which --resume reads back.
+std::filesystem::path run_folder(const TrainRequest& req, const std::string& env,
+                                 const std::string& algo, uint64_t seed,
+                                 const std::string& settings_toml);
+
 }  // namespace gairl

@@ -190,6 +190,24 @@ void OnPolicyRecorder::record(const Trpo& trpo, const TrpoUpdateStats& st,
   line_.update(steps, total_steps_, recent_return(trpo), note_, !std::isnan(eval_mean));
 }
 
+RunSummary OnPolicyRecorder::summary(const Trpo& trpo, const std::string& env, int64_t seed,
+                                     nlohmann::json config) const {
+  RunSummary s;
+  s.algo = algo_;
+  s.env = env;
+  s.seed = static_cast<uint64_t>(seed);
+  s.env_steps = trpo.total_steps();
+  s.updates = trpo.updates();
+  s.episodes = static_cast<int64_t>(trpo.episodes().size());
+  s.wall_s = wall_s();
+  s.eval = last_eval_;
+  s.config = std::move(config);
+  s.extra["evaluations"] = evaluations_;
+  s.extra["eval_wall_s"] = eval_s_;
+  s.extra["policy"] = "policy";
+  return s;
+}
+
 const EvalResult& OnPolicyRecorder::finish(const Trpo& trpo) {
   if (last_eval_step_ != trpo.total_steps()) evaluate(trpo);
   line_.update(trpo.total_steps(), total_steps_, recent_return(trpo), note_, true);
@@ -214,12 +232,7 @@ TrainResult train_trpo(const TrainRequest& req) {
       });
   std::unique_ptr<Env> env = make_env(cfg.env);
   const fs::path dir =
-      resuming ? req.resume
-               : new_run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed));
-  if (!resuming)
-    write_file_atomic(dir / "config.toml",
-                      "# Resolved configuration of this run (gairl train); --resume reads it.\n" +
-                          settings_to_toml(cfg));
+      run_folder(req, cfg.env, cfg.algo, static_cast<uint64_t>(cfg.seed), settings_to_toml(cfg));
 
   Trpo trpo(std::move(env), cfg.trpo, static_cast<uint64_t>(cfg.seed));
   const nlohmann::json* from = nullptr;
@@ -240,22 +253,10 @@ TrainResult train_trpo(const TrainRequest& req) {
     rec.record(trpo, trpo.iterate(reward), {});
     if (rec.checkpoint_due(trpo.total_steps())) checkpoint();
   }
-  const EvalResult& eval = rec.finish(trpo);
+  rec.finish(trpo);
   checkpoint();
 
-  RunSummary s;
-  s.algo = cfg.algo;
-  s.env = cfg.env;
-  s.seed = static_cast<uint64_t>(cfg.seed);
-  s.env_steps = trpo.total_steps();
-  s.updates = trpo.updates();
-  s.episodes = static_cast<int64_t>(trpo.episodes().size());
-  s.wall_s = rec.wall_s();
-  s.eval = eval;
-  s.config = settings_to_json(cfg);
-  s.extra["evaluations"] = rec.evaluations();
-  s.extra["eval_wall_s"] = rec.eval_wall_s();
-  s.extra["policy"] = "policy";
+  RunSummary s = rec.summary(trpo, cfg.env, cfg.seed, settings_to_json(cfg));
   s.extra["reward"] = reward.name();
   write_summary(dir, s);
   return TrainResult{dir, s.to_json()};

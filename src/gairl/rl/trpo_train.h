@@ -112,6 +112,10 @@ class OnPolicyRecorder {
   void record(const Trpo& trpo, const TrpoUpdateStats& st, const std::vector<double>& values);
   // Evaluates unless the last evaluation was at this step, saves policy/ and ends the line.
   const EvalResult& finish(const Trpo& trpo);
+  // The summary of a finished run of `trpo` (the generator, for GAIL): counts, wall time, the
+  // final evaluation, the evaluations and "policy"; the trainer adds its own extra fields.
+  RunSummary summary(const Trpo& trpo, const std::string& env, int64_t seed,
+                     nlohmann::json config) const;
 
   // Mean true return of the last `recent_episodes` training episodes (NaN before the first).
   double recent_return(const Trpo& trpo) const;
