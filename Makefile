@@ -6,7 +6,8 @@
 #   make fuzz    the libFuzzer targets of fuzz/ for FUZZ_SECONDS each (default 60)
 #   make test-tsan  the server and live-session tests and `gairl run --jobs`'s threads under
 #                ThreadSanitizer alone
-#   make bench   benchmarks (figures printed; see docs/performance.md), then the live benchmark
+#   make bench   benchmarks (figures printed; see docs/performance.md; scripts/bench-jobs.sh:
+#                `gairl run --jobs 1` vs every core, BENCH_JOBS=0 skips it), then the live benchmark
 #                (scripts/bench-live.sh $(LIVE_ARGS): a scripted person in chromium on `gairl serve`,
 #                two 10-minute CartPole sessions per seed; BENCH_LIVE=0 skips it)
 #   make format  clang-format every source file

@@ -23,3 +23,10 @@ if [ -d "$build/python/gairl" ]; then
   echo "== python (bench/python_bench.py)"
   PYTHONPATH="$build/python" "${python:-python3}" "$(dirname "$0")/../bench/python_bench.py" --cli "$gairl"
 fi
+# `gairl run --jobs 1` against every core on make run's run (~2.5 min on 2 cores; BENCH_JOBS=0
+# skips it, BENCH_JOBS="cartpole hopper-reduced" adds the ~10-minute Hopper case).
+if [ "${BENCH_JOBS:-cartpole}" != 0 ]; then
+  echo "== gairl run --jobs (scripts/bench-jobs.sh)"
+  # shellcheck disable=SC2086
+  "$(dirname "$0")/bench-jobs.sh" "$build" ${BENCH_JOBS:-cartpole}
+fi

@@ -136,6 +136,37 @@ TEST(ReplayCoverage, NoneDeliveredFailsSomeWarnsAllIsQuiet) {
   EXPECT_NO_THROW(replay_coverage("empty.jsonl", 0, 0, &partial));  // nothing to deliver
 }
 
+ShownStep replay_test_shown(int episode, int step) {
+  ShownStep s;
+  s.run = "run-b";
+  s.episode = episode;
+  s.step = step;
+  return s;
+}
+
+// A run that passes every step its log's events arrived at without showing one fails at that
+// step, naming the log, not after its training; one that reached some of them goes on.
+TEST_F(ReplayLogTest, ARunThatCanDeliverNothingFailsAsSoonAsThatIsCertain) {
+  const fs::path p = write_log(replay_test_events(3));  // arrive at episode 0 steps 10, 20, 30
+  FeedbackReplay missed = FeedbackReplay::from_log(p, "CartPole-v1");
+  missed.observe(replay_test_shown(0, 5));  // before the first arrival: nothing is decided yet
+  try {
+    missed.observe(replay_test_shown(1, 0));  // the recorded run's episode 0 had 30+ steps
+    ADD_FAILURE() << "passing every arrival step did not fail";
+  } catch (const InvalidState& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(p.string() + ": none of its 3 events can be delivered"), std::string::npos)
+        << m;
+    EXPECT_NE(m.find("reached episode 1 step 0"), std::string::npos) << m;
+    EXPECT_NE(m.find("the last at episode 0 step 30"), std::string::npos) << m;
+  }
+  FeedbackReplay some = FeedbackReplay::from_log(p, "CartPole-v1");
+  some.observe(replay_test_shown(0, 10));
+  EXPECT_NO_THROW(some.observe(replay_test_shown(1, 0)));  // 1 reached, 2 passed: a partial replay
+  EXPECT_EQ(some.take_feedback().size(), 1u);
+  EXPECT_EQ(some.remaining(), 2);
+}
+
 TEST_F(ReplayLogTest, EventsGivenAgainAreCheckedNotWrittenTwice) {
   const fs::path p = write_log(replay_test_events(3));
   std::ifstream in(p, std::ios::binary);

@@ -108,6 +108,35 @@ TEST(GairlTrainer, ReplayOfALogTheRunNeverReachesFails) {
   EXPECT_FALSE(fs::exists(dir / "summary.json"));
   EXPECT_FALSE(fs::exists(dir / "policies" / "gairl"));
 
+  // Events at step 100000 of episode 0, which no CartPole episode reaches: the run fails at its
+  // first step of episode 1, in Part 1, before any agent trains.
+  auto short_log = FeedbackLog::create(logs / "past.jsonl", h);
+  for (int i = 0; i < 3; ++i) {
+    FeedbackEvent e;
+    e.run = "elsewhere";
+    e.episode = 0;
+    e.step = 100000 + i;
+    e.value = 1;
+    e.press = i;
+    e.received_at = {0, 100000 + i};
+    short_log->append(e);
+  }
+  short_log.reset();
+  replay.back() = "feedback.replay_log=\"" + (logs / "past.jsonl").string() + "\"";
+  fs::remove_all(dir);
+  try {
+    run_gairl(load_gairl_config({}, replay), o);
+    ADD_FAILURE() << "a run that passed every step of its replay log's events passed";
+  } catch (const InvalidState& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("past.jsonl: none of its 3 events can be delivered: this run reached episode 1 "
+                     "step 0"),
+              std::string::npos)
+        << m;
+  }
+  EXPECT_FALSE(fs::exists(dir / "stages" / "part1.json"));  // it failed inside Part 1
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+
   h.env = "MountainCar-v0";
   h.scale = feedback_scale(h.env);
   FeedbackLog::create(logs / "mc.jsonl", h);

@@ -46,6 +46,7 @@ void check_replay_log_order(const std::vector<FeedbackEvent>& events, const std:
 FeedbackReplay::FeedbackReplay(std::vector<FeedbackEvent> events)
     : total_(static_cast<int64_t>(events.size())) {
   for (auto& e : events) by_step_[e.received_at].push_back(std::move(e));
+  if (!by_step_.empty()) last_arrival_ = by_step_.rbegin()->first;
 }
 
 FeedbackReplay FeedbackReplay::from_log(const std::filesystem::path& path, const std::string& env) {
@@ -58,12 +59,22 @@ FeedbackReplay FeedbackReplay::from_log(const std::filesystem::path& path, const
   check_replay_log_order(log.events, log.event_lines, path.string());
   FeedbackReplay replay(std::move(log.events));
   replay.warning_ = std::move(log.warning);
+  replay.name_ = path.string();
   return replay;
 }
 
 void FeedbackReplay::observe(const ShownStep& step) {
-  auto it = by_step_.find(step.id());
+  const StepId id = step.id();
+  while (!by_step_.empty() && by_step_.begin()->first < id) by_step_.erase(by_step_.begin());
+  if (reached_ == 0 && total_ > 0 && by_step_.empty())
+    throw InvalidState(fmt::format(
+        "replayed feedback: {}: none of its {} events can be delivered: this run reached episode {} "
+        "step {} without showing any step they arrived at (the last at episode {} step {}); "
+        "replay a log into a run with the recorded run's seed and settings",
+        name_, total_, id.episode, id.step, last_arrival_.episode, last_arrival_.step));
+  auto it = by_step_.find(id);
   if (it == by_step_.end()) return;
+  reached_ += static_cast<int64_t>(it->second.size());
   for (auto& e : it->second) {
     e.run = step.run;
     ready_.push_back(std::move(e));

@@ -27,7 +27,9 @@ class FeedbackReplay : public FeedbackSource {
 
   // Queues the events that arrived at this step in the recorded run, in their recorded order,
   // with `run` set to the new run's id; everything else in them (step, value, times, weight,
-  // press, source) is kept.
+  // press, source) is kept. A run shows its steps in order, so events whose step it has passed
+  // can no longer be delivered: InvalidState as soon as that holds for every event of the log
+  // (a replay that would learn nothing fails early, not after training).
   void observe(const ShownStep& step) override;
   std::vector<FeedbackEvent> take_feedback() override;
 
@@ -41,6 +43,9 @@ class FeedbackReplay : public FeedbackSource {
   std::vector<FeedbackEvent> ready_;
   int64_t total_ = 0;
   int64_t delivered_ = 0;
+  int64_t reached_ = 0;     // events whose step this run showed
+  StepId last_arrival_{};   // the step the log's last event arrived at
+  std::string name_ = "the replayed log";
   std::string warning_;
 };
 
