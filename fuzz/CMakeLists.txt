@@ -38,7 +38,7 @@ set(src ${GAIRL_ROOT}/src/gairl)
 add_library(gairl_fuzz_code STATIC
   ${src}/core/json_file.cc ${src}/core/settings.cc ${src}/core/config_file.cc
   ${src}/core/space.cc ${src}/core/rng.cc ${src}/core/sha256.cc ${src}/core/setting_limits.cc
-  ${src}/core/paths.cc
+  ${src}/core/paths.cc ${src}/core/durable_lines.cc
   ${src}/nn/safetensors.cc ${src}/nn/tensor.cc ${src}/nn/mlp.cc ${src}/nn/activation.cc
   ${src}/nn/init.cc
   ${src}/feedback/feedback_log.cc ${src}/feedback/feedback_event.cc ${src}/feedback/credit.cc

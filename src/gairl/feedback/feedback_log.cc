@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "gairl/core/durable_lines.h"
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
 #include "gairl/feedback/feedback_record.h"
@@ -66,34 +67,6 @@ FeedbackLogHeader feedback_log_header_from_json(const nlohmann::json& j, const s
 }
 
 namespace {
-
-std::string errno_text() { return std::strerror(errno); }
-
-// Writes all of `data` (write() may write less than asked, or be interrupted).
-bool write_all(int fd, const std::string& data) {
-  size_t done = 0;
-  while (done < data.size()) {
-    ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return false;
-    }
-    done += static_cast<size_t>(n);
-  }
-  return true;
-}
-
-// fsync of the folder makes a newly linked name durable, not only the file's data.
-void sync_dir(const fs::path& dir) {
-  int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0)
-    throw IoError(fmt::format("{}: cannot open folder to sync: {}", dir.string(), errno_text()));
-  int rc = ::fsync(dfd);
-  int err = errno;
-  ::close(dfd);
-  if (rc != 0)
-    throw IoError(fmt::format("{}: fsync of folder failed: {}", dir.string(), std::strerror(err)));
-}
 
 std::string utc_now() {
   return fmt::format(
@@ -189,51 +162,15 @@ std::unique_ptr<FeedbackLog> FeedbackLog::create(const fs::path& path, FeedbackL
                                   path.string(), header.scale));
   header.version = kFeedbackLogVersion;
   if (header.created.empty()) header.created = utc_now();
-  std::error_code ec;
-  if (fs::exists(path, ec))
-    throw IoError(
-        fmt::format("{}: feedback log exists already; it is never overwritten", path.string()));
-  fs::path dir = path.parent_path();
-  if (!dir.empty()) {
-    fs::create_directories(dir, ec);
-    if (ec) throw IoError(fmt::format("{}: cannot create folder: {}", dir.string(), ec.message()));
-  }
-  std::string text = to_json(header).dump() + "\n";
-  fs::path tmp = path;
-  tmp += fmt::format(".tmp-{}", ::getpid());
-  int tfd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (tfd < 0) throw IoError(fmt::format("{}: cannot create: {}", tmp.string(), errno_text()));
-  bool ok = write_all(tfd, text) && ::fsync(tfd) == 0;
-  int err = errno;
-  ::close(tfd);
-  // link() fails if `path` appeared meanwhile, so a concurrent writer's log is never replaced.
-  if (ok && ::link(tmp.c_str(), path.c_str()) != 0) {
-    ok = false;
-    err = errno;
-  }
-  ::unlink(tmp.c_str());
-  if (!ok)
-    throw IoError(
-        fmt::format("{}: cannot create feedback log: {}", path.string(), std::strerror(err)));
-  sync_dir(dir);
-  int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd < 0)
-    throw IoError(fmt::format("{}: cannot open for append: {}", path.string(), errno_text()));
+  const std::string text = to_json(header).dump() + "\n";
+  const int fd = create_durable_file(path, text, "feedback log");
   return std::unique_ptr<FeedbackLog>(
       new FeedbackLog(path, std::move(header), fd, static_cast<int64_t>(text.size()), 0));
 }
 
 std::unique_ptr<FeedbackLog> FeedbackLog::reopen(const fs::path& path, LoadedFeedbackLog* loaded) {
   LoadedFeedbackLog log = load_feedback_log(path);
-  int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd < 0)
-    throw IoError(fmt::format("{}: cannot open for append: {}", path.string(), errno_text()));
-  if (log.torn_tail && (::ftruncate(fd, log.good_bytes) != 0 || ::fsync(fd) != 0)) {
-    int err = errno;
-    ::close(fd);
-    throw IoError(fmt::format("{}: cannot cut off the torn last line: {}", path.string(),
-                              std::strerror(err)));
-  }
+  const int fd = reopen_durable_file(path, log.good_bytes, log.torn_tail);
   auto out = std::unique_ptr<FeedbackLog>(new FeedbackLog(path, log.header, fd, log.good_bytes,
                                                           static_cast<int64_t>(log.events.size())));
   if (loaded) *loaded = std::move(log);
@@ -287,19 +224,7 @@ bool FeedbackLog::append_control(const nlohmann::json& record) {
 }
 
 void FeedbackLog::write_locked(const std::string& text) {
-  if (failed_)
-    throw IoError(
-        fmt::format("{}: an earlier write failed; the log accepts no more events", path_.string()));
-  // fdatasync flushes the data and the file length, which is all a reader needs.
-  if (!write_all(fd_, text) || ::fdatasync(fd_) != 0) {
-    int err = errno;
-    failed_ = true;
-    // Best effort: remove what this append may have left, so the file ends at an acknowledged
-    // line; a reader would in any case report a partial line as a torn tail.
-    if (::ftruncate(fd_, bytes_) == 0) ::fdatasync(fd_);
-    throw IoError(
-        fmt::format("{}: cannot write feedback event: {}", path_.string(), std::strerror(err)));
-  }
+  durable_append(fd_, text, bytes_, failed_, path_);
   bytes_ += static_cast<int64_t>(text.size());
 }
 
