@@ -16,21 +16,13 @@ namespace gairl {
 namespace {
 
 // The page's files: only these are served (never a listing, never node_modules/).
-const std::map<std::string, std::pair<std::string, std::string>> kHttpStatic = {
+const HttpFiles kHttpStatic = {
     {"/", {"index.html", "text/html; charset=utf-8"}},
     {"/index.html", {"index.html", "text/html; charset=utf-8"}},
     {"/app.js", {"app.js", "text/javascript; charset=utf-8"}},
     {"/scene.js", {"scene.js", "text/javascript; charset=utf-8"}},
     {"/style.css", {"style.css", "text/css; charset=utf-8"}},
 };
-
-// Equal-time comparison, so the token cannot be guessed byte by byte from response times.
-bool http_same(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  unsigned char d = 0;
-  for (size_t i = 0; i < a.size(); ++i) d |= static_cast<unsigned char>(a[i] ^ b[i]);
-  return d == 0;
-}
 
 std::string http_lower(std::string_view s) {
   std::string out(s);
@@ -52,7 +44,15 @@ int http_hex(char c) {
   return -1;
 }
 
-// The value of `key` in a query string ("a=1&token=…"), percent-decoded; "" if absent.
+}  // namespace
+
+bool http_same(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  unsigned char d = 0;
+  for (size_t i = 0; i < a.size(); ++i) d |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return d == 0;
+}
+
 std::string http_query_value(std::string_view query, std::string_view key) {
   while (!query.empty()) {
     const size_t amp = query.find('&');
@@ -75,7 +75,6 @@ std::string http_query_value(std::string_view query, std::string_view key) {
   return "";
 }
 
-// application/json exactly (case-insensitive), with at most a charset=utf-8 parameter.
 bool http_is_json_type(std::string_view type) {
   const size_t semi = type.find(';');
   if (http_lower(http_trim(type.substr(0, semi))) != "application/json") return false;
@@ -96,7 +95,22 @@ HttpReply http_json_reply(int status, const nlohmann::json& j) {
   return r;
 }
 
-}  // namespace
+std::string_view http_bearer(std::string_view authorization) {
+  constexpr std::string_view bearer = "Bearer ";
+  if (authorization.size() <= bearer.size() || authorization.substr(0, bearer.size()) != bearer)
+    return {};
+  return authorization.substr(bearer.size());
+}
+
+// Bound to another address on request: the page is then loaded from that host.
+bool http_origin_ok(const HttpRequestView& r, int port) {
+  if (!r.has_origin) return true;
+  const std::string p = std::to_string(port);
+  if (r.origin == "http://127.0.0.1:" + p || r.origin == "http://localhost:" + p ||
+      r.origin == "http://[::1]:" + p)
+    return true;
+  return !r.host.empty() && r.origin == "http://" + std::string(r.host);
+}
 
 const std::vector<std::pair<std::string, std::string>>& http_common_headers() {
   static const std::vector<std::pair<std::string, std::string>> h = {
@@ -199,37 +213,48 @@ void HttpConnectionLimits::release(const std::string& address) {
   if (it != per_address_.end() && --it->second <= 0) per_address_.erase(it);
 }
 
-HttpApi::HttpApi(LiveSession& session, const HttpServerConfig& config)
-    : session_(session), token_(config.token), max_watchers_(config.max_watchers) {
-  for (const auto& [route, file] : kHttpStatic) {
-    const std::filesystem::path p = config.web_dir / file.first;
+HttpFiles http_read_files(const std::filesystem::path& dir, const HttpFiles& routes) {
+  HttpFiles files;
+  for (const auto& [route, file] : routes) {
+    const std::filesystem::path p = dir / file.first;
     std::ifstream in(p, std::ios::binary);
     if (!in) throw IoError(fmt::format("{}: the page's file cannot be read", p.string()));
     std::ostringstream ss;
     ss << in.rdbuf();
-    files_[route] = {ss.str(), file.second};
+    files[route] = {ss.str(), file.second};
   }
+  return files;
 }
+
+HttpReply http_file_reply(const HttpFiles& files, const HttpRequestView& r, std::string_view path) {
+  if (const auto f = files.find(std::string(path)); f != files.end()) {
+    if (r.method != "GET" && r.method != "HEAD")
+      return http_error_reply(405, std::string(path) + " answers GET only");
+    HttpReply res;
+    res.content_type = f->second.second;
+    res.body = f->second.first;
+    res.headers.emplace_back("Content-Security-Policy",
+                             "default-src 'self'; img-src 'self' data:; frame-ancestors 'none'");
+    return res;
+  }
+  if (path == "/favicon.ico") {
+    HttpReply res;
+    res.status = 204;
+    return res;
+  }
+  return http_error_reply(404, "no such page: " + http_cut(path, 100));
+}
+
+HttpApi::HttpApi(LiveSession& session, const HttpServerConfig& config)
+    : session_(session),
+      token_(config.token),
+      max_watchers_(config.max_watchers),
+      files_(http_read_files(config.web_dir, kHttpStatic)) {}
 
 bool HttpApi::authorised(const HttpRequestView& r, std::string_view query) const {
-  constexpr std::string_view bearer = "Bearer ";
-  if (r.authorization.size() > bearer.size() &&
-      r.authorization.substr(0, bearer.size()) == bearer &&
-      http_same(r.authorization.substr(bearer.size()), token_))
-    return true;
+  const std::string_view bearer = http_bearer(r.authorization);
+  if (!bearer.empty() && http_same(bearer, token_)) return true;
   return http_same(http_query_value(query, "token"), token_);
-}
-
-// A POST from a page of another origin (a site the user visits that targets this port) is
-// refused; requests without Origin (curl, scripts) carry the token and are allowed.
-bool HttpApi::origin_ok(const HttpRequestView& r) const {
-  if (!r.has_origin) return true;
-  const std::string p = std::to_string(port_.load());
-  if (r.origin == "http://127.0.0.1:" + p || r.origin == "http://localhost:" + p ||
-      r.origin == "http://[::1]:" + p)
-    return true;
-  // Bound to another address on request: the page is then loaded from that host.
-  return !r.host.empty() && r.origin == "http://" + std::string(r.host);
 }
 
 HttpReply HttpApi::handle(const HttpRequestView& r) const {
@@ -245,26 +270,12 @@ HttpReply HttpApi::handle(const HttpRequestView& r) const {
       e.headers.emplace_back("WWW-Authenticate", "Bearer");
       return e;
     }
-    if (!get && !origin_ok(r))
+    if (!get && !http_origin_ok(r, port_.load()))
       return http_error_reply(403,
                               "requests from origin " + http_cut(r.origin, 100) + " are refused");
     return route_api(r, path);
   }
-  if (const auto f = files_.find(std::string(path)); f != files_.end()) {
-    if (!get) return http_error_reply(405, std::string(path) + " answers GET only");
-    HttpReply res;
-    res.content_type = f->second.second;
-    res.body = f->second.first;
-    res.headers.emplace_back("Content-Security-Policy",
-                             "default-src 'self'; img-src 'self' data:; frame-ancestors 'none'");
-    return res;
-  }
-  if (path == "/favicon.ico") {
-    HttpReply res;
-    res.status = 204;
-    return res;
-  }
-  return http_error_reply(404, "no such page: " + http_cut(path, 100));
+  return http_file_reply(files_, r, path);
 }
 
 HttpReply HttpApi::route_api(const HttpRequestView& r, std::string_view path) const {

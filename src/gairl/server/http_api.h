@@ -7,9 +7,11 @@
 
 #include <atomic>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -65,38 +67,80 @@ class HttpConnectionLimits {
   int total_ = 0;
 };
 
-class HttpApi {
+// ---- helpers for route sets (this file's HttpApi and the study's, study_api.h) ----
+// Equal-time comparison, so a token cannot be guessed byte by byte from response times.
+bool http_same(std::string_view a, std::string_view b);
+// The value of `key` in a query string ("a=1&token=…"), percent-decoded; "" if absent.
+std::string http_query_value(std::string_view query, std::string_view key);
+// application/json exactly (case-insensitive), with at most a charset=utf-8 parameter.
+bool http_is_json_type(std::string_view type);
+// `s` cut to `n` bytes with "…" after it when longer.
+std::string http_cut(std::string_view s, size_t n);
+HttpReply http_json_reply(int status, const nlohmann::json& j);
+// The token of "Authorization: Bearer TOKEN" ("" when absent or another scheme).
+std::string_view http_bearer(std::string_view authorization);
+// False for a request from a page of another origin than this server (port `port`) on loopback
+// or on the Host it was asked by; a request without Origin (curl, scripts) passes.
+bool http_origin_ok(const HttpRequestView& r, int port);
+
+// A page's files, read once: route ("/app.js") → (body, MIME type).
+using HttpFiles = std::map<std::string, std::pair<std::string, std::string>>;
+// Reads each route's file, named in `routes` (route → (file name, MIME type)), from `dir`; IoError
+// naming a file that cannot be read.
+HttpFiles http_read_files(const std::filesystem::path& dir, const HttpFiles& routes);
+// The reply to a request outside /api/: one of `files` (GET and HEAD only, with the page's
+// Content-Security-Policy), 204 for /favicon.ico, else 404.
+HttpReply http_file_reply(const HttpFiles& files, const HttpRequestView& r, std::string_view path);
+
+// What a transport serves: answers to requests and, for the routes that have one, the event
+// stream of a session. HttpApi (one live session) and StudyApi (study_api.h) are the two.
+class HttpRoutes {
+ public:
+  virtual ~HttpRoutes() = default;
+  // Never throws: errors are replies.
+  virtual HttpReply handle(const HttpRequestView& request) const = 0;
+  // The port the routes are served on (for the Origin check), once bound.
+  virtual void set_port(int port) = 0;
+  // The event stream (see HttpApi); routes without one never set HttpReply::events.
+  virtual std::string stream_hello(int64_t& cursor) const = 0;
+  virtual std::string stream_news(int64_t& cursor, bool& closed) const = 0;
+  virtual bool add_watcher() const = 0;
+  virtual void remove_watcher() const = 0;
+  virtual int watchers() const = 0;
+  virtual bool streams_ending() const = 0;
+  virtual void set_message_hook(std::function<void()> hook) const = 0;
+};
+
+class HttpApi : public HttpRoutes {
  public:
   // Reads the page's files from config.web_dir (IoError naming a missing one).
   HttpApi(LiveSession& session, const HttpServerConfig& config);
   // Never throws: errors are replies (400, 401, 403, 404, 405, 409, 500).
-  HttpReply handle(const HttpRequestView& request) const;
-  // The port the page is served on (for the Origin check), once bound.
-  void set_port(int port) { port_ = port; }
+  HttpReply handle(const HttpRequestView& request) const override;
+  void set_port(int port) override { port_ = port; }
 
   // The event stream's side of the session, for the transport (which does not see LiveSession):
   // the first bytes of a new stream ("retry", the state snapshot, the last frame) and the
   // messages published after `cursor` (both advance it), joined; `closed` once the session
   // stopped.
-  std::string stream_hello(int64_t& cursor) const;
-  std::string stream_news(int64_t& cursor, bool& closed) const;
+  std::string stream_hello(int64_t& cursor) const override;
+  std::string stream_news(int64_t& cursor, bool& closed) const override;
   // Counts a stream in LiveSession::watchers; false (not counted) when max_watchers are open.
-  bool add_watcher() const;
-  void remove_watcher() const;
-  int watchers() const;
+  bool add_watcher() const override;
+  void remove_watcher() const override;
+  int watchers() const override;
   // The session has stopped: every stream is ending by itself (its last messages, then its end).
-  bool streams_ending() const;
-  void set_message_hook(std::function<void()> hook) const;
+  bool streams_ending() const override;
+  void set_message_hook(std::function<void()> hook) const override;
 
  private:
   bool authorised(const HttpRequestView& r, std::string_view query) const;
-  bool origin_ok(const HttpRequestView& r) const;
   HttpReply route_api(const HttpRequestView& r, std::string_view path) const;
 
   LiveSession& session_;
   std::string token_;
   int max_watchers_;
-  std::map<std::string, std::pair<std::string, std::string>> files_;  // route → body, MIME type
+  HttpFiles files_;
   std::atomic<int> port_{-1};
 };
 

@@ -68,17 +68,22 @@ void reserve_http_descriptors(int max_connections) {
 
 struct HttpServer::Impl {
   HttpServerConfig cfg;
-  std::unique_ptr<HttpApi> api;
+  std::unique_ptr<HttpRoutes> api;
   std::unique_ptr<HttpTransport> transport;
   int port = -1;
 };
 
 HttpServer::HttpServer(LiveSession& session, HttpServerConfig config)
+    : HttpServer(
+          [&session](const HttpServerConfig& c) { return std::make_unique<HttpApi>(session, c); },
+          std::move(config)) {}
+
+HttpServer::HttpServer(const RoutesFactory& make_routes, HttpServerConfig config)
     : impl_(std::make_unique<Impl>()) {
   validate_http_server_config(config);
   reserve_http_descriptors(config.max_connections);
   impl_->cfg = std::move(config);
-  impl_->api = std::make_unique<HttpApi>(session, impl_->cfg);
+  impl_->api = make_routes(impl_->cfg);
   impl_->transport = make_http_transport(*impl_->api, impl_->cfg);
 }
 

@@ -5,6 +5,7 @@
 // session token and an Origin check. docs/web.md lists every limit.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -13,11 +14,17 @@
 
 namespace gairl {
 
+class HttpRoutes;
+
 class HttpServer {
  public:
   // Checks the config (ConfigError) and reads the page's files (IoError naming the missing one);
   // starts nothing.
   HttpServer(LiveSession& session, HttpServerConfig config);
+  // The same server, bounds and checks for another set of routes (the study's, study_api.h):
+  // `make_routes` is called once with the checked config, which outlives the routes.
+  using RoutesFactory = std::function<std::unique_ptr<HttpRoutes>(const HttpServerConfig&)>;
+  HttpServer(const RoutesFactory& make_routes, HttpServerConfig config);
   ~HttpServer();  // stops
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;

@@ -118,7 +118,7 @@ class BeastConnection : public std::enable_shared_from_this<BeastConnection> {
 
 class BeastServer : public HttpTransport {
  public:
-  BeastServer(HttpApi& api, const HttpServerConfig& cfg)
+  BeastServer(HttpRoutes& api, const HttpServerConfig& cfg)
       : cfg(cfg),
         api(api),
         limits(cfg.max_connections, cfg.max_connections_per_address),
@@ -132,7 +132,7 @@ class BeastServer : public HttpTransport {
   void remove_watcher();
 
   const HttpServerConfig& cfg;
-  HttpApi& api;
+  HttpRoutes& api;
   HttpConnectionLimits limits;        // at accept
   std::atomic<bool> stopping{false};  // connections close; no keep-alive, no more stream writes
 
@@ -467,7 +467,8 @@ void BeastServer::stop() {
 
 }  // namespace
 
-std::unique_ptr<HttpTransport> make_http_transport(HttpApi& api, const HttpServerConfig& config) {
+std::unique_ptr<HttpTransport> make_http_transport(HttpRoutes& api,
+                                                   const HttpServerConfig& config) {
   return std::make_unique<BeastServer>(api, config);
 }
 

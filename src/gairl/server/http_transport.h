@@ -1,7 +1,8 @@
 // The transport behind HttpServer: Boost.Beast on Asio, in http_transport.cc, the only file
 // that includes them (they are slow to compile). A fixed number of I/O threads run one
 // io_context; every connection is a chain of asynchronous operations under deadlines, counted at
-// accept; requests go to HttpApi, event streams wait on timers woken by the session's messages.
+// accept; requests go to HttpRoutes (http_api.h), event streams wait on timers woken by the
+// session's messages.
 #pragma once
 
 #include <memory>
@@ -10,7 +11,7 @@
 
 namespace gairl {
 
-class HttpApi;
+class HttpRoutes;
 
 class HttpTransport {
  public:
@@ -22,6 +23,6 @@ class HttpTransport {
 };
 
 // `api` and `config` (already checked) must outlive the transport.
-std::unique_ptr<HttpTransport> make_http_transport(HttpApi& api, const HttpServerConfig& config);
+std::unique_ptr<HttpTransport> make_http_transport(HttpRoutes& api, const HttpServerConfig& config);
 
 }  // namespace gairl
