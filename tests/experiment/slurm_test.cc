@@ -105,6 +105,18 @@ TEST_F(SlurmTest, EachTaskRunsItsRunOnceIntoTheSweepLayout) {
   EXPECT_EQ(run_task("job.sh", 7), 2);  // no such task
 }
 
+TEST_F(SlurmTest, EachTasksJobsIsItsCpusPerTask) {
+  slurm_.cpus_per_task = 4;
+  const std::string s = slurm_script(grid_, slurm_, "/opt/gairl/bin/gairl", dir_);
+  EXPECT_NE(s.find("#SBATCH --cpus-per-task=4\n"), std::string::npos);
+  write_file(dir_ / "job.sh", s);
+  ASSERT_EQ(run_task("job.sh", 0), 0) << read_file(dir_ / "task.out");
+  const fs::path run = dir_ / grid_.runs[0].dir;
+  EXPECT_NE(read_file(run / "args").find(" --jobs 4 --out "), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(read_file(run / "run.json"))["args"],
+            grid_.runs[0].to_json(4)["args"]);
+}
+
 TEST(ShellQuote, QuotesEverything) {
   EXPECT_EQ(shell_quote("a b"), "'a b'");
   EXPECT_EQ(shell_quote("it's"), "'it'\\''s'");

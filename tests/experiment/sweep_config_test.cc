@@ -86,15 +86,24 @@ TEST_F(SweepConfigTest, OverridesAreSweepThenTaskThenGrid) {
                                          "seed=1", "alpha=0.5", "demo_quality=\"optimal\""};
   EXPECT_EQ(g.runs[1].overrides, want);
   EXPECT_EQ(g.runs[8].overrides.back(), "demos=\"data/demos/MountainCar-v0/suboptimal\"");
-  const std::vector<std::string> args = g.runs[1].args();
+  const std::vector<std::string> args = g.runs[1].args(3);
   EXPECT_EQ(args.front(), "run");
   EXPECT_EQ(fs::path(args[1]), (dir_ / "base.toml").lexically_normal());
   EXPECT_EQ(args[args.size() - 3], "--out");
   EXPECT_EQ(args[args.size() - 2], g.runs[1].dir.string());
   EXPECT_EQ(args.back(), "--resume");  // a killed run continues where it was
-  // One core per worker: the sweep's workers are its parallelism, not each run's agents.
+  // The run's share of the sweep's cores, not gairl run's default (every core).
   EXPECT_EQ(args[args.size() - 5], "--jobs");
-  EXPECT_EQ(args[args.size() - 4], "1");
+  EXPECT_EQ(args[args.size() - 4], "3");
+  // Its identity leaves --jobs out: the same run on any number of threads.
+  EXPECT_EQ(run_identity_args(g.runs[1].to_json(3)["args"]),
+            run_identity_args(g.runs[1].to_json(1)["args"]));
+  EXPECT_NE(g.runs[1].to_json(3)["args"], g.runs[1].to_json(1)["args"]);
+  EXPECT_EQ(run_identity_args(nlohmann::json::parse(R"(["run", "c", "--jobs", "2", "--out", "d"])")),
+            nlohmann::json::parse(R"(["run", "c", "--out", "d"])"));
+  EXPECT_EQ(run_identity_args(nlohmann::json::parse(R"(["run", "--jobs"])")),
+            nlohmann::json::parse(R"(["run", "--jobs"])"));
+  EXPECT_EQ(run_identity_args(nlohmann::json("x")), nlohmann::json("x"));
 }
 
 TEST_F(SweepConfigTest, BaselinesOnceTrainsTheOtherAgentsAtThePaperAlphaOnly) {
@@ -108,11 +117,11 @@ TEST_F(SweepConfigTest, BaselinesOnceTrainsTheOtherAgentsAtThePaperAlphaOnly) {
     const RunSpec& r = g.runs[i];
     EXPECT_EQ(r.name, plain.runs[i].name);  // the same run folders
     EXPECT_EQ(r.gairl_only, r.alpha == 0.5) << r.name;
-    const std::vector<std::string> args = r.args();
+    const std::vector<std::string> args = r.args(1);
     EXPECT_EQ(std::find(args.begin(), args.end(), "--gairl-only") != args.end(), r.gairl_only)
         << r.name;
     EXPECT_EQ(args.back(), "--resume");
-    EXPECT_EQ(r.to_json()["gairl_only"], r.gairl_only);
+    EXPECT_EQ(r.to_json(1)["gairl_only"], r.gairl_only);
   }
   EXPECT_EQ(g.meta["baselines_once"], true);
   // Without the paper's α in the list, the first α trains every agent.
@@ -243,9 +252,9 @@ TEST(PaperSweeps, AllLoadAndExpand) {
     for (const RunSpec& r : full.runs) EXPECT_GE(r.seed, 0);
     for (const SweepGrid* g : {&full, &fast})
       for (const RunSpec& r : g->runs) {
-        const auto [it, fresh] = folders.emplace(r.dir, std::pair{e.path().string(), r.args()});
+        const auto [it, fresh] = folders.emplace(r.dir, std::pair{e.path().string(), r.args(1)});
         if (!fresh) {
-          EXPECT_EQ(it->second.second, r.args())
+          EXPECT_EQ(it->second.second, r.args(1))
               << r.dir << " also in " << it->second.first << " with other arguments";
         }
       }

@@ -33,6 +33,7 @@ out=""; prev=""
 for a in "$@"; do [ "$prev" = "--out" ] && out="$a"; prev="$a"; done
 name=$(basename "$out"); root=$(dirname "$out")
 echo "$name" >> "$root/invocations"
+echo "$@" > "$out/argv"
 for a in "$@"; do [ "$a" = "--resume" ] && echo "$name" >> "$root/resumes"; done
 echo attempt >> "$out/attempts"
 echo $$ > "$out/pid"
@@ -66,7 +67,7 @@ class SweepRunnerTest : public ::testing::Test {
     grid_.meta = {{"name", "t"}};
     fs::create_directories(grid_.out);
     opt_.program = {"/bin/sh", (dir_ / "fake-run.sh").string()};
-    opt_.jobs = 2;
+    opt_.plan = {2, 2, 1};  // 2 cores: 2 runs at a time, 1 thread each
     opt_.poll_s = 0.01;
     opt_.log = [this](const std::string& s) { log_ += s + "\n"; };
   }
@@ -92,7 +93,7 @@ TEST_F(SweepRunnerTest, RunsEveryRunInItsFolderThenSkipsThem) {
     EXPECT_TRUE(run_finished(s.dir)) << s.name;
     EXPECT_NE(read_file(s.dir / "run.log").find("training " + s.name), std::string::npos);
     std::ifstream f(s.dir / "run.json");
-    EXPECT_EQ(nlohmann::json::parse(f)["args"], s.to_json()["args"]);
+    EXPECT_EQ(nlohmann::json::parse(f)["args"], s.to_json(1)["args"]);
   }
   EXPECT_TRUE(fs::exists(grid_.out / "sweep-t.json"));
   EXPECT_NE(log_.find("ETA"), std::string::npos);
@@ -194,8 +195,71 @@ TEST_F(SweepRunnerTest, AFinishedRunWithOtherArgumentsIsAConflict) {
   EXPECT_EQ(invocations()[grid_.runs[3].name], 1);  // left alone
 }
 
+TEST_F(SweepRunnerTest, EachRunGetsItsShareOfTheCoresAsJobs) {
+  opt_.plan = plan_sweep_cores(8, 0, 2, 0, false);  // 2 runs at a time × 4 threads
+  const SweepRunResult r = run_sweep(grid_, opt_);
+  EXPECT_EQ(r.done, 5);
+  EXPECT_NE(log_.find("2 runs at a time × 4 threads each on 8 cores"), std::string::npos) << log_;
+  for (const RunSpec& s : grid_.runs) {
+    const std::string argv = read_file(s.dir / "argv");
+    EXPECT_NE(argv.find(" --jobs 4 "), std::string::npos) << argv;
+    EXPECT_EQ(argv.find("--jobs 1"), std::string::npos) << argv;
+    const nlohmann::json args = nlohmann::json::parse(read_file(s.dir / "run.json"))["args"];
+    EXPECT_EQ(args, s.to_json(4)["args"]);
+  }
+}
+
+TEST_F(SweepRunnerTest, AFinishedRunMadeWithOtherThreadsIsTheSameRun) {
+  run_sweep(grid_, opt_);                           // --jobs 1 each
+  opt_.plan = plan_sweep_cores(6, 0, 2, 0, false);  // now --jobs 3 each
+  const SweepRunResult r = run_sweep(grid_, opt_);  // results do not depend on --jobs
+  EXPECT_EQ(r.skipped, 5);
+  EXPECT_EQ(r.failed, 0);
+  for (const auto& [name, n] : invocations()) EXPECT_EQ(n, 1) << name;
+}
+
+TEST(SweepCorePlan, SplitsTheCoresBetweenProcessesAndThreads) {
+  auto same = [](const SweepCorePlan& p, int c, int n, int t) {
+    return p.cores == c && p.processes == n && p.threads == t;
+  };
+  EXPECT_TRUE(same(plan_sweep_cores(8, 0, 1, 0, false), 8, 1, 8));  // the defaults
+  EXPECT_TRUE(same(plan_sweep_cores(8, 0, 2, 0, false), 8, 2, 4));
+  EXPECT_TRUE(same(plan_sweep_cores(8, 0, 3, 0, false), 8, 3, 2));  // 6 of 8: P·T <= C
+  EXPECT_TRUE(same(plan_sweep_cores(8, 0, 8, 0, false), 8, 8, 1));
+  EXPECT_TRUE(same(plan_sweep_cores(8, 4, 1, 0, false), 4, 1, 4));  // --cores 4
+  EXPECT_TRUE(same(plan_sweep_cores(8, 0, 2, 3, false), 8, 2, 3));  // --threads-per-run 3
+  EXPECT_TRUE(same(plan_sweep_cores(0, 0, 1, 0, false), 1, 1, 1));  // at least one core
+  EXPECT_EQ(describe_core_plan({8, 2, 4}), "2 runs at a time × 4 threads each on 8 cores");
+  EXPECT_EQ(describe_core_plan({1, 1, 1}), "1 run at a time × 1 thread each on 1 core");
+}
+
+TEST(SweepCorePlan, MoreThreadsThanCoresAreRefusedUnlessOversubscribed) {
+  auto message = [](int available, int cores, int processes, int threads) {
+    try {
+      plan_sweep_cores(available, cores, processes, threads, false);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("not refused");
+  };
+  EXPECT_EQ(message(2, 0, 4, 0),
+            "--jobs 4 × --threads-per-run 1 = 4 threads on 2 cores: --jobs × --threads-per-run "
+            "must be <= the cores (--cores), or give --oversubscribe");
+  EXPECT_NE(message(8, 0, 2, 5).find("--jobs 2 × --threads-per-run 5 = 10 threads on 8 cores"),
+            std::string::npos);
+  EXPECT_NE(message(8, 16, 1, 0).find("--cores 16: this process may use 8 cores"),
+            std::string::npos);
+  EXPECT_NE(message(8, 0, 0, 0).find("--jobs must be >= 1"), std::string::npos);
+  EXPECT_NE(message(8, 0, 1, -1).find("--threads-per-run must be >= 1"), std::string::npos);
+  const SweepCorePlan p = plan_sweep_cores(2, 0, 4, 2, true);
+  EXPECT_EQ(p.processes * p.threads, 8);
+  EXPECT_EQ(plan_sweep_cores(2, 16, 1, 0, true).threads, 16);
+}
+
 TEST_F(SweepRunnerTest, BadJobsAndTornSummaries) {
-  opt_.jobs = 0;
+  opt_.plan.processes = 0;
+  EXPECT_THROW(run_sweep(grid_, opt_), ConfigError);
+  opt_.plan = {2, 1, 0};
   EXPECT_THROW(run_sweep(grid_, opt_), ConfigError);
   fs::create_directories(grid_.runs[0].dir);
   write_file(grid_.runs[0].dir / "summary.json", "{\"agents\": {\"gai");  // torn write

@@ -46,12 +46,12 @@ std::string slurm_script(const SweepGrid& grid, const SlurmSettings& s,
     const RunSpec& r = grid.runs[i];
     t += fmt::format("  {})\n    NAME={}\n    ARGS=(", i, shell_quote(r.name));
     bool first = true;
-    for (const std::string& a : r.args()) {
+    for (const std::string& a : r.args(s.cpus_per_task)) {  // --jobs = the task's CPUs
       if (!first) t += ' ';  // (not `(c ? "" : " ") + s`: GCC 12's false -Wrestrict at -O3)
       t += shell_quote(a);
       first = false;
     }
-    t += ")\n    RUNJSON=" + shell_quote(r.to_json().dump()) + "\n    ;;\n";
+    t += ")\n    RUNJSON=" + shell_quote(r.to_json(s.cpus_per_task).dump()) + "\n    ;;\n";
   }
   t += "  *) echo \"task $TASK: no such run (0-" + std::to_string(n - 1) + ")\" >&2; exit 2;;\n";
   t += "esac\n";

@@ -11,8 +11,9 @@ namespace gairl {
 
 // The script text. `gairl` is the program each task runs (the script's $GAIRL overrides it);
 // `workdir` is the folder the tasks cd into (relative paths of the grid are relative to it).
-// A task whose folder holds a finished run exits 0 at once; an unfinished folder is removed and
-// the run starts again.
+// A task whose folder holds a finished run exits 0 at once; an unfinished folder is continued
+// (--resume). Each task's `gairl run --jobs` is the sweep's slurm.cpus_per_task, the CPUs it asks
+// Slurm for.
 std::string slurm_script(const SweepGrid& grid, const SlurmSettings& slurm,
                          const std::filesystem::path& gairl, const std::filesystem::path& workdir);
 

@@ -157,16 +157,16 @@ std::string run_name(const std::string& label, const std::string& env, const std
   return fmt::format("{}__{}__{}__alpha{}__seed{}", label, env, quality, alpha_text(alpha), seed);
 }
 
-std::vector<std::string> RunSpec::args() const {
+std::vector<std::string> RunSpec::args(int threads) const {
   std::vector<std::string> a = {"run", config.string()};
   for (const std::string& o : overrides) {
     a.push_back("--set");
     a.push_back(o);
   }
-  // One core per run: the sweep itself runs its --jobs workers side by side, so a worker whose
-  // agents took every core as well (gairl run's default --jobs) would oversubscribe them.
+  // The run's share of the cores, not gairl run's default (every core): the sweep runs several
+  // runs side by side, and each taking every core would oversubscribe them.
   a.push_back("--jobs");
-  a.push_back("1");
+  a.push_back(std::to_string(threads));
   a.push_back("--out");
   a.push_back(dir.string());
   if (gairl_only) a.push_back("--gairl-only");
@@ -174,7 +174,20 @@ std::vector<std::string> RunSpec::args() const {
   return a;
 }
 
-nlohmann::json RunSpec::to_json() const {
+nlohmann::json run_identity_args(const nlohmann::json& args) {
+  if (!args.is_array()) return args;
+  nlohmann::json kept = nlohmann::json::array();
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--jobs" && i + 1 < args.size()) {
+      ++i;  // and its value
+      continue;
+    }
+    kept.push_back(args[i]);
+  }
+  return kept;
+}
+
+nlohmann::json RunSpec::to_json(int threads) const {
   return {{"name", name},
           {"label", label},
           {"env", env},
@@ -184,7 +197,7 @@ nlohmann::json RunSpec::to_json() const {
           {"gairl_only", gairl_only},
           {"config", config.string()},
           {"overrides", overrides},
-          {"args", args()}};
+          {"args", args(threads)}};
 }
 
 namespace {

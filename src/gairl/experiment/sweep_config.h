@@ -77,7 +77,7 @@ struct SweepProfile {
 
 // Resources of one Slurm array task (one run); see `gairl sweep --slurm`.
 struct SlurmSettings {
-  int cpus_per_task = 1;           // a run is single-threaded
+  int cpus_per_task = 1;           // CPUs of a task = its run's --jobs (agents' threads)
   std::string mem = "4G";          // --mem per task
   std::string time = "48:00:00";   // --time per task (1M steps of all five agents)
   std::string partition = "";      // --partition; "" = the cluster's default
@@ -159,10 +159,17 @@ struct RunSpec {
   double alpha = 0;
   int seed = 0;
   bool gairl_only = false;  // `--gairl-only` (SweepSettings::baselines_once)
-  // `gairl` arguments: run CONFIG --set … --out DIR [--gairl-only] --resume
-  std::vector<std::string> args() const;
-  nlohmann::json to_json() const;  // what run.json holds
+  // `gairl` arguments: run CONFIG --set … --jobs THREADS --out DIR [--gairl-only] --resume.
+  // THREADS is the run's share of the sweep's cores (plan_sweep_cores, or a Slurm task's
+  // cpus_per_task); a run's results do not depend on it.
+  std::vector<std::string> args(int threads) const;
+  nlohmann::json to_json(int threads) const;  // what run.json holds
 };
+
+// A run's arguments as they decide its results: `args` (a JSON array, e.g. run.json's "args")
+// without its `--jobs N` pairs (gairl run's results are the same for every N). Anything else is
+// returned as it is. Two runs with equal run_identity_args are the same run.
+nlohmann::json run_identity_args(const nlohmann::json& args);
 
 struct SweepGrid {
   std::string name;

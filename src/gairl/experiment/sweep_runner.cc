@@ -8,7 +8,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -100,6 +102,38 @@ double sweep_eta_s(const std::vector<double>& fresh_walls,
   return work / std::max(1, jobs);
 }
 
+SweepCorePlan plan_sweep_cores(int available, int cores, int processes, int threads,
+                               bool oversubscribe) {
+  if (processes < 1) throw ConfigError(fmt::format("--jobs must be >= 1 (got {})", processes));
+  if (threads < 0)
+    throw ConfigError(fmt::format("--threads-per-run must be >= 1 (got {})", threads));
+  if (cores < 0) throw ConfigError(fmt::format("--cores must be >= 1 (got {})", cores));
+  available = std::max(1, available);
+  SweepCorePlan p;
+  p.cores = cores > 0 ? cores : available;
+  p.processes = processes;
+  p.threads = threads > 0 ? threads : std::max(1, p.cores / processes);
+  if (oversubscribe) return p;
+  if (p.cores > available)
+    throw ConfigError(fmt::format(
+        "--cores {}: this process may use {} core{} (affinity and cgroup limits); use --cores {} "
+        "or less, or --oversubscribe",
+        p.cores, available, available == 1 ? "" : "s", available));
+  if (static_cast<int64_t>(p.processes) * p.threads > p.cores)
+    throw ConfigError(fmt::format(
+        "--jobs {} × --threads-per-run {} = {} threads on {} core{}: --jobs × --threads-per-run "
+        "must be <= the cores (--cores), or give --oversubscribe",
+        p.processes, p.threads, static_cast<int64_t>(p.processes) * p.threads, p.cores,
+        p.cores == 1 ? "" : "s"));
+  return p;
+}
+
+std::string describe_core_plan(const SweepCorePlan& p) {
+  return fmt::format("{} run{} at a time × {} thread{} each on {} core{}", p.processes,
+                     p.processes == 1 ? "" : "s", p.threads, p.threads == 1 ? "" : "s", p.cores,
+                     p.cores == 1 ? "" : "s");
+}
+
 std::string format_duration(double s) {
   if (!(s >= 0)) return "?";
   const long t = static_cast<long>(s + 0.5);
@@ -134,11 +168,11 @@ class SweepScheduler {
     fs::create_directories(grid_.out);
     write_json(grid_.out / ("sweep-" + grid_.name + ".json"), grid_.meta);
     sort_out_finished_runs();
-    log_(fmt::format("sweep {}: {} runs, {} finished already, {} to run with {} worker{} in {}",
-                     grid_.name, grid_.runs.size(), result_.skipped, pending_.size(), o_.jobs,
-                     o_.jobs == 1 ? "" : "s", grid_.out.string()));
+    log_(fmt::format("sweep {}: {} runs, {} finished already, {} to run, {}, in {}", grid_.name,
+                     grid_.runs.size(), result_.skipped, pending_.size(),
+                     describe_core_plan(o_.plan), grid_.out.string()));
     while (next_ < pending_.size() || !running_.empty()) {
-      while (next_ < pending_.size() && static_cast<int>(running_.size()) < o_.jobs)
+      while (next_ < pending_.size() && static_cast<int>(running_.size()) < o_.plan.processes)
         start(pending_[next_++]);
       const bool changed = reap_finished_children();
       if (changed || seconds(Clock::now() - last_progress_) >= o_.progress_every_s) progress();
@@ -167,7 +201,9 @@ class SweepScheduler {
       }
       // A finished folder counts only if it was made with the same arguments.
       const nlohmann::json prev = read_json_file_or_null(r.dir / "run.json");
-      if (prev.is_object() && prev.contains("args") && prev["args"] != r.to_json()["args"]) {
+      // (--jobs aside: a run's results do not depend on its threads.)
+      if (prev.is_object() && prev.contains("args") &&
+          run_identity_args(prev["args"]) != run_identity_args(r.args(o_.plan.threads))) {
         rep.outcome = RunOutcome::kConflict;
         rep.detail = fmt::format(
             "{} holds a finished run with other arguments (see its run.json); remove it or use "
@@ -192,9 +228,9 @@ class SweepScheduler {
       log_(fmt::format("sweep: {} was unfinished ({}); resuming it", r.name, run_progress(r.dir)));
     }
     fs::create_directories(r.dir);
-    write_json(r.dir / "run.json", r.to_json());
+    write_json(r.dir / "run.json", r.to_json(o_.plan.threads));
     std::vector<std::string> argv = program_;
-    for (const std::string& a : r.args()) argv.push_back(a);
+    for (const std::string& a : r.args(o_.plan.threads)) argv.push_back(a);
     const pid_t pid = spawn(argv, r.dir / "run.log");
     running_[pid] = {i, Clock::now()};
     log_(fmt::format("sweep: started {} (pid {})", r.name, pid));
@@ -243,7 +279,7 @@ class SweepScheduler {
     const size_t left = pending_.size() - next_;
     std::vector<double> elapsed;
     for (const auto& [pid, run] : running_) elapsed.push_back(seconds(Clock::now() - run.start));
-    const double eta_s = sweep_eta_s(fresh_walls_, elapsed, left, o_.jobs);
+    const double eta_s = sweep_eta_s(fresh_walls_, elapsed, left, o_.plan.processes);
     const std::string eta = eta_s >= 0          ? format_duration(eta_s)
                             : result_.done == 0 ? "unknown until a run finishes"
                                                 : "unknown until a run started afresh finishes";
@@ -272,7 +308,10 @@ class SweepScheduler {
 }  // namespace
 
 SweepRunResult run_sweep(const SweepGrid& grid, const SweepRunOptions& o) {
-  if (o.jobs < 1) throw ConfigError(fmt::format("--jobs must be >= 1 (got {})", o.jobs));
+  if (o.plan.processes < 1)
+    throw ConfigError(fmt::format("--jobs must be >= 1 (got {})", o.plan.processes));
+  if (o.plan.threads < 1)
+    throw ConfigError(fmt::format("--threads-per-run must be >= 1 (got {})", o.plan.threads));
   return SweepScheduler(grid, o).run();
 }
 

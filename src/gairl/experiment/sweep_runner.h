@@ -1,5 +1,5 @@
-// Running a sweep's grid on this machine: N worker processes, each a `gairl run` in its own run
-// folder; finished runs are skipped, killed or failed ones are continued (`gairl run --resume`:
+// Running a sweep's grid on this machine: P worker processes, each a `gairl run --jobs T` in its
+// own run folder, P · T within the cores (plan_sweep_cores); finished runs are skipped, killed or failed ones are continued (`gairl run --resume`:
 // the agents they finished are kept), a failing run is reported and the others go on; progress and
 // an ETA after every change and every `progress_every_s`.
 #pragma once
@@ -13,10 +13,29 @@
 
 namespace gairl {
 
+// How a sweep shares the cores between processes and threads: `processes` runs at a time, each
+// `gairl run --jobs threads` (its agents on that many threads after Part 1).
+struct SweepCorePlan {
+  int cores = 1;      // the budget
+  int processes = 1;  // runs at a time
+  int threads = 1;    // each run's --jobs
+};
+
+// The plan for `processes` runs at a time (>= 1) with `threads` each (0: max(1, cores /
+// processes)) on `cores` (0: `available`, the cores this process may use). ConfigError naming the
+// options when the budget is more than `available` or processes · threads more than the budget,
+// unless `oversubscribe`.
+SweepCorePlan plan_sweep_cores(int available, int cores, int processes, int threads,
+                               bool oversubscribe);
+
+// "2 runs at a time × 4 threads each on 8 cores".
+std::string describe_core_plan(const SweepCorePlan& plan);
+
 struct SweepRunOptions {
-  // The program and leading arguments; the run's args() follow. Default: this executable.
+  // The program and leading arguments; the run's args(plan.threads) follow. Default: this
+  // executable.
   std::vector<std::string> program;
-  int jobs = 1;                  // worker processes at a time
+  SweepCorePlan plan;            // worker processes at a time and each one's threads
   double progress_every_s = 30;  // a progress line at least this often while runs go on
   double poll_s = 0.1;           // how often the workers' exits are collected
   std::function<void(const std::string&)> log;  // progress sink (default: stderr)
