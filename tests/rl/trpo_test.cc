@@ -392,6 +392,46 @@ TEST(Trpo, UpdateNeedsAFreshBatch) {
   EXPECT_THROW(t.update(r), InvalidState);
 }
 
+TEST(ConjugateGradient, CountsItsProducts) {
+  auto twice = [](const Vec& v, Vec& out) { out = 2.0f * v; };
+  const Vec b = Vec::Constant(3, 1.0f);
+  int calls = -1;
+  conjugate_gradient(twice, b, 10, kCgResidualTol, &calls);
+  EXPECT_EQ(calls, 1);  // 2·I is solved by the first step, then the residual is 0
+  Eigen::MatrixXf M(8, 8);
+  for (int i = 0; i < 64; ++i) M(i % 8, i / 8) = static_cast<float>(std::sin(1.0 + i));
+  const Eigen::MatrixXf A = M.transpose() * M + Eigen::MatrixXf::Identity(8, 8);
+  auto product = [&](const Vec& v, Vec& out) { out = A * v; };
+  conjugate_gradient(product, Vec(A.col(0)), 3, 0, &calls);
+  EXPECT_EQ(calls, 3);  // the iteration cap
+}
+
+TEST(Trpo, CountsTheWorkOfEachUpdate) {
+  TrpoConfig c;
+  c.timesteps_per_batch = 200;
+  c.cg_iters = 3;
+  c.value.batch_size = 64;
+  c.value.epochs = 2;
+  Trpo t(make_env("CartPole-v1"), c, 3);
+  EnvReward r;
+  int64_t fvp = 0, ls = 0;
+  for (int i = 0; i < 3; ++i) {
+    const TrpoUpdateStats st = t.iterate(r);
+    EXPECT_EQ(st.fisher_products, 4) << i;  // 3 CG iterations and the step's ½xᵀFx
+    // Tries until the accepted one, or all of them.
+    EXPECT_EQ(st.line_search_evals, st.accepted ? st.backtracks + 1 : c.line_search_steps) << i;
+    EXPECT_EQ(st.value_fit_samples, 2 * 3 * 64) << i;  // 2 epochs of 3 full minibatches of 200
+    fvp += st.fisher_products;
+    ls += st.line_search_evals;
+  }
+  const TrpoWork& w = t.work();
+  EXPECT_EQ(w.updates, 3);
+  EXPECT_EQ(w.samples, 600);
+  EXPECT_EQ(w.fisher_product_samples, fvp * 200);
+  EXPECT_EQ(w.line_search_samples, ls * 200);
+  EXPECT_EQ(w.value_fit_samples, 3 * 384);
+}
+
 TEST(Trpo, BadSettingsNameTheKey) {
   TrpoConfig c;
   c.max_kl = -1;

@@ -5,11 +5,17 @@
 
 #include "gairl/envs/registry.h"
 #include "gairl/rl/trpo_train.h"
+#include "gairl/rl/update_flops.h"
 
 namespace gairl {
 namespace {
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+// What Trpo::work() counts, in FLOP, for this learner's networks.
+double trpo_flops_so_far(const Trpo& trpo) {
+  return trpo_work_flops(trpo.work(), mlp_macs(trpo.policy().net().sizes()),
+                         mlp_macs(trpo.value_function().net().sizes()));
 }
 }  // namespace
 
@@ -23,6 +29,7 @@ TrpoBenchResult bench_trpo(const std::string& env_id, int64_t steps, const TrpoC
   r.wall_s = seconds_since(t0);
   r.steps = trpo.total_steps();
   r.updates = trpo.updates();
+  r.flop = trpo_flops_so_far(trpo);
   auto env = make_env(env_id);
   r.eval_mean = evaluate_stochastic(trpo.policy(), *env, 10, 1'000'000).mean;
   return r;
@@ -46,10 +53,14 @@ GailBenchResult bench_gail(std::unique_ptr<Env> env, ExpertData demos, const Gai
         r.steps = round.total_steps;
         r.rounds = round.round + 1;
         r.reached = r.eval_mean >= target;
+        r.discriminator_flop += gail_discriminator_round_flops(
+            config.trpo.timesteps_per_batch, config.d_steps, config.g_steps, gail.expert().size(),
+            mlp_macs(gail.discriminator().net().sizes()));
         t = std::chrono::steady_clock::now();
         return !r.reached;
       },
       max_steps);
+  r.flop = trpo_flops_so_far(gail.generator()) + r.discriminator_flop;
   return r;
 }
 

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <span>
 
@@ -58,12 +59,14 @@ void TrpoConfig::validate(const SettingsContext& c) const {
 // ---- numerical pieces ----
 
 Vec conjugate_gradient(const std::function<void(const Vec&, Vec&)>& Av, const Vec& b, int iters,
-                       double residual_tol) {
+                       double residual_tol, int* calls) {
   Vec x = Vec::Zero(b.size());
   Vec r = b, p = b, Ap;
   double rr = r.squaredNorm();
+  if (calls) *calls = 0;
   for (int i = 0; i < iters && rr >= residual_tol; ++i) {
     Av(p, Ap);
+    if (calls) ++*calls;
     const double pAp = p.dot(Ap);
     if (!(pAp > 0)) break;  // not positive definite along p (or NaN): keep what we have
     const double alpha = rr / pAp;
@@ -247,7 +250,15 @@ TrpoUpdateStats Trpo::update(const RewardModel& reward) {
   if (!st.accepted) pi_.set_params(theta0);
 
   st.value_loss = vf_.fit(x_, ret, rng_);
+  // ValueFunction::fit: `epochs` passes of the full minibatches.
+  const int n = batch_.size(), vbs = std::min(config_.value.batch_size, n);
+  st.value_fit_samples = vbs > 0 ? static_cast<int64_t>(config_.value.epochs) * (n / vbs) * vbs : 0;
   ++updates_;
+  ++work_.updates;
+  work_.samples += n;
+  work_.fisher_product_samples += static_cast<int64_t>(st.fisher_products) * n;
+  work_.line_search_samples += static_cast<int64_t>(st.line_search_evals) * n;
+  work_.value_fit_samples += st.value_fit_samples;
   return st;
 }
 
@@ -323,9 +334,11 @@ void Trpo::natural_gradient_step(const Vec& g, const Vec& theta0, const OldPolic
   auto fvp = [&](const Vec& v, Vec& out) {
     fisher_vector_product(pi_, cache_, v, config_.cg_damping, out);
   };
-  const Vec x = conjugate_gradient(fvp, g, config_.cg_iters);
+  int cg_products = 0;
+  const Vec x = conjugate_gradient(fvp, g, config_.cg_iters, kCgResidualTol, &cg_products);
   Vec fx;
   fvp(x, fx);
+  st.fisher_products = cg_products + 1;
   const double shs = 0.5 * x.dot(fx);  // ½ xᵀFx: the KL of step x in the quadratic model
   if (!std::isfinite(shs) || shs <= 0) return;
   // Scale so that the quadratic model's KL equals max_kl.
@@ -334,6 +347,7 @@ void Trpo::natural_gradient_step(const Vec& g, const Vec& theta0, const OldPolic
   const double c = config_.entropy_coef;
   RowVec logp, h;
   auto evaluate = [&](const Vec& theta) -> std::pair<double, double> {
+    ++st.line_search_evals;
     pi_.set_params(theta);
     const Mat& out = pi_.net().forward_batch(x_, trial_cache_);
     log_prob(pi_, batch_, out, pi_.log_std(), logp);

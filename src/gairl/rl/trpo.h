@@ -101,14 +101,31 @@ struct TrpoUpdateStats {
   bool accepted = false;
   double value_loss = 0;          // MSE of V on the λ-returns, last epoch
   double explained_variance = 0;  // 1 − Var(R − V)/Var(R), before the value fit
+  // The work the update did, counted as it ran (rl/update_flops.h turns it into FLOP):
+  int fisher_products = 0;        // Fisher-vector products: the CG iterations run, plus one
+  int line_search_evals = 0;      // policy forwards of the line search (tries)
+  int64_t value_fit_samples = 0;  // samples through V's forward and backward in the value fit
+};
+
+// Every update's work added up, in samples through a network (Trpo::work()): what `gairl bench
+// gail` counts its FLOP from (rl/update_flops.h).
+struct TrpoWork {
+  int64_t updates = 0;
+  int64_t samples = 0;                 // batch columns updated on (each collected by a forward)
+  int64_t fisher_product_samples = 0;  // Σ fisher_products · batch
+  int64_t line_search_samples = 0;     // Σ line_search_evals · batch
+  int64_t value_fit_samples = 0;       // Σ value_fit_samples
 };
 
 // ---- the numerical pieces (exposed for tests) ----
 
+constexpr double kCgResidualTol = 1e-10;  // conjugate_gradient's default stopping residual
+
 // Solves A x = b for symmetric positive definite A given as a product Av(v, out); stops after
-// `iters` iterations or when the squared residual falls below residual_tol.
+// `iters` iterations or when the squared residual falls below residual_tol. `*calls` (when given)
+// is set to the number of products Av computed.
 Vec conjugate_gradient(const std::function<void(const Vec&, Vec&)>& Av, const Vec& b, int iters,
-                       double residual_tol = 1e-10);
+                       double residual_tol = kCgResidualTol, int* calls = nullptr);
 
 struct LineSearchResult {
   bool accepted = false;
@@ -169,6 +186,8 @@ class Trpo {
   const TrpoBatch& batch() const { return batch_; }
   int64_t total_steps() const { return total_steps_; }
   int64_t updates() const { return updates_; }
+  // The work of the updates this object ran (not of those before a load_state).
+  const TrpoWork& work() const { return work_; }
   // Every episode finished so far, in order.
   const std::vector<TrpoEpisode>& episodes() const { return episodes_; }
 
@@ -209,6 +228,7 @@ class Trpo {
   int episode_ = 0, episode_step_ = 0;
   double episode_return_ = 0;
   int64_t total_steps_ = 0, updates_ = 0;
+  TrpoWork work_;
   std::vector<TrpoEpisode> episodes_;
   // The env RNG before the current episode's reset and what was sent to the env since (Space::
   // encode form): a checkpoint replays them (load_state).
