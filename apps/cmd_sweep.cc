@@ -1,5 +1,7 @@
 // gairl sweep: expands a sweep config into `gairl run`s and runs them with local worker
 // processes, or writes a Slurm job-array script for them (experiment/sweep_*.h, slurm.h).
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -11,6 +13,7 @@
 #include "gairl/experiment/slurm.h"
 #include "gairl/experiment/sweep_config.h"
 #include "gairl/experiment/sweep_runner.h"
+#include "gairl/pipeline/agent_jobs.h"
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/pipeline/run_stages.h"
 #include "gairl/rl/run_output.h"
@@ -23,6 +26,9 @@ namespace fs = std::filesystem;
 struct SweepArgs {
   std::string config;
   int jobs = 1;
+  int threads_per_run = 0;  // 0: max(1, cores / jobs)
+  int cores = 0;            // 0: the cores available to this process
+  bool oversubscribe = false;
   std::string profile;
   std::string slurm;
   std::string out;
@@ -30,7 +36,7 @@ struct SweepArgs {
   bool dry_run = false;
 };
 
-void dry_run(const SweepGrid& g) {
+void dry_run(const SweepGrid& g, int threads) {
   int ready = 0;
   for (const RunSpec& r : g.runs) {
     std::string state = run_finished(r.dir) ? "finished" : fs::exists(r.dir) ? "unfinished" : "new";
@@ -44,7 +50,7 @@ void dry_run(const SweepGrid& g) {
     if (state == "unfinished") check += " (" + run_progress(r.dir) + ")";
     std::printf("%-60s %-10s %s\n", r.name.c_str(), state.c_str(), check.c_str());
     std::string cmd = "gairl";
-    for (const std::string& a : r.args()) {
+    for (const std::string& a : r.args(threads)) {
       cmd += ' ';  // (not `" " + s`: GCC 12's false -Wrestrict at -O3)
       cmd += shell_quote(a);
     }
@@ -62,8 +68,13 @@ void sweep_command(const SweepArgs& a) {
     grid.out = a.out;
     for (RunSpec& r : grid.runs) r.dir = grid.out / r.name;
   }
-  if (a.dry_run) return dry_run(grid);
   if (!a.slurm.empty()) {
+    if (a.threads_per_run != 0 || a.cores != 0 || a.jobs != 1)
+      throw ConfigError(fmt::format(
+          "--slurm: --jobs, --cores and --threads-per-run are for local runs; a Slurm task runs "
+          "one run with --jobs = the sweep's slurm.cpus_per_task ({}, set in {})",
+          cfg.settings.slurm.cpus_per_task, a.config));
+    if (a.dry_run) return dry_run(grid, cfg.settings.slurm.cpus_per_task);
     // The script first: when it cannot be written, nothing is (no sweep folder, no sweep-*.json).
     const std::string text =
         slurm_script(grid, cfg.settings.slurm, self_executable(), fs::current_path());
@@ -84,7 +95,11 @@ void sweep_command(const SweepArgs& a) {
     return;
   }
   SweepRunOptions opt;
-  opt.jobs = a.jobs;
+  opt.plan = plan_sweep_cores(available_cores(), a.cores, a.jobs, a.threads_per_run,
+                              a.oversubscribe);
+  if (a.dry_run) return dry_run(grid, opt.plan.threads);
+  std::printf("sweep %s: %s\n", grid.name.c_str(), describe_core_plan(opt.plan).c_str());
+  std::fflush(stdout);
   const SweepRunResult r = run_sweep(grid, opt);
   std::printf("sweep %s: %d done, %d skipped (finished before), %d failed; results in %s\n",
               grid.name.c_str(), r.done, r.skipped, r.failed, grid.out.string().c_str());
@@ -106,7 +121,14 @@ const CommandRegistrar kSweep(22, [](CLI::App& root) {
   cmd->add_option("config", args->config, "sweep config (TOML)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--jobs,-j", args->jobs, "worker processes at a time (default 1)");
+  cmd->add_option("--jobs,-j", args->jobs, "runs (worker processes) at a time (default 1)");
+  cmd->add_option("--threads-per-run", args->threads_per_run,
+                  "each run's `gairl run --jobs` (default: max(1, cores / --jobs))");
+  cmd->add_option("--cores", args->cores,
+                  "the cores the sweep may use (default: those available to this process, "
+                  "affinity and cgroup limits included); --jobs × --threads-per-run must fit");
+  cmd->add_flag("--oversubscribe", args->oversubscribe,
+                "allow --jobs × --threads-per-run (or --cores) beyond the available cores");
   cmd->add_option("--profile", args->profile, "\"fast\": the config's [fast] profile (smoke runs)");
   cmd->add_option("--slurm", args->slurm,
                   "write a Slurm job-array script to this file instead of running");

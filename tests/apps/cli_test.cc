@@ -163,18 +163,45 @@ TEST(Cli, ResumingAFinishedRunChecksItsSettingsAsForAnUnfinishedOne) {
   fs::remove_all(dir);
 }
 
+// A one-run sweep config over the CartPole run config.
+void write_cartpole_sweep(const fs::path& file) {
+  std::ofstream(file) << "name = \"clitest\"\nseeds = [0]\n[[tasks]]\nlabel = \"C\"\n"
+                      << "config = \"" << fs::absolute("configs/gairl/cartpole.toml").string()
+                      << "\"\n";
+}
+
 TEST(Cli, ASlurmScriptThatCannotBeWrittenLeavesNoSweepFiles) {
   const fs::path dir = scratch("sweep");
   fs::create_directories(dir);
-  std::ofstream(dir / "s.toml") << "name = \"clitest\"\nseeds = [0]\n[[tasks]]\nlabel = \"C\"\n"
-                                << "config = \""
-                                << fs::absolute("configs/gairl/cartpole.toml").string() << "\"\n";
+  write_cartpole_sweep(dir / "s.toml");
   const CliRun r =
       gairl_cli({"sweep", (dir / "s.toml").string(), "--slurm",
                  (dir / "no" / "such" / "job.sh").string(), "--out", (dir / "out").string()});
   EXPECT_EQ(r.rc, 2) << r.err;
   EXPECT_TRUE(has(r.err, "job.sh")) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out")) << "sweep folder or sweep-*.json left";
+  fs::remove_all(dir);
+}
+
+TEST(Cli, SweepSplitsItsCoresBetweenRunsAndTheirThreads) {
+  const fs::path dir = scratch("sweepcores");
+  fs::create_directories(dir);
+  write_cartpole_sweep(dir / "s.toml");
+  const std::string cfg = (dir / "s.toml").string(), out = (dir / "out").string();
+  // More threads than cores: refused before anything is written.
+  CliRun r = gairl_cli({"sweep", cfg, "--out", out, "--cores", "1", "--jobs", "2",
+                        "--threads-per-run", "1"});
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "--jobs 2 × --threads-per-run 1 = 2 threads on 1 core")) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  // The runs' command lines carry their share (--oversubscribe lets 3 × 3 pass on any machine).
+  r = gairl_cli({"sweep", cfg, "--out", out, "--dry-run", "--cores", "1", "--jobs", "3",
+                 "--threads-per-run", "3", "--oversubscribe"});
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "'--jobs' '3' '--out'")) << r.out;
+  r = gairl_cli({"sweep", cfg, "--slurm", (dir / "job.sh").string(), "--threads-per-run", "2"});
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_TRUE(has(r.err, "slurm.cpus_per_task (1")) << r.err;
   fs::remove_all(dir);
 }
 
