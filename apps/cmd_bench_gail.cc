@@ -1,7 +1,10 @@
 // `gairl bench gail`: wall time and env steps for GAIL to reach a return on CartPole-v1 from
 // demonstrations (the shipped dataset, or the hand-written controller's), and TRPO's wall time
 // for a fixed number of steps; compared with the reference Python libraries measured on the
-// same kind of machine (docs/performance.md).
+// same kind of machine (docs/performance.md). Each prints the networks' FLOP as counted in the run
+// (per TRPO update, per GAIL round and discriminator update: rl/update_flops.h), the GFLOP/s
+// achieved over its timed part (TRPO: collection included; GAIL: evaluations excluded) and its
+// ratio to the float32 GEMM peak measured at the start of the same command (nn/bench_cases.h).
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -18,6 +21,8 @@
 #include "gairl/imitation/controller_demos.h"
 #include "gairl/imitation/gail_bench.h"
 #include "gairl/imitation/gail_train.h"
+#include "gairl/nn/bench_cases.h"
+#include "gairl/rl/update_flops.h"
 
 namespace gairl::app {
 namespace {
@@ -46,17 +51,27 @@ void run(const BenchOptions& o) {
     ConfigFile doc = ConfigFile::load(o.config);
     doc.section("gail", gail_cfg);
   }
-  nlohmann::json out = {{"bench", "gail"}, {"env", "CartPole-v1"}, {"seed", o.seed}};
+  const double peak = measure_gemm_peak_gflops();
+  nlohmann::json out = {
+      {"bench", "gail"}, {"env", "CartPole-v1"}, {"seed", o.seed}, {"peak_gflops", peak}};
   if (!o.skip_trpo) {
     const TrpoBenchResult t = bench_trpo("CartPole-v1", o.trpo_steps, gail_cfg.trpo, o.seed);
+    const FlopRate rate = flop_rate(t.flop, t.wall_s, peak);
+    const double per_update = t.updates > 0 ? t.flop / static_cast<double>(t.updates) : 0.0;
     fmt::print(
         "TRPO  CartPole-v1  {} steps ({} updates) in {:.2f} s ({:.0f} steps/s), final "
-        "eval {:.1f};  sb3-contrib TRPO (OpenBLAS) was {:.1f}x slower on issue #23's run\n",
-        t.steps, t.updates, t.wall_s, t.steps / t.wall_s, t.eval_mean, kSb3TrpoRatio);
+        "eval {:.1f};  sb3-contrib TRPO (OpenBLAS) was {:.1f}x slower on issue #23's run\n"
+        "TRPO  {:.2f} MFLOP per update (counted), {:.2f} GFLOP/s, {:.3f} of the {:.1f} GFLOP/s "
+        "GEMM peak\n",
+        t.steps, t.updates, t.wall_s, t.steps / t.wall_s, t.eval_mean, kSb3TrpoRatio,
+        per_update / 1e6, rate.gflops, rate.peak_ratio, peak);
     out["trpo"] = {{"steps", t.steps},
                    {"updates", t.updates},
                    {"wall_s", t.wall_s},
                    {"eval_mean", t.eval_mean},
+                   {"flop_per_update", per_update},
+                   {"gflops", rate.gflops},
+                   {"peak_ratio", rate.peak_ratio},
                    {"sb3_contrib_openblas_ratio_issue23", kSb3TrpoRatio}};
     std::fflush(stdout);
   }
@@ -89,11 +104,22 @@ void run(const BenchOptions& o) {
   else
     fmt::print("GAIL  did NOT reach {} within {} steps ({:.2f} s); last eval {:.1f}\n", o.target,
                g.steps, g.train_s, g.eval_mean);
+  const FlopRate rate = flop_rate(g.flop, g.train_s, peak);
+  const double per_round = g.rounds > 0 ? g.flop / static_cast<double>(g.rounds) : 0.0;
+  const double d_per_round =
+      g.rounds > 0 ? g.discriminator_flop / static_cast<double>(g.rounds) : 0.0;
+  fmt::print(
+      "GAIL  {:.2f} MFLOP per round (counted; {:.2f} of it the discriminator's updates, "
+      "accuracies and rewards), {:.2f} GFLOP/s, {:.3f} of the {:.1f} GFLOP/s GEMM peak\n",
+      per_round / 1e6, d_per_round / 1e6, rate.gflops, rate.peak_ratio, peak);
   out["gail"] = {{"demos", source},          {"demos_return", demo_return},
                  {"target", o.target},       {"reached", g.reached},
                  {"steps", g.steps},         {"rounds", g.rounds},
                  {"train_s", g.train_s},     {"eval_s", g.eval_s},
-                 {"eval_mean", g.eval_mean}, {"imitation_openblas_budget_s", kImitationSeconds}};
+                 {"eval_mean", g.eval_mean}, {"imitation_openblas_budget_s", kImitationSeconds},
+                 {"flop_per_round", per_round},
+                 {"discriminator_flop_per_round", d_per_round},
+                 {"gflops", rate.gflops},      {"peak_ratio", rate.peak_ratio}};
   fmt::print("{}\n", out.dump());
 }
 

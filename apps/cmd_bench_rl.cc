@@ -45,12 +45,12 @@ std::vector<int> hidden_of(const nlohmann::json& net) {
 // The FLOP fields of a case's line: per gradient step, achieved over the run, against the peak.
 void add_flops(nlohmann::json& line, double flop_per_update, const nlohmann::json& summary,
                double peak_gflops) {
-  const double gflops = flop_per_update * summary.at("updates").get<double>() /
-                        summary.at("wall_s").get<double>() / 1e9;
+  const FlopRate r = flop_rate(flop_per_update * summary.at("updates").get<double>(),
+                               summary.at("wall_s").get<double>(), peak_gflops);
   line["flop_per_update"] = flop_per_update;
-  line["gflops"] = gflops;
-  line["peak_gflops"] = peak_gflops;
-  line["peak_ratio"] = peak_gflops > 0 ? gflops / peak_gflops : 0.0;
+  line["gflops"] = r.gflops;
+  line["peak_gflops"] = r.peak_gflops;
+  line["peak_ratio"] = r.peak_ratio;
 }
 
 fs::path scratch_dir(const std::string& name) {
