@@ -45,7 +45,7 @@ add_library(gairl_fuzz_code STATIC
   ${src}/feedback/simulated_trainer.cc ${src}/feedback/outcome.cc ${src}/feedback/oracle.cc
   ${src}/feedback/feedback_replay.cc ${src}/feedback/feedback_record.cc
   ${src}/imitation/dataset_metadata.cc ${src}/imitation/dataset.cc ${src}/imitation/hdf5_io.cc
-  ${src}/envs/scene.cc ${src}/envs/task_profile.cc
+  ${src}/envs/scene.cc ${src}/envs/task_profile.cc ${src}/envs/custom_envs.cc
   ${src}/server/web_feedback.cc ${src}/server/live_session.cc ${src}/server/part_texts.cc
   ${src}/server/live_session_pace.cc ${src}/server/session_clock.cc)
 target_include_directories(gairl_fuzz_code PUBLIC ${GAIRL_ROOT}/src)

@@ -6,11 +6,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "gairl/core/space.h"
 #include "gairl/core/types.h"
+#include "gairl/feedback/feedback_source.h"
 
 namespace gairl::py_bind {
 
@@ -33,7 +35,11 @@ Action action_from_py(const Space& space, py::handle value, const std::string& w
 // The Python value of an action: int for Discrete, a float32 array for a Box.
 py::object action_to_py(const Action& a);
 
+// A Python gairl.FeedbackSource as the C++ source of a run on `env_id` (bindings_custom_env.cc).
+std::unique_ptr<FeedbackSource> feedback_source_from_py(py::object source, const std::string& env_id);
+
 void bind_envs(py::module_& m);
 void bind_data(py::module_& m);
+void bind_custom_env(py::module_& m);
 
 }  // namespace gairl::py_bind

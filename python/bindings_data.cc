@@ -208,8 +208,11 @@ void bind_feedback_log(py::module_& m) {
 // folder that already holds a run is refused by run_gairl itself.
 void bind_run(py::module_& m) {
   m.def("run", [](const std::string& config, const std::vector<std::string>& overrides,
-                  const std::string& out, int jobs, bool progress) {
+                  const std::string& out, int jobs, bool progress, py::object feedback) {
     const GairlRunConfig cfg = load_gairl_config(config, overrides);
+    // A Python gairl.FeedbackSource replaces the config's (feedback.source = "external").
+    const std::unique_ptr<FeedbackSource> source =
+        feedback.is_none() ? nullptr : feedback_source_from_py(feedback, cfg.env);
     const std::filesystem::path dir =
         out.empty() ? default_run_dir(cfg.env, "gairl", static_cast<uint64_t>(cfg.seed))
                     : std::filesystem::path(out);
@@ -217,6 +220,7 @@ void bind_run(py::module_& m) {
     opt.out_dir = dir;
     opt.progress = progress;
     opt.jobs = jobs;
+    opt.source = source.get();
     nlohmann::json summary;
     {
       py::gil_scoped_release nogil;
@@ -231,7 +235,8 @@ void bind_run(py::module_& m) {
     py::dict result = py::reinterpret_borrow<py::dict>(from_json(summary));
     result["run_dir"] = dir.string();
     return result;
-  }, py::arg("config"), py::arg("overrides"), py::arg("out"), py::arg("jobs"), py::arg("progress"));
+  }, py::arg("config"), py::arg("overrides"), py::arg("out"), py::arg("jobs"), py::arg("progress"),
+     py::arg("feedback") = py::none());
 }
 
 }  // namespace

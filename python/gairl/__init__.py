@@ -6,15 +6,16 @@ saved policies, demonstration datasets, the feedback log and whole GAIRL runs. d
     obs, info = env.reset(seed=0)
 """
 
-from . import spaces, vector
+from . import custom, demos, spaces, vector
 from ._gairl import (ConfigError, Error, InvalidAction, InvalidState, IoError, ShapeError,
                      TrainingDiverged, env_ids)
 from .data import Dataset, EpisodeData, FeedbackLog, Policy, load_feedback_log, run
+from .custom import CustomEnv, FeedbackSource
 from .envs import GairlEnv, make, register_envs
 
 __version__ = "0.1.0"
 
-__all__ = ["ConfigError", "Dataset", "EpisodeData", "Error", "FeedbackLog", "GairlEnv",
-           "InvalidAction", "InvalidState", "IoError", "Policy", "ShapeError",
-           "TrainingDiverged", "env_ids", "load_feedback_log", "make", "register_envs", "run",
-           "spaces", "vector"]
+__all__ = ["ConfigError", "CustomEnv", "Dataset", "EpisodeData", "Error", "FeedbackLog",
+           "FeedbackSource", "GairlEnv", "InvalidAction", "InvalidState", "IoError", "Policy",
+           "ShapeError", "TrainingDiverged", "custom", "demos", "env_ids", "load_feedback_log",
+           "make", "register_envs", "run", "spaces", "vector"]

@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 
-from . import _gairl, spaces
+from . import _gairl, custom, spaces
 
 
 class Policy:
@@ -147,11 +147,24 @@ def _toml_value(v):
     raise TypeError(f"override value {v!r}: expected bool, number, str or list")
 
 
-def run(config=None, overrides=None, out=None, jobs=1, progress=False):
+def run(config=None, overrides=None, out=None, jobs=1, progress=False, env=None, demos=None,
+        feedback=None):
     """`gairl run`: the whole GAIRL experiment of a TOML config (None: the built-in default)
     with overrides ({"alpha": 0.5, "part2.total_steps": 20000}, as --set), into the folder `out`
     (None: runs/{env}__gairl__{seed}__{time}). Returns summary.json's content plus "run_dir".
-    The GIL is released while it trains."""
-    sets = [f"{k}={_toml_value(v)}" for k, v in (overrides or {}).items()]
-    return _gairl.run("" if config is None else os.fspath(config), sets,
-                      "" if out is None else os.fspath(out), int(jobs), bool(progress))
+    The GIL is released while it trains. env: your own environment (a Gymnasium environment, a
+    callable returning one, or a gairl.CustomEnv), registered for the run under its id; demos:
+    a dataset folder (e.g. from gairl.demos.record); feedback: a gairl.FeedbackSource in place
+    of the simulated trainer."""
+    overrides = dict(overrides or {})
+    if demos is not None:
+        overrides["demos"] = os.fspath(demos)
+    if feedback is not None:
+        overrides["feedback.source"] = "external"
+    with custom.registered(env) as env_id:
+        if env_id is not None:
+            overrides["env"] = env_id
+        sets = [f"{k}={_toml_value(v)}" for k, v in overrides.items()]
+        return _gairl.run("" if config is None else os.fspath(config), sets,
+                          "" if out is None else os.fspath(out), int(jobs), bool(progress),
+                          feedback)

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "gairl/core/error.h"
+#include "gairl/envs/custom_envs.h"
 #include "gairl/envs/factories.h"
 
 namespace gairl {
@@ -38,6 +39,12 @@ std::unique_ptr<Env> make_env(const std::string& id, const nlohmann::json& optio
     throw ConfigError(fmt::format("{}: options must be a table/object (got {})", id, options.dump()));
   for (const auto& [known, factory] : table())
     if (known == id) return factory(options.is_null() ? nlohmann::json::object() : options);
+  if (std::unique_ptr<Env> custom = make_custom_env(id)) {
+    if (!options.is_null() && !options.empty())
+      throw ConfigError(fmt::format("{}: a custom environment takes no options (got {})", id,
+                                    options.dump()));
+    return custom;
+  }
   throw ConfigError(fmt::format("unknown environment id '{}'; known ids: {}", id,
                                 fmt::join(env_ids(), ", ")));
 }

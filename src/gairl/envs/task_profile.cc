@@ -7,16 +7,11 @@
 #include <fmt/format.h>
 
 #include "gairl/core/error.h"
+#include "gairl/envs/custom_envs.h"
 
 namespace gairl {
 
 namespace {
-
-// The margin of continuous actions: an action within 0.25 (RMS, action units; MuJoCo's and
-// LunarLanderContinuous's actions span [-1, 1]) of the expert's is good. With margin 0 the
-// distance oracle calls every continuous action bad (a Hopper smoke run got 31 good of 823
-// presses). Discrete actions: 0, only the expert's choice or a tie is good.
-constexpr double kTaskProfileContinuousMargin = 0.25;
 
 // Gymnasium's LunarLander gives exactly +100 on the last step when the lander came to rest and
 // -100 when it crashed or flew out of view; nothing else tells the two ends apart.
@@ -49,21 +44,21 @@ std::vector<TaskProfile> make_task_profiles() {
       {"LunarLander-v2", 5, kLanderEnds, 1.0, 0.0, "LL", "LL",
        "gymnasium.envs.box2d.lunar_lander:LunarLander", nlohmann::json::object(),
        from_demonstrator("optimal DQN demonstrator, {}")},
-      {"LunarLanderContinuous-v2", 5, kLanderEnds, 1.0, kTaskProfileContinuousMargin, "LL", "LL",
+      {"LunarLanderContinuous-v2", 5, kLanderEnds, 1.0, kContinuousJudgementMargin, "LL", "LL",
        "gymnasium.envs.box2d.lunar_lander:LunarLander", {{"continuous", true}},
        // No demonstrator is shipped for it.
        {ReferenceKind::kFixed, 200, 0, -1, "Gymnasium reward_threshold 200 (stand-in)"}},
-      {"InvertedDoublePendulum-v4", 4, kFallIsFailure, 0.5, kTaskProfileContinuousMargin, "IDP",
+      {"InvertedDoublePendulum-v4", 4, kFallIsFailure, 0.5, kContinuousJudgementMargin, "IDP",
        "IDP", "gymnasium.envs.mujoco.inverted_double_pendulum_v4:InvertedDoublePendulumEnv",
        nlohmann::json::object(), from_demonstrator("optimal TD3 demonstrator, {}")},
-      {"Hopper-v4", 5, kFallIsFailure, 0.5, kTaskProfileContinuousMargin, "HP", "HP",
+      {"Hopper-v4", 5, kFallIsFailure, 0.5, kContinuousJudgementMargin, "HP", "HP",
        "gymnasium.envs.mujoco.hopper_v4:HopperEnv", nlohmann::json::object(),
        // The shipped demonstrator (100k TD3 steps) mostly stands still: a misleading "1".
        {ReferenceKind::kFixed, 3800, 0, -1,
         "Gymnasium reward_threshold 3800 (stand-in: the shipped demonstrator scores {})"}},
       {"HalfCheetah-v4", 5,
        // It never terminates: neither goal nor failure.
-       {EndOutcome::kNone, EndOutcome::kNone}, 0.5, kTaskProfileContinuousMargin, "HC", "HC",
+       {EndOutcome::kNone, EndOutcome::kNone}, 0.5, kContinuousJudgementMargin, "HC", "HC",
        "gymnasium.envs.mujoco.half_cheetah_v4:HalfCheetahEnv", nlohmann::json::object(),
        from_demonstrator("optimal TD3 demonstrator, {}")},
   };
@@ -79,7 +74,7 @@ const std::vector<TaskProfile>& task_profiles() {
 const TaskProfile* find_task_profile(const std::string& id) {
   for (const TaskProfile& p : task_profiles())
     if (p.id == id) return &p;
-  return nullptr;
+  return find_custom_task_profile(id);
 }
 
 const TaskProfile& task_profile(const std::string& id, const std::string& what) {

@@ -62,6 +62,12 @@ struct TaskProfile {
   NormalisationReference reference;
 };
 
+// The margin of continuous actions: an action within 0.25 (RMS, action units; MuJoCo's and
+// LunarLanderContinuous's actions span [-1, 1]) of the expert's is good. With margin 0 the
+// distance oracle calls every continuous action bad (a Hopper smoke run got 31 good of 823
+// presses). Discrete actions: 0, only the expert's choice or a tie is good.
+inline constexpr double kContinuousJudgementMargin = 0.25;
+
 // Every row, in the registry's order.
 const std::vector<TaskProfile>& task_profiles();
 

@@ -57,6 +57,9 @@ std::unique_ptr<FeedbackSource> make_source(const GairlRunConfig& c, uint64_t se
     *replay = r.get();
     return r;
   }
+  if (c.feedback.source == FeedbackSourceKind::kExternal)
+    throw ConfigError("feedback.source = \"external\": the feedback source is supplied by the "
+                      "caller (Python's gairl.run(feedback=...)); none was given");
   return simulated_trainer(c, seed);
 }
 

@@ -41,11 +41,14 @@
 
 namespace gairl {
 
-// Where a run's feedback comes from: the simulated trainer, or a recorded log played back.
-enum class FeedbackSourceKind { kSimulated, kReplay };
+// Where a run's feedback comes from: the simulated trainer, a recorded log played back, or a
+// source the caller hands the run (GairlRunOptions::source: Python's gairl.run(feedback=…)).
+enum class FeedbackSourceKind { kSimulated, kReplay, kExternal };
 inline SettingNames<FeedbackSourceKind> setting_names(FeedbackSourceKind) {
   static constexpr SettingName<FeedbackSourceKind> names[] = {
-      {FeedbackSourceKind::kSimulated, "simulated"}, {FeedbackSourceKind::kReplay, "replay"}};
+      {FeedbackSourceKind::kSimulated, "simulated"},
+      {FeedbackSourceKind::kReplay, "replay"},
+      {FeedbackSourceKind::kExternal, "external"}};
   return names;
 }
 
@@ -53,7 +56,8 @@ inline SettingNames<FeedbackSourceKind> setting_names(FeedbackSourceKind) {
 // SimulatedTrainerSettings (feedback/simulated_trainer.h) as they are: listed, defaulted and
 // checked there only, and handed to the trainer whole.
 struct FeedbackSettings : SimulatedTrainerSettings {
-  FeedbackSourceKind source = FeedbackSourceKind::kSimulated;  // "simulated" or "replay"
+  // "simulated", "replay" or "external" (only where the caller supplies the source)
+  FeedbackSourceKind source = FeedbackSourceKind::kSimulated;
   std::string replay_log = "";  // source = "replay": the feedback.jsonl to play back
   // simulated: the optimal demonstrator whose judgement the trainer imitates (a policy folder;
   // "" = data/demonstrators/<env>/optimal). Discrete: its Q-values (good iff Q(s,a) is within
