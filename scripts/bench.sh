@@ -22,4 +22,6 @@ if [ -d "$build/python/gairl" ]; then
   python=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$build/CMakeCache.txt")
   echo "== python (bench/python_bench.py)"
   PYTHONPATH="$build/python" "${python:-python3}" "$(dirname "$0")/../bench/python_bench.py" --cli "$gairl"
+  echo "== python, your own environment (bench/python_custom_env_bench.py)"
+  PYTHONPATH="$build/python" "${python:-python3}" "$(dirname "$0")/../bench/python_custom_env_bench.py"
 fi
