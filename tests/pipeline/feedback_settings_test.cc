@@ -89,7 +89,8 @@ TEST(FeedbackSettings, AContinuousTaskGetsItsDefaultMargin) {
 
 TEST(FeedbackSettings, NamesAreCheckedOnceWhereTheyAreRead) {
   EXPECT_EQ(feedback_set_error({"feedback.source=log"}),
-            "--set: [feedback] source must be \"simulated\" or \"replay\" (got \"log\")");
+            "--set: [feedback] source must be \"simulated\", \"replay\" or \"external\" (got "
+            "\"log\")");
   EXPECT_EQ(feedback_set_error({"feedback.delay=gaussian"}),
             "--set: [feedback] delay must be \"none\" or \"uniform\" (got \"gaussian\")");
   EXPECT_EQ(feedback_set_error({"gail.discriminator.reward=logits"}),
