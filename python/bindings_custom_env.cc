@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -57,9 +58,12 @@ Space space_from_py(py::handle value, const std::string& what) {
   return Space::box(Eigen::Map<const Vec>(low.data(), dim), Eigen::Map<const Vec>(high.data(), dim));
 }
 
-// A Python Gymnasium environment as a C++ Env. Seeding: every reset draws a 64-bit seed from
-// the Env's own generator and calls the Python reset(seed=that), so reset(seed=s) and the
-// resets that continue its stream give the same episodes on every run.
+// A Python Gymnasium environment as a C++ Env. Seeding: a reset after Env::reset(seed) (which
+// reseeds the Env's generator, seen as its state differing from the one the last reset left)
+// calls the Python reset(seed=d) with d drawn from that generator; a reset that continues the
+// stream calls the Python reset() without a seed, which continues the Python environment's own
+// stream (Gymnasium's rule). The same seed gives the same episodes on every run, and the Python
+// environment builds its generator only when seeded (NumPy's default_rng(seed) costs ~18 us).
 class PyCallbackEnv final : public Env {
  public:
   PyCallbackEnv(EnvSpec spec, Space obs, Space act, py::object env)
@@ -81,9 +85,11 @@ class PyCallbackEnv final : public Env {
 
  protected:
   Vec reset_impl() override {
-    const uint64_t seed = rng().next_u64();
+    std::optional<uint64_t> seed;
+    if (!last_engine_ || rng().engine() != *last_engine_) seed = rng().next_u64();
+    last_engine_ = rng().engine();
     py::gil_scoped_acquire gil;
-    const py::object r = reset_(py::arg("seed") = seed);
+    const py::object r = seed ? reset_(py::arg("seed") = *seed) : reset_();
     if (!py::isinstance<py::tuple>(r) || py::len(r) != 2)
       throw InvalidState(fmt::format("{}: reset() must return (obs, info) as Gymnasium's does, got {}",
                                      id(), py::repr(r).cast<std::string>()));
@@ -130,6 +136,7 @@ class PyCallbackEnv final : public Env {
   }
 
   py::object env_, reset_, step_;
+  std::optional<std::mt19937_64> last_engine_;  // the generator as the last reset left it
 };
 
 // Registers `make` (a callable returning a fresh Python environment, checked by the Python

@@ -44,6 +44,22 @@ def test_python_env_is_stepped_through_cpp_with_seeded_episodes():
         gairl.make("Corridor-v0")  # the registration ends with the with-block
 
 
+def test_only_a_seeded_reset_hands_the_python_env_a_seed():
+    seeds = []
+
+    class Recording(Corridor):
+        def reset(self, *, seed=None, options=None):
+            seeds.append(seed)
+            return super().reset(seed=seed, options=options)
+
+    with gairl.CustomEnv(Recording, id="Recording-v0").registered() as env_id:
+        env = gairl.make(env_id)
+        for seed in (5, None, None, 5, 6):
+            env.reset(seed=seed)
+    assert seeds[1:3] == [None, None]  # reset() continues the Python environment's stream
+    assert seeds[0] == seeds[3] != seeds[4] and isinstance(seeds[0], int)
+
+
 def test_a_time_limit_and_an_instance_copied_per_environment():
     corridor = Corridor(length=50)
     custom = gairl.CustomEnv(corridor, id="LongCorridor-v0", max_episode_steps=5)
