@@ -22,6 +22,8 @@ if [ -d "$build/python/gairl" ]; then
   python=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$build/CMakeCache.txt")
   echo "== python (bench/python_bench.py)"
   PYTHONPATH="$build/python" "${python:-python3}" "$(dirname "$0")/../bench/python_bench.py" --cli "$gairl"
+  echo "== python, your own environment (bench/python_custom_env_bench.py)"
+  PYTHONPATH="$build/python" "${python:-python3}" "$(dirname "$0")/../bench/python_custom_env_bench.py"
 fi
 # `gairl run --jobs 1` against every core on make run's run (~2.5 min on 2 cores; BENCH_JOBS=0
 # skips it, BENCH_JOBS="cartpole hopper-reduced" adds the ~10-minute Hopper case).
