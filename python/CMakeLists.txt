@@ -7,10 +7,11 @@ set(GAIRL_PY_OUT ${PROJECT_BINARY_DIR}/python/gairl)
 file(GLOB gairl_py_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gairl/*.py)
 
 # NO_EXTRAS: no link-time optimisation and no stripping (a quicker build; CI's time is short).
-pybind11_add_module(_gairl MODULE NO_EXTRAS bindings.cc bindings_data.cc)
+pybind11_add_module(_gairl MODULE NO_EXTRAS bindings.cc bindings_data.cc
+  bindings_render.cc)
 target_include_directories(_gairl PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(_gairl PRIVATE gairl_pipeline)  # and below: GAIRL_PYTHON_LAYERS
-# Two files, compiled side by side on two cores rather than as one unity batch.
+# The binding files compiled one by one (two at a time on two cores), not as one unity batch.
 set_target_properties(_gairl PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GAIRL_PY_OUT} UNITY_BUILD OFF)
 
 add_custom_target(gairl_python_package ALL

@@ -262,6 +262,7 @@ void bind_envs(py::module_& m) {
       .def("reset", &PyEnvCore::reset, py::arg("seed") = py::none())
       .def("reset_replay", &PyEnvCore::reset_replay, py::arg("episode"))
       .def("step", &PyEnvCore::step, py::arg("action"))
+      .def("render_rgb", [](const PyEnvCore& e, int w, int h) { return render_rgb(e.env(), w, h); })
       .def_property_readonly("spec", [](const PyEnvCore& e) { return spec_to_py(e.env().spec()); })
       .def_property_readonly("observation_space",
                              [](const PyEnvCore& e) { return space_to_py(e.env().observation_space()); })

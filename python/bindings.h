@@ -12,6 +12,10 @@
 #include "gairl/core/space.h"
 #include "gairl/core/types.h"
 
+namespace gairl {
+class Env;
+}
+
 namespace gairl::py_bind {
 
 namespace py = pybind11;
@@ -32,6 +36,9 @@ py::dict space_to_py(const Space& s);
 Action action_from_py(const Space& space, py::handle value, const std::string& what);
 // The Python value of an action: int for Discrete, a float32 array for a Box.
 py::object action_to_py(const Action& a);
+
+// The frame of env's current state as an (height, width, 3) uint8 array (bindings_render.cc).
+py::array_t<uint8_t> render_rgb(const Env& env, int width, int height);
 
 void bind_envs(py::module_& m);
 void bind_data(py::module_& m);

@@ -38,6 +38,15 @@ def _make_spec(core_spec, options):
     return EnvSpec(**fields)
 
 
+# Gymnasium 0.29's metadata["render_fps"] and default frame size of each task, (fps, width,
+# height): classic control and Box2D draw 600 x 400, MuJoCo 480 x 480 at 1 / dt frames per second.
+RENDER_FACTS = {"CartPole-v1": (50, 600, 400), "MountainCar-v0": (30, 600, 400),
+                "LunarLander-v2": (50, 600, 400), "LunarLanderContinuous-v2": (50, 600, 400),
+                "InvertedDoublePendulum-v4": (20, 480, 480), "Hopper-v4": (125, 480, 480),
+                "HalfCheetah-v4": (20, 480, 480)}
+RENDER_MODES = ["rgb_array"]
+
+
 def _fresh_seed():
     return int(np.random.SeedSequence().entropy) % (1 << 64)
 
@@ -49,17 +58,21 @@ class GairlEnv(_EnvBase):
     reset(options={"replay": episode}) starts from a recorded reference episode
     (tests/data/reference/README.md) instead. Observations are float32 arrays."""
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": RENDER_MODES}
 
-    def __init__(self, env_id, render_mode=None, **options):
-        if render_mode is not None:
-            raise ValueError(f"{env_id}: render_mode {render_mode!r} is not supported "
-                             "(gairl's environments have no render modes yet)")
+    def __init__(self, env_id, render_mode=None, width=None, height=None, **options):
+        if render_mode not in (None, *RENDER_MODES):
+            raise ValueError(f"{env_id}: render_mode {render_mode!r} is not supported; "
+                             f"expected None or one of {RENDER_MODES}")
         self._core = _gairl.EnvCore(env_id, options)
+        fps, default_w, default_h = RENDER_FACTS.get(env_id, (30, 600, 400))
+        self.width = default_w if width is None else int(width)
+        self.height = default_h if height is None else int(height)
+        self.metadata = {"render_modes": RENDER_MODES, "render_fps": fps}
         self.observation_space = spaces.from_core(self._core.observation_space)
         self.action_space = spaces.from_core(self._core.action_space)
         self.spec = _make_spec(self._core.spec, options)
-        self.render_mode = None
+        self.render_mode = render_mode
         self._seeded = False
 
     def reset(self, *, seed=None, options=None):
@@ -86,7 +99,12 @@ class GairlEnv(_EnvBase):
         return obs, reward, terminated, truncated, {}
 
     def render(self):
-        return None
+        """With render_mode="rgb_array": the current state as the live page draws it, a
+        (height, width, 3) uint8 array (width x height: Gymnasium's frame size for the task
+        unless given to make()); None without a render mode."""
+        if self.render_mode is None:
+            return None
+        return self._core.render_rgb(self.width, self.height)
 
     def close(self):
         """Nothing to release (the C++ environment is freed with the object)."""
