@@ -4,6 +4,7 @@
 // bindings_data.cc.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -14,6 +15,7 @@
 #include "gairl/envs/env.h"
 #include "gairl/envs/registry.h"
 #include "python/bindings.h"
+#include "python/step_pool.h"
 
 namespace gairl::py_bind {
 
@@ -163,12 +165,16 @@ class PyEnvCore {
 // (Gymnasium 0.29's autoreset), its last observation returned beside the new one.
 class PyVectorCore {
  public:
-  PyVectorCore(const std::string& id, int num_envs, py::handle options) {
+  PyVectorCore(const std::string& id, int num_envs, py::handle options, int threads) {
     if (num_envs < 1)
       throw ConfigError(fmt::format("{}: num_envs must be at least 1, got {}", id, num_envs));
+    if (threads < 1)
+      throw ConfigError(fmt::format("{}: threads must be at least 1, got {}", id, threads));
     const nlohmann::json opts = to_json(options, id + " options");
     for (int i = 0; i < num_envs; ++i) envs_.push_back(make_env(id, opts));
+    pool_ = std::make_unique<StepPool>(std::min(threads, num_envs));
   }
+  int threads() const { return pool_->threads(); }
 
   int num_envs() const { return static_cast<int>(envs_.size()); }
   const Env& first() const { return *envs_.front(); }
@@ -180,11 +186,12 @@ class PyVectorCore {
                                     first().id(), envs_.size(), seeds.size()));
     py::array_t<float> obs({num_envs(), obs_dim()});
     float* o = obs.mutable_data();
+    const size_t d = static_cast<size_t>(obs_dim());
     py::gil_scoped_release nogil;
-    for (size_t i = 0; i < envs_.size(); ++i) {
+    pool_->run(envs_.size(), [&](size_t i) {
       const Vec v = seeds[i] ? envs_[i]->reset(*seeds[i]) : envs_[i]->reset();
-      std::memcpy(o + i * obs_dim(), v.data(), sizeof(float) * v.size());
-    }
+      std::memcpy(o + i * d, v.data(), sizeof(float) * v.size());
+    });
     return obs;
   }
 
@@ -204,7 +211,7 @@ class PyVectorCore {
     {
       py::gil_scoped_release nogil;
       std::memset(f, 0, sizeof(float) * n * d);
-      for (py::ssize_t i = 0; i < n; ++i) {
+      pool_->run(static_cast<size_t>(n), [&](size_t i) {
         StepResult s = envs_[i]->step(acts[i]);
         r[i] = s.reward;
         te[i] = s.terminated;
@@ -214,7 +221,7 @@ class PyVectorCore {
           s.obs = envs_[i]->reset();
         }
         std::memcpy(o + i * d, s.obs.data(), sizeof(float) * d);
-      }
+      });
     }
     return py::make_tuple(obs, rewards, terminated, truncated, final_obs);
   }
@@ -251,6 +258,7 @@ class PyVectorCore {
   }
 
   std::vector<std::unique_ptr<Env>> envs_;
+  std::unique_ptr<StepPool> pool_;
 };
 
 }  // namespace
@@ -270,11 +278,12 @@ void bind_envs(py::module_& m) {
                              [](const PyEnvCore& e) { return space_to_py(e.env().action_space()); })
       .def_property_readonly("elapsed_steps", [](const PyEnvCore& e) { return e.env().elapsed_steps(); });
   py::class_<PyVectorCore>(m, "VectorCore", "num_envs C++ environments stepped together.")
-      .def(py::init<const std::string&, int, py::handle>(), py::arg("id"), py::arg("num_envs"),
-           py::arg("options"))
+      .def(py::init<const std::string&, int, py::handle, int>(), py::arg("id"),
+           py::arg("num_envs"), py::arg("options"), py::arg("threads") = 1)
       .def("reset", &PyVectorCore::reset, py::arg("seeds"))
       .def("step", &PyVectorCore::step, py::arg("actions"))
       .def_property_readonly("num_envs", &PyVectorCore::num_envs)
+      .def_property_readonly("threads", &PyVectorCore::threads)
       .def_property_readonly("spec", [](const PyVectorCore& v) { return spec_to_py(v.first().spec()); })
       .def_property_readonly("observation_space",
                              [](const PyVectorCore& v) { return space_to_py(v.first().observation_space()); })

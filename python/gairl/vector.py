@@ -17,9 +17,10 @@ class VectorEnv:
     "final_info" (object arrays: the ended episode's last observation and info at those indices,
     None elsewhere) and the masks "_final_observation" and "_final_info"."""
 
-    def __init__(self, env_id, num_envs, seed=None, **options):
-        self._core = _gairl.VectorCore(env_id, int(num_envs), options)
+    def __init__(self, env_id, num_envs, seed=None, threads=1, **options):
+        self._core = _gairl.VectorCore(env_id, int(num_envs), options, int(threads))
         self.num_envs = self._core.num_envs
+        self.threads = self._core.threads
         self.single_observation_space = spaces.from_core(self._core.observation_space)
         self.single_action_space = spaces.from_core(self._core.action_space)
         self.observation_space = spaces.batch(self.single_observation_space, self.num_envs)
@@ -75,7 +76,9 @@ class VectorEnv:
         return f"<gairl.vector.VectorEnv {self.spec.id} x {self.num_envs}>"
 
 
-def make(env_id, num_envs, seed=None, **options):
+def make(env_id, num_envs, seed=None, threads=1, **options):
     """num_envs environments `env_id` with task options; `seed` seeds the first reset() that
-    gets no seed (environment i with seed + i) and action_space."""
-    return VectorEnv(env_id, num_envs, seed=seed, **options)
+    gets no seed (environment i with seed + i) and action_space. threads > 1 steps them on that
+    many threads (at most num_envs; environment i always on the same one), with results equal
+    to threads=1's."""
+    return VectorEnv(env_id, num_envs, seed=seed, threads=threads, **options)
