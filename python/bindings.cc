@@ -306,4 +306,5 @@ PYBIND11_MODULE(_gairl, m) {
   py::register_exception<gairl::ShapeError>(m, "ShapeError", error.ptr());
   gairl::py_bind::bind_envs(m);
   gairl::py_bind::bind_data(m);
+  gairl::py_bind::bind_train(m);
 }

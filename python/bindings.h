@@ -42,5 +42,6 @@ py::array_t<uint8_t> render_rgb(const Env& env, int width, int height);
 
 void bind_envs(py::module_& m);
 void bind_data(py::module_& m);
+void bind_train(py::module_& m);  // bindings_train.cc
 
 }  // namespace gairl::py_bind

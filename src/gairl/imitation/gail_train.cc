@@ -12,6 +12,8 @@
 #include "gairl/rl/agent_state.h"
 #include "gairl/rl/tensor_file.h"
 #include "gairl/rl/train_request.h"
+#include "gairl/rl/trainers.h"
+#include "gairl/rl/trpo_train.h"
 
 namespace gairl {
 namespace fs = std::filesystem;
@@ -206,6 +208,13 @@ TrainResult train_bc(const TrainRequest& req) {
       {"validation_pairs", r.validation_pairs}};
   write_summary(dir, s);
   return TrainResult{dir, s.to_json()};
+}
+
+void register_imitation_trainers() {
+  register_trainer("trpo", "TRPO on the true reward (GAIL's generator alone)", train_trpo);
+  register_trainer("gail", "GAIL: TRPO generator against a discriminator, from --demos",
+                   train_gail);
+  register_trainer("bc", "behavioural cloning on --demos", train_bc);
 }
 
 }  // namespace gairl

@@ -85,4 +85,8 @@ ExpertData load_demonstrations(const std::string& path, const Env& env, int epis
 TrainResult train_gail(const TrainRequest& req);
 TrainResult train_bc(const TrainRequest& req);
 
+// Registers "trpo" (rl/trpo_train.h), "gail" and "bc" with the trainer registry (rl/trainers.h),
+// as the command line (apps/train_gail.cc) and the Python module have them.
+void register_imitation_trainers();
+
 }  // namespace gairl

@@ -59,14 +59,18 @@ EvalResult evaluate(const Policy& policy, Env& env, int episodes, uint64_t seed)
       env, [&](const Vec& obs) { return policy.act(obs); }, episodes, seed);
 }
 
-EvalResult evaluate(const Policy& policy, int episodes, uint64_t seed) {
-  std::unique_ptr<Env> env = make_env(policy.env_id());
-  if (!(env->observation_space() == policy.observation_space()) ||
-      !(env->action_space() == policy.action_space()))
+void check_policy_spaces(const Policy& policy, const Env& env) {
+  if (!(env.observation_space() == policy.observation_space()) ||
+      !(env.action_space() == policy.action_space()))
     throw ConfigError(fmt::format(
         "policy spaces {} → {} do not match {}'s {} → {}", policy.observation_space().describe(),
-        policy.action_space().describe(), policy.env_id(), env->observation_space().describe(),
-        env->action_space().describe()));
+        policy.action_space().describe(), env.id(), env.observation_space().describe(),
+        env.action_space().describe()));
+}
+
+EvalResult evaluate(const Policy& policy, int episodes, uint64_t seed) {
+  std::unique_ptr<Env> env = make_env(policy.env_id());
+  check_policy_spaces(policy, *env);
   return evaluate(policy, *env, episodes, seed);
 }
 

@@ -38,6 +38,8 @@ EvalResult evaluate(const Policy& policy, Env& env, int episodes, uint64_t seed)
 // Makes the policy's own environment (policy.env_id()) and checks its spaces against the policy
 // (ConfigError naming both when they differ).
 EvalResult evaluate(const Policy& policy, int episodes, uint64_t seed);
+// ConfigError naming both when env's spaces are not the policy's.
+void check_policy_spaces(const Policy& policy, const Env& env);
 
 // Population mean and std of `values` (0, 0 for none).
 std::pair<double, double> mean_std(const std::vector<double>& values);

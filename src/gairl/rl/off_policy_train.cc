@@ -17,6 +17,7 @@
 #include "gairl/rl/agent_state.h"
 #include "gairl/rl/run_output.h"
 #include "gairl/rl/tensor_file.h"
+#include "gairl/rl/train_hooks.h"
 #include "gairl/rl/train_request.h"
 
 namespace gairl {
@@ -153,6 +154,7 @@ class RunRecorder : public LoopObserver {
       save_state_file(dir_ / "checkpoints" / (step_name(loop.env_steps()) + ".safetensors"),
                       tensors, state);
     }
+    notify_checkpoint_saved(dir_);
   }
 
   void finish() { line_.finish(); }

@@ -14,6 +14,7 @@
 
 #include "gairl/core/error.h"
 #include "gairl/rl/tensor_file.h"
+#include "gairl/rl/train_hooks.h"
 
 namespace gairl {
 namespace fs = std::filesystem;
@@ -183,6 +184,7 @@ void ProgressLine::reset_rate(int64_t steps) {
 
 void ProgressLine::update(int64_t steps, int64_t total, double recent_return,
                           const std::string& note, bool force) {
+  notify_train_progress(steps, total);
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - last_).count();

@@ -10,6 +10,7 @@
 #include "gairl/envs/registry.h"
 #include "gairl/rl/agent_state.h"
 #include "gairl/rl/tensor_file.h"
+#include "gairl/rl/train_hooks.h"
 #include "gairl/rl/train_request.h"
 
 namespace gairl {
@@ -128,6 +129,7 @@ void OnPolicyRecorder::write_checkpoint(const TensorMap& tensors, nlohmann::json
     save_state_file(dir_ / "checkpoints" / fmt::format("step_{:09d}.safetensors", steps), tensors,
                     state);
   }
+  notify_checkpoint_saved(dir_);
 }
 
 double OnPolicyRecorder::recent_return(const Trpo& trpo) const {
