@@ -9,13 +9,14 @@ saved policies, demonstration datasets, the feedback log and whole GAIRL runs. d
 from . import spaces, vector
 from ._gairl import (ConfigError, Error, InvalidAction, InvalidState, IoError, ShapeError,
                      TrainingDiverged, env_ids)
-from .data import Dataset, EpisodeData, FeedbackLog, Policy, load_feedback_log, run
+from .data import (Dataset, EpisodeData, FeedbackArray, FeedbackLog, Policy, load_feedback_log,
+                   run)
 from .envs import GairlEnv, make, register_envs
 from .training import eval, train  # gairl.eval is `gairl eval` (shadows the builtin here only)
 
 __version__ = "0.1.0"
 
-__all__ = ["ConfigError", "Dataset", "EpisodeData", "Error", "FeedbackLog",
+__all__ = ["ConfigError", "Dataset", "EpisodeData", "Error", "FeedbackArray", "FeedbackLog",
            "GairlEnv", "InvalidAction", "InvalidState", "IoError", "Policy", "ShapeError",
            "TrainingDiverged", "env_ids", "eval", "load_feedback_log", "make", "register_envs",
            "run", "spaces", "train", "vector"]

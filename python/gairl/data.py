@@ -131,8 +131,43 @@ class FeedbackLog(list):
         self.warning = loaded["warning"]
 
 
-def load_feedback_log(path):
-    return FeedbackLog(_gairl.load_feedback_log(os.fspath(path)))
+# The columns of load_feedback_log(path, as_array=True), in the events' order; the two strings
+# ("run", "source") are sized to the longest value.
+FEEDBACK_FIELDS = [("run", "U"), ("episode", np.int32), ("step", np.int32), ("value", np.float64),
+                   ("source", "U"), ("time_given", np.float64), ("time_received", np.float64),
+                   ("weight", np.float64), ("press", np.int64), ("received_episode", np.int32),
+                   ("received_step", np.int32)]
+
+
+class FeedbackArray(np.ndarray):
+    """A feedback log as a NumPy structured array (one row per event, FEEDBACK_FIELDS), with
+    the log's header, torn_tail and warning as attributes (kept by slices and views)."""
+
+    def __array_finalize__(self, obj):
+        for name in ("header", "torn_tail", "warning"):
+            setattr(self, name, getattr(obj, name, None))
+
+
+def _feedback_array(loaded):
+    events = loaded["events"]
+    dtype = []
+    for name, kind in FEEDBACK_FIELDS:
+        if kind == "U":
+            kind = f"U{max([len(e[name]) for e in events], default=0) or 1}"
+        dtype.append((name, kind))
+    rows = [tuple(e[name] for name, _ in FEEDBACK_FIELDS) for e in events]
+    out = np.array(rows, dtype=dtype).view(FeedbackArray)
+    out.header, out.torn_tail, out.warning = (loaded["header"], loaded["torn_tail"],
+                                              loaded["warning"])
+    return out
+
+
+def load_feedback_log(path, as_array=False):
+    """A feedback log (feedback.jsonl): a FeedbackLog (a list of event dicts), or with
+    as_array=True a FeedbackArray (a NumPy structured array, columns FEEDBACK_FIELDS). Both
+    carry header, torn_tail and warning; a malformed log raises IoError naming file and line."""
+    loaded = _gairl.load_feedback_log(os.fspath(path))
+    return _feedback_array(loaded) if as_array else FeedbackLog(loaded)
 
 
 def _toml_value(v):
