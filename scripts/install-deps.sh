@@ -21,6 +21,7 @@ PACKAGES=(
   clang-14 libclang-rt-14-dev   # the libFuzzer targets (fuzz/): clang and its libFuzzer runtime
   pybind11-dev python3-dev      # the Python module gairl (python/, docs/python.md)
   python3-numpy python3-pytest  # its arrays and its tests (tests/python/)
+  python3-venv python3-setuptools  # the offline pip install of it (pyproject.toml, setup.py)
 )
 # node and npm run the browser test (playwright-core); a node from elsewhere (e.g. NodeSource,
 # which bundles npm) is fine.
