@@ -14,6 +14,10 @@
 #include "gairl/core/types.h"
 #include "gairl/feedback/feedback_source.h"
 
+namespace gairl {
+class Env;
+}
+
 namespace gairl::py_bind {
 
 namespace py = pybind11;
@@ -37,9 +41,12 @@ py::object action_to_py(const Action& a);
 
 // A Python gairl.FeedbackSource as the C++ source of a run on `env_id` (bindings_custom_env.cc).
 std::unique_ptr<FeedbackSource> feedback_source_from_py(py::object source, const std::string& env_id);
+// The frame of env's current state as an (height, width, 3) uint8 array (bindings_render.cc).
+py::array_t<uint8_t> render_rgb(const Env& env, int width, int height);
 
 void bind_envs(py::module_& m);
 void bind_data(py::module_& m);
 void bind_custom_env(py::module_& m);
+void bind_train(py::module_& m);  // bindings_train.cc
 
 }  // namespace gairl::py_bind
