@@ -39,6 +39,9 @@ const CommandRegistrar kServe(25, [](CLI::App& root) {
                   "--pace session: Part 1's share of the session (default 0.4, 4 of 10 minutes: "
                   "room for ~480 presses at 2/s on the imitating policy before Part 2's new "
                   "agent; 0.05–0.95)");
+  cmd->add_flag("--wait-start", o->wait_start,
+                "do not start training until the page's Start (where the person may choose "
+                "the session's minutes); default: training starts at once");
   cmd->add_option("--out", o->out,
                   "serve folder; runs go to OUT/run-0, OUT/run-1 after a reset (default "
                   "runs/{env}__serve__{seed}__{time})");

@@ -240,6 +240,67 @@ TEST(ServeSession, BadPaceSettingsAreRefusedNamingTheRange) {
   EXPECT_EQ(message(), "--part1-share must be in [0.05, 0.95] (got 1)");
 }
 
+// --wait-start: nothing is trained (no run folder) while the session waits; the page's Start
+// begins the run; the finished run's result (display pace here) names its final evaluation's
+// episodes.
+TEST(ServeSession, WaitStartTrainsNothingBeforeTheStartControl) {
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("gairl-serve-wait-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ServeOptions o;
+  o.overrides = testing::tiny_run_settings();
+  o.pace = "display";  // lockstep at 500 fps: the tiny run ends in seconds
+  o.fps = 500;
+  o.port = 0;
+  o.wait_start = true;
+  o.out = dir.string();
+  o.exit_when_done = true;
+  o.handle_signals = false;
+  SessionDriver d;
+  nlohmann::json waiting = nlohmann::json::object(), started = nlohmann::json::object();
+  bool run_before_start = true;
+  std::thread watcher, starter;
+  o.on_ready = [&](const std::string& url, int port) {
+    const std::string token = url.substr(url.find("token=") + 6);
+    watcher = std::thread([&d, port, token] {
+      httplib::Client w("127.0.0.1", port);
+      w.set_read_timeout(60, 0);
+      w.Get(("/api/events?token=" + token).c_str(), [&](const char* data, size_t n) {
+        std::lock_guard lk(d.mu);
+        d.stream.append(data, n);
+        return d.stream.find("\"status\":\"finished\"") == std::string::npos;
+      });
+    });
+    starter = std::thread([&, port, token] {
+      httplib::Client c("127.0.0.1", port);
+      const httplib::Headers auth = {{"Authorization", "Bearer " + token}};
+      for (int i = 0; i < 200 && waiting.value("status", "") != "waiting"; ++i) {
+        if (auto r = c.Get("/api/state", auth)) waiting = nlohmann::json::parse(r->body);
+        std::this_thread::sleep_for(10ms);
+      }
+      std::this_thread::sleep_for(300ms);
+      run_before_start = fs::exists(dir / "run-0");
+      auto r = c.Post("/api/control", auth, R"({"action": "start", "minutes": 0.5})",
+                      "application/json");
+      if (r) started = nlohmann::json::parse(r->body);
+    });
+  };
+  serve(o);
+  starter.join();
+  watcher.join();
+  EXPECT_EQ(waiting.value("status", ""), "waiting");
+  EXPECT_FALSE(run_before_start) << "a run began before the start control";
+  ASSERT_TRUE(started.contains("state")) << started.dump();
+  EXPECT_EQ(started["state"]["status"], "starting");
+  EXPECT_TRUE(fs::exists(dir / "run-0" / "summary.json"));
+  const auto statuses = session_events(d.text(), "status");
+  ASSERT_FALSE(statuses.empty());
+  const nlohmann::json& end = statuses.back();
+  EXPECT_EQ(end["status"], "finished");
+  EXPECT_EQ(end["result"]["episodes"], 3) << end["result"].dump();  // eval.final_episodes
+  fs::remove_all(dir);
+}
+
 // A killed session-paced run cannot be computed again: --resume says so, and that display-paced
 // sessions resume.
 TEST(ServeSession, ResumeOfASessionPacedRunIsRefused) {

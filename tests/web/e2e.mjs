@@ -255,9 +255,20 @@ try {
 
   // ---------- session pace (when the backend has it): the progress bars advance ----------
   if (paced) {
-    const s = await serve(['--minutes', '1', '--out', path.relative(root, path.join(out, 'serve-paced')), ...tiny], 'paced');
+    // --wait-start: nothing trains until the page's Start, which sends the minutes chosen.
+    const s = await serve(['--minutes', '3', '--wait-start', '--out', path.relative(root, path.join(out, 'serve-paced')), ...tiny], 'paced');
     const p = await context.newPage();
     await p.goto(s.url);
+    await p.keyboard.press('Enter');  // another origin: the guide shows again
+    await waitFor(p, () => !document.getElementById('start-box').classList.contains('hidden'), null, 15000,
+      '--wait-start: the page offers Start while the session waits');
+    await sleep(500);
+    check(await p.evaluate(() => window.gairlPage.progress === null && window.gairlPage.framesDrawn === 0),
+      '--wait-start: nothing trains or shows before Start');
+    await p.fill('#minutes', '1');
+    await p.click('#btn-start');
+    await waitFor(p, () => window.gairlPage.state.status === 'training' && window.gairlPage.state.minutes === 1, null, 10000,
+      '--wait-start: Start begins a 1-minute session');
     await waitFor(p, () => window.gairlPage.progress && window.gairlPage.progress.parts, null, 15000, 'session pace: progress arrives');
     const at = await p.evaluate(() => window.gairlPage.progress.parts.map((q) => q.steps).reduce((a, b) => a + b, 0));
     await waitFor(p, (n) => window.gairlPage.progress.parts.map((q) => q.steps).reduce((a, b) => a + b, 0) > n, at, 10000,

@@ -347,10 +347,10 @@ nlohmann::json LiveSession::feedback(const nlohmann::json& body) {
 
 nlohmann::json LiveSession::control(const nlohmann::json& body) {
   const std::string what = "POST /api/control";
-  only_keys(body, {"action", "fps"}, what);
+  only_keys(body, {"action", "fps", "minutes"}, what);
   auto a = body.find("action");
   if (a == body.end() || !a->is_string())
-    throw ConfigError(what + ": 'action' must be one of pause, resume, reset, speed");
+    throw ConfigError(what + ": 'action' must be one of pause, resume, reset, speed, start");
   const std::string action = a->get<std::string>();
   double fps = 0;
   if (action == "speed") {
@@ -363,10 +363,12 @@ nlohmann::json LiveSession::control(const nlohmann::json& body) {
                                     json_excerpt(*f)));
   } else if (body.contains("fps")) {
     throw ConfigError(what + ": 'fps' belongs to the speed action only");
-  } else if (action != "pause" && action != "resume" && action != "reset") {
+  } else if (action != "pause" && action != "resume" && action != "reset" && action != "start") {
     throw ConfigError(fmt::format(
-        "{}: unknown action '{}' (expected pause, resume, reset or speed)", what, action));
+        "{}: unknown action '{}' (expected pause, resume, reset, speed or start)", what, action));
   }
+  if (action != "start" && body.contains("minutes"))
+    throw ConfigError(what + ": 'minutes' belongs to the start action only");
   // The change is logged (the page's log and, durably, the web log) before it takes effect.
   std::pair<nlohmann::json, std::string> change;
   std::shared_ptr<WebFeedbackSource> source;
@@ -380,6 +382,12 @@ nlohmann::json LiveSession::control(const nlohmann::json& body) {
   std::optional<nlohmann::json> progress;
   {
     std::lock_guard lk(mu_);
+    if (action == "start") {
+      config_.plan.minutes = start_minutes_locked(body);
+      waiting_ = false;
+      status_ = "starting";
+      change.second = fmt::format("start: a {:g}-minute session", config_.plan.minutes);
+    }
     if (action == "pause") {
       paused_ = true;
       clock_.pause(now());

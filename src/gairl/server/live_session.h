@@ -52,6 +52,7 @@ struct LiveSessionConfig {
   // current policy is shown (show with a DisplayFrame).
   std::string pace = "display";
   SessionPlan plan;  // session pace: minutes, Part 1's share, the parts' budgets
+                     // (the page's start control may set plan.minutes while waiting)
 };
 
 // What a session-paced display adds to its frame: the shown (s, a) (presses credited to the step
@@ -68,6 +69,9 @@ class LiveSession {
   explicit LiveSession(LiveSessionConfig config);
 
   // ---- run thread ----
+  // `gairl serve --wait-start`: status "waiting" until the page's {"action": "start"} (true; its
+  // optional "minutes" replaces the plan's) or stop() (false). Call before the first begin_run.
+  bool wait_for_start();
   // A new run (train mode: its feedback source; null in replay/watch). Clears the curve.
   void begin_run(std::shared_ptr<WebFeedbackSource> source, std::string run_dir);
   // The run ended: status "finished" (with the run's summary), "stopped" or "error" (message).
@@ -100,7 +104,9 @@ class LiveSession {
   // ---- HTTP threads ----
   // POST /api/feedback body. ConfigError: bad body (400); InvalidState: no training run (409).
   nlohmann::json feedback(const nlohmann::json& body);
-  // POST /api/control body: {"action": "pause" | "resume" | "reset" | "speed", "fps": …}.
+  // POST /api/control body: {"action": "pause" | "resume" | "reset" | "speed" | "start", "fps": …,
+  // "minutes": …} ("fps": speed only; "minutes": start only, optional). InvalidState (409):
+  // start when the session is not waiting for it.
   nlohmann::json control(const nlohmann::json& body);
   nlohmann::json state() const;  // GET /api/state
 
@@ -133,6 +139,9 @@ class LiveSession {
   // when it changes nothing). mu_ held.
   std::pair<nlohmann::json, std::string> control_change_locked(const std::string& action,
                                                                double fps) const;
+  // mu_ held: the start control's session length (the plan's when `body` has no "minutes");
+  // ConfigError naming the range; InvalidState when the session is not waiting.
+  double start_minutes_locked(const nlohmann::json& body) const;
   // mu_ held: the `progress` message, when the last one is half a second old (or `force`).
   std::optional<nlohmann::json> progress_locked(bool force);
   void publish(const std::string& event, const nlohmann::json& data);
@@ -145,6 +154,7 @@ class LiveSession {
   mutable std::mutex mu_;
   mutable std::condition_variable cv_;
   bool paused_ = false, stop_ = false, reset_ = false;
+  bool waiting_ = false;  // wait_for_start() until the start control
   double fps_;
   std::string status_ = "starting";
   std::string run_dir_;

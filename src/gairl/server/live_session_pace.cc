@@ -1,12 +1,45 @@
 // LiveSession, `gairl serve --pace session`'s side: the learner's schedule, the progress
 // message and the learner's news that only a session-paced run reports (eval, H's agreement).
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
+
+#include "gairl/core/error.h"
+#include "gairl/core/json_file.h"
 
 #include "gairl/server/live_session.h"
 #include "gairl/server/part_texts.h"
 
 namespace gairl {
+
+bool LiveSession::wait_for_start() {
+  nlohmann::json s;
+  {
+    std::lock_guard lk(mu_);
+    waiting_ = true;
+    status_ = "waiting";
+    s = status_locked();
+  }
+  publish("status", s);
+  std::unique_lock lk(mu_);
+  cv_.wait(lk, [&] { return stop_ || !waiting_; });
+  waiting_ = false;
+  return !stop_;
+}
+
+double LiveSession::start_minutes_locked(const nlohmann::json& body) const {
+  const std::string what = "POST /api/control: start";
+  if (!waiting_)
+    throw InvalidState(what + ": the session is not waiting for a start (it has started, or "
+                              "gairl serve was started without --wait-start)");
+  auto m = body.find("minutes");
+  if (m == body.end()) return config_.plan.minutes;
+  if (!m->is_number() || !(m->get<double>() >= kMinMinutes && m->get<double>() <= kMaxMinutes))
+    throw ConfigError(fmt::format("{}: minutes must be a number in [{}, {}] (got {})", what,
+                                  kMinMinutes, kMaxMinutes, json_excerpt(*m)));
+  return m->get<double>();
+}
 
 void LiveSession::eval(const LiveEval& e) {
   nlohmann::json j;

@@ -288,6 +288,8 @@ void check_serve_options(const ServeOptions& o) {
   if (o.port < 0 || o.port > 65535)
     throw ConfigError(fmt::format("--port must be in [0, 65535] (got {})", o.port));
   if (o.episodes < 0) throw ConfigError("--episodes must be >= 0");
+  if (o.wait_start && (!o.replay.empty() || !o.watch.empty()))
+    throw ConfigError("--wait-start waits to start training; --replay and --watch train nothing");
   if (!o.resume.empty() && (!o.replay.empty() || !o.watch.empty()))
     throw ConfigError("--resume continues a training session; --replay and --watch train nothing");
   if (!o.resume.empty() && !o.out.empty() && fs::path(o.out) != fs::path(o.resume))
@@ -366,9 +368,9 @@ void announce_serve(const ServeOptions& o, const ServePlan& p, const std::string
                            : p.sc.pace == "session"
                                ? fmt::format(", a {:g}-minute session", p.sc.plan.minutes)
                                : ", paced to the display";
-  std::printf("gairl serve: %s %s at %.0f fps%s\n  open %s\n  Ctrl-C stops the server%s\n",
+  std::printf("gairl serve: %s %s at %.0f fps%s%s\n  open %s\n  Ctrl-C stops the server%s\n",
               p.sc.mode == "train" ? "training" : p.sc.mode.c_str(), p.sc.env.c_str(), o.fps,
-              pace.c_str(), url.c_str(),
+              pace.c_str(), o.wait_start ? " (waiting for Start on the page)" : "", url.c_str(),
               p.out.empty() ? "" : (" (runs go to " + p.out.string() + "/)").c_str());
   std::fflush(stdout);
 }
@@ -392,7 +394,9 @@ void serve(const ServeOptions& o) {
   announce_serve(o, p, serve_page_url(o.bind, port, hc.token), port);
 
   try {
-    if (p.sc.mode == "train")
+    if (p.sc.mode == "train" && o.wait_start && !session.wait_for_start()) {
+      // stopped before the page's Start: nothing was trained
+    } else if (p.sc.mode == "train")
       serve_training(o, p.cfg, p.out, session, p.sc.pace, p.first_run, !o.resume.empty());
     else
       serve_playback(o, *p.env, p.policy.get(), session);

@@ -23,6 +23,8 @@ struct ServeOptions {
   std::string pace = "session";
   double minutes = 10;                // session pace: the session's length, in [0.01, 600]
   double part1_share = 0.4;           // session pace: Part 1's share of it, in [0.05, 0.95]
+  bool wait_start = false;            // training waits in status "waiting" for the page's Start
+                                      // (POST /api/control {"action": "start", "minutes": m})
   std::string out;                    // serve folder; runs go to OUT/run-0, OUT/run-1 (after a
                                       // reset), …; default runs/{env}__serve__{seed}__{time}
   std::string resume;                 // serve folder of a killed session: its last run is
