@@ -16,6 +16,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <regex>
 #include <set>
 #include <string>
 #include <thread>
@@ -197,6 +198,20 @@ TEST(ServeSession, LearnerAdvancesDisplayShowsPressesTeachHAndPauseStopsTheClock
     EXPECT_GE(e.episode, kDisplayEpisodeBase);              // a display step …
     EXPECT_LT(e.received_at.episode, kDisplayEpisodeBase);  // … taken at a learner step
   }
+  // Part 1's log line counts presses and the steps they were credited to (credit "shown": one
+  // each), not "feedback events".
+  int part1_lines = 0;
+  for (const auto& l : session_events(stream, "log")) {
+    const std::string line = l.at("line");
+    if (line.rfind("part 1: ", 0) != 0) continue;
+    ++part1_lines;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(line, m, std::regex("; (\\d+) presses / (\\d+) credited steps$")))
+        << line;
+    EXPECT_GT(std::stoi(m[1]), 0) << line;
+    EXPECT_EQ(m[1], m[2]) << line;
+  }
+  EXPECT_EQ(part1_lines, 1);
   // The last 20 presses (those h_agree covers): how many of their pairs H put below 0 when shown
   // (null before H's first update counts as not).
   ASSERT_EQ(d.pressed_h.size(), 30u);
