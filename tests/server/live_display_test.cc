@@ -11,7 +11,9 @@
 #include <thread>
 
 #include "gairl/core/error.h"
+#include "gairl/core/rng.h"
 #include "gairl/envs/registry.h"
+#include "gairl/imitation/discriminator.h"
 
 namespace gairl {
 namespace {
@@ -51,17 +53,35 @@ struct LiveDisplayFixture {
   }
 };
 
-// The learner hands over 30 policies (policy v always pushes the cart the way v % 2 says) and H
-// after each training on the pressed pairs, while the display shows and another thread presses:
-// every shown step's action is its frame's policy's, the frames' policy versions only grow and
-// cover several, every press names a display step the run resolves to its shown pair, and H learns
-// from them (its prediction on the pressed pairs turns to their sign: −2 presses).
+// One Adam step of D on random CartPole pairs (the learner's D changes between hand-overs).
+void display_test_train_d(Discriminator& d, Rng& rng) {
+  Mat obs(4, 16), act = Mat::Zero(2, 16), exp_obs(4, 16), exp_act = Mat::Zero(2, 16);
+  for (int j = 0; j < 16; ++j) {
+    for (int i = 0; i < 4; ++i) {
+      obs(i, j) = static_cast<float>(rng.normal());
+      exp_obs(i, j) = static_cast<float>(rng.normal(0.5));
+    }
+    act(rng.integer(2), j) = 1;
+    exp_act(rng.integer(2), j) = 1;
+  }
+  d.update(obs, act, exp_obs, exp_act);
+}
+
+// The learner hands over 30 policies (policy v always pushes the cart the way v % 2 says), H
+// after each training on the pressed pairs and D after each of its updates, while the display
+// shows and another thread presses: every shown step's action is its frame's policy's, the
+// frames' policy versions only grow and cover several, every press names a display step the run
+// resolves to its shown pair, H learns from them (its prediction on the pressed pairs turns to
+// their sign: −2 presses), and the frames carry the learner's reward c_gail + α₁·H for the shown
+// step once D and H came (the last frames: by the last D and H).
 TEST(LiveDisplayHandOver, LearnerDisplayAndPressesAtOnce) {
   LiveDisplayFixture f("handover");
   const GairlRunConfig cfg = default_gairl_config();
   std::unique_ptr<Env> probe = make_env(cfg.env);
   HumanRewardNet h(probe->observation_space(), probe->action_space(), 2, cfg.hrn, 7);
   LabelledPairs buffer = h.make_buffer();
+  Rng rng(5);
+  Discriminator d(probe->observation_space(), probe->action_space(), cfg.gail.discriminator, rng);
   LiveDisplay display(f.session, cfg);
   display.start();
   std::atomic<bool> pressing{true};
@@ -97,6 +117,8 @@ TEST(LiveDisplayHandOver, LearnerDisplayAndPressesAtOnce) {
       h.train(buffer, 20);
       display.hand_h(h);
     }
+    display_test_train_d(d, rng);
+    display.hand_d(d);
     std::this_thread::sleep_for(10ms);
   }
   pressing = false;
@@ -112,12 +134,15 @@ TEST(LiveDisplayHandOver, LearnerDisplayAndPressesAtOnce) {
   EXPECT_EQ(agree->second, static_cast<int>(WebFeedbackSource::kRecentPresses));
   EXPECT_GE(agree->first, 0.9) << "H learnt the −2 presses on the shown pairs";
 
-  int64_t cursor = 0, last_version = 0, frames = 0;
+  int64_t cursor = 0, last_version = 0, frames = 0, rewarded = 0;
   bool closed = false;
   std::set<int64_t> versions;
+  nlohmann::json last;
   for (const std::string& m : f.session.wait_messages(cursor, 0ms, closed)) {
     if (m.rfind("event: frame\n", 0) != 0) continue;
     const auto j = nlohmann::json::parse(m.substr(m.find("data: ") + 6));
+    last = j;
+    rewarded += j.at("gairl_reward").is_number();
     const int64_t v = j.at("policy").get<int64_t>();
     EXPECT_GE(v, last_version);
     last_version = v;
@@ -132,6 +157,15 @@ TEST(LiveDisplayHandOver, LearnerDisplayAndPressesAtOnce) {
   }
   EXPECT_GT(frames, 50);
   EXPECT_GE(versions.size(), 5u);
+  EXPECT_GT(rewarded, 50) << "frames carry c_gairl once D and H were handed over";
+  const auto pair = f.source->shown_pair({last.at("episode").get<int>(), last.at("step").get<int>()});
+  ASSERT_TRUE(pair);
+  Mat o = pair->obs, a = pair->action;
+  Vec c_gail, h_out;
+  d.c_gail(o, a, c_gail);
+  h.predict(o, a, h_out);
+  EXPECT_FLOAT_EQ(static_cast<float>(last.at("gairl_reward").get<double>()),
+                  c_gail[0] + static_cast<float>(cfg.alpha1) * h_out[0]);
 }
 
 // h_agreement: H's weighted mean over a press's pairs against the press's sign.

@@ -52,13 +52,16 @@ Part1Result gairl_part1(Algorithm1& a, const std::function<void(const GailRound&
                            step_reward(part1_reward, s.obs, action_space.encode(s.action),
                                        s.result.obs, s.result.reward)});
   });
-  // The live display's copy of π_i (the generator's mode), before the first round and after each.
+  // The live display's copies of π_i (the generator's mode) and D_i, before the first round and
+  // after each; of H before any feedback (update_h hands it over after each training).
   auto hand_policy = [&] {
     if (a.o.on_policy)
       a.o.on_policy(
           LivePolicy{"part1", stochastic_act(gail.generator().policy()), gail.total_steps()});
+    if (a.o.on_d) a.o.on_d(gail.discriminator());
   };
   hand_policy();
+  if (a.o.on_h) a.o.on_h(a.h);
   Part1Result r;
   // Lines 3–4: "i = 0; repeat" (within Part 1's budget of gail.total_steps env steps).
   while (gail.total_steps() < a.c.gail.total_steps) {

@@ -209,8 +209,13 @@ struct GairlRunOptions {
   // (TRPO update), at Part 2's first step and every policy_every of its steps. Training thread.
   std::function<void(const LivePolicy&)> on_policy;
   int64_t policy_every = 500;
-  // Called with H right after it learnt from feedback (training thread; H may be copied).
+  // Called with H at Part 1's start and right after it learnt from feedback (training thread; H
+  // may be copied).
   std::function<void(const HumanRewardNet&)> on_h;
+  // Called with the discriminator D at Part 1's start and after each GAIL round (training
+  // thread; D may be copied): with H, the reward the agent optimises (Part 2's c_gail is D as
+  // Part 1 left it, frozen: the last one handed over).
+  std::function<void(const Discriminator&)> on_d;
   // When true (the live server) only Part 1 and the GAIRL agent train: the baselines are skipped.
   bool gairl_only = false;
   // Continue the run in out_dir (killed, or stopped by stop_after): Part 1 is computed again —

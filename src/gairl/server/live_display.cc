@@ -6,6 +6,8 @@
 
 #include "gairl/core/streams.h"
 #include "gairl/envs/registry.h"
+#include "gairl/pipeline/part2.h"
+#include "gairl/pipeline/rewards.h"
 #include "gairl/server/part_texts.h"
 
 namespace gairl {
@@ -52,6 +54,7 @@ void LiveDisplay::attach(GairlRunOptions& o, const WebFeedbackSource& source) {
     session_.learner_step(part_of_phase(s.phase));
   };
   o.on_policy = [this](const LivePolicy& p) { hand_policy(p); };
+  o.on_d = [this](const Discriminator& d) { hand_d(d); };
   o.on_h = [this, &source](const HumanRewardNet& h) {
     hand_h(h);
     if (const auto a = h_agreement(h, source.recent_presses()))
@@ -77,6 +80,12 @@ void LiveDisplay::hand_h(const HumanRewardNet& h) {
   std::lock_guard lk(mu_);
   snap_.h = std::move(copy);
   ++h_version_;
+}
+
+void LiveDisplay::hand_d(const Discriminator& d) {
+  auto copy = std::make_shared<const Discriminator>(d);
+  std::lock_guard lk(mu_);
+  snap_.d = std::move(copy);
 }
 
 int64_t LiveDisplay::policy_version() const {
@@ -133,6 +142,14 @@ void LiveDisplay::run() {
   }
 }
 
+double LiveDisplay::display_gairl_reward(const Snapshot& snap, double alpha, const ShownPair& pair,
+                                         const StepResult& r) {
+  if (!snap.d || !snap.h) return std::numeric_limits<double>::quiet_NaN();
+  const DiscriminatorReward c_gail(*snap.d);
+  const HumanRewardModel h(*snap.h);
+  return step_reward(GairlReward(c_gail, h, alpha), pair.obs, pair.action, r.obs, r.reward);
+}
+
 void LiveDisplay::play(Env& env, int episode, Snapshot snap) {
   const uint64_t seed = stream_seed(static_cast<uint64_t>(config_.seed), Stream::kLiveDisplay);
   Vec obs = env.reset(seed + static_cast<uint64_t>(episode));
@@ -143,6 +160,7 @@ void LiveDisplay::play(Env& env, int episode, Snapshot snap) {
                    snap.h ? snap.h->predict(obs, a) : std::numeric_limits<double>::quiet_NaN(),
                    part, snap.version};
     const StepResult r = env.step(a);
+    const double alpha = part == 2 ? config_.alpha : config_.alpha1;
     const LiveStep s{part == 2 ? "part2" : "part1",
                      kDisplayEpisodeBase + episode,
                      t,
@@ -150,8 +168,8 @@ void LiveDisplay::play(Env& env, int episode, Snapshot snap) {
                      r.reward,
                      r.terminated,
                      r.truncated,
-                     part == 2 ? config_.alpha : config_.alpha1,
-                     std::numeric_limits<double>::quiet_NaN()};
+                     alpha,
+                     display_gairl_reward(snap, alpha, f.pair, r)};
     if (!session_.show(s, &f)) return;  // finishing
     obs = r.obs;
     if (r.terminated || r.truncated) return;

@@ -1,8 +1,9 @@
 // LiveDisplay: `gairl serve --pace session`'s display. The learner (run_gairl on the serve
-// thread) runs on the session's schedule and hands over copies of its current policy and of H
-// (under a mutex, as shared_ptr snapshots); a thread of this class plays that policy in an
+// thread) runs on the session's schedule and hands over copies of its current policy, of H and
+// of D (under a mutex, as shared_ptr snapshots); a thread of this class plays that policy in an
 // environment of its own (episodes reset from Stream::kLiveDisplay) and shows each step through
-// LiveSession::show at the page's frame rate, with H's prediction for the shown (s, a). Presses on
+// LiveSession::show at the page's frame rate, with H's prediction for the shown (s, a) and the
+// learner's reward for it, c_gairl = c_gail + α·H by those copies. Presses on
 // those frames are credited to display steps, whose pairs the web source remembers; their episode
 // numbers start at kDisplayEpisodeBase, so they never name a step of the learner's.
 #pragma once
@@ -47,6 +48,9 @@ class LiveDisplay {
   // its next step on.
   void hand_policy(const LivePolicy& policy);
   void hand_h(const HumanRewardNet& h);
+  // Learner thread: Part 1's discriminator after its latest round (Part 2 keeps the last). With
+  // H, the display's frames carry the learner's reward c_gairl = c_gail + α·H for the shown step.
+  void hand_d(const Discriminator& d);
   // Learner thread, each step: rethrows what ended the display thread with an error.
   void check();
   // Ends the display thread and joins it; rethrows its error (not an interruption).
@@ -59,6 +63,7 @@ class LiveDisplay {
   struct Snapshot {
     std::shared_ptr<const ActFn> act;
     std::shared_ptr<const HumanRewardNet> h;
+    std::shared_ptr<const Discriminator> d;  // the display thread's own copy (D has scratch)
     int part = 1;
     int64_t version = 0;  // policy_version() when taken
   };
@@ -66,6 +71,9 @@ class LiveDisplay {
   void play(Env& env, int episode,
             Snapshot snap);          // one episode; returns early when the part changes
   std::optional<Snapshot> latest();  // waits for the first policy; nullopt once finishing
+  // c_gairl = c_gail + α·H of the shown step by the snapshot's D and H; NaN before both came.
+  static double display_gairl_reward(const Snapshot& snap, double alpha, const ShownPair& pair,
+                                     const StepResult& r);
 
   LiveSession& session_;
   const GairlRunConfig& config_;
