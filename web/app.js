@@ -63,8 +63,9 @@
       page.frame = f;
       page.shownAt = performance.now() / 1000;
       page.framesDrawn++;
-      // Session pace numbers the display's episodes from 1e9 (apart from the learner's): shown from 0.
-      const ep = f.episode >= 1e9 ? f.episode - 1e9 : f.episode;
+      // The display's own episode number (session pace numbers its steps' episodes apart from the
+      // learner's); an older backend sends only `episode`.
+      const ep = f.display_episode ?? f.episode;
       $('ep-step').textContent = `${F.num(ep)} · ${F.num(f.step)}`;
       $('ret').textContent = F.num(f.return ?? 0, 1);
       $('alpha').textContent = F.sig(f.alpha);

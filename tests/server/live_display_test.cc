@@ -148,6 +148,7 @@ TEST(LiveDisplayHandOver, LearnerDisplayAndPressesAtOnce) {
     last_version = v;
     versions.insert(v);
     EXPECT_GE(j.at("episode").get<int>(), kDisplayEpisodeBase);
+    EXPECT_EQ(j.at("display_episode").get<int>(), j.at("episode").get<int>() - kDisplayEpisodeBase);
     EXPECT_EQ(j.at("part").get<int>(), 1);
     const auto pair = f.source->shown_pair({j.at("episode").get<int>(), j.at("step").get<int>()});
     if (!pair) continue;  // older than the pairs kept
@@ -158,7 +159,8 @@ TEST(LiveDisplayHandOver, LearnerDisplayAndPressesAtOnce) {
   EXPECT_GT(frames, 50);
   EXPECT_GE(versions.size(), 5u);
   EXPECT_GT(rewarded, 50) << "frames carry c_gairl once D and H were handed over";
-  const auto pair = f.source->shown_pair({last.at("episode").get<int>(), last.at("step").get<int>()});
+  const auto pair =
+      f.source->shown_pair({last.at("episode").get<int>(), last.at("step").get<int>()});
   ASSERT_TRUE(pair);
   Mat o = pair->obs, a = pair->action;
   Vec c_gail, h_out;

@@ -70,7 +70,8 @@ TEST(LiveSessionStart, WaitsForTheStartControlAndTakesItsMinutes) {
       << not_waiting;
   bool started = false;
   std::thread waiter([&] { started = s.wait_for_start(); });
-  for (int i = 0; i < 500 && s.state()["status"] != "waiting"; ++i) std::this_thread::sleep_for(2ms);
+  for (int i = 0; i < 500 && s.state()["status"] != "waiting"; ++i)
+    std::this_thread::sleep_for(2ms);
   ASSERT_EQ(s.state()["status"], "waiting");
   EXPECT_EQ(config_error_of(s, {{"action", "start"}, {"minutes", 0.001}}, false),
             "POST /api/control: start: minutes must be a number in [0.01, 600] (got 0.001)");
@@ -102,13 +103,15 @@ TEST(LiveSessionStart, StartWithoutMinutesKeepsThePlanAndStopEndsTheWait) {
   LiveSession s(waiting_session_config());
   bool started = true;
   std::thread waiter([&] { started = s.wait_for_start(); });
-  for (int i = 0; i < 500 && s.state()["status"] != "waiting"; ++i) std::this_thread::sleep_for(2ms);
+  for (int i = 0; i < 500 && s.state()["status"] != "waiting"; ++i)
+    std::this_thread::sleep_for(2ms);
   s.stop();
   waiter.join();
   EXPECT_FALSE(started);
   LiveSession t(waiting_session_config());
   std::thread waiter2([&] { started = t.wait_for_start(); });
-  for (int i = 0; i < 500 && t.state()["status"] != "waiting"; ++i) std::this_thread::sleep_for(2ms);
+  for (int i = 0; i < 500 && t.state()["status"] != "waiting"; ++i)
+    std::this_thread::sleep_for(2ms);
   EXPECT_EQ(t.control({{"action", "start"}})["state"]["minutes"], 10.0);
   waiter2.join();
   EXPECT_TRUE(started);

@@ -157,11 +157,17 @@ TEST_F(SessionLogTest, EachPartIsExplainedAsItStarts) {
   bool closed = false;
   (void)session.wait_messages(cursor, std::chrono::milliseconds(0), closed);
   for (const char* phase : {"part1", "part1", "part2", "part2"})
-    session.show(LiveStep{phase, 0, 0, *env, 1.0, false, false, 0.05, 0.5});
+    session.show(LiveStep{phase, 4, 0, *env, 1.0, false, false, 0.05, 0.5});
   std::vector<nlohmann::json> parts;
-  for (const std::string& m : session.wait_messages(cursor, std::chrono::milliseconds(0), closed))
+  int frames = 0;
+  for (const std::string& m : session.wait_messages(cursor, std::chrono::milliseconds(0), closed)) {
     if (m.rfind("event: part\n", 0) == 0)
       parts.push_back(nlohmann::json::parse(m.substr(m.find("data: ") + 6)));
+    if (m.rfind("event: frame\n", 0) != 0) continue;
+    ++frames;  // display pace shows the learner's own episodes: display_episode is the episode
+    EXPECT_EQ(nlohmann::json::parse(m.substr(m.find("data: ") + 6))["display_episode"], 4);
+  }
+  EXPECT_EQ(frames, 4);
   ASSERT_EQ(parts.size(), 2u);
   EXPECT_EQ(parts[0]["part"], 1);
   EXPECT_EQ(parts[1]["part"], 2);

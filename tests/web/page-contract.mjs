@@ -63,7 +63,7 @@ export async function checkContract(context, check, root, shot) {
     await page.keyboard.press('Enter');  // the first-visit guide (a new origin)
     for (let i = 0; i < 50 && !s.watchers.length; i++) await new Promise((r) => setTimeout(r, 100));
     s.send('state', { ...status({}), episodes: [], log: ['part 1: 30720 env steps, D\'s accuracies {"expert":0.4912345678,"generator":0.131234567}'] });
-    s.send('frame', { id: 7, episode: 3, step: 41, phase: 'part2', part: 2, alpha: 1, return: 41, gairl_reward: 0.61234, h: 0.4234567, scene });
+    s.send('frame', { id: 7, episode: 1000000003, display_episode: 3, step: 41, phase: 'part2', part: 2, alpha: 1, return: 41, gairl_reward: 0.61234, h: 0.4234567, scene });
     s.send('part', { part: 2, title: 'Part 2: a new agent', text: 'It starts from scratch on c_gail + α·H.' });
     await page.waitForFunction(() => window.gairlPage.framesDrawn >= 1 && window.gairlPage.parts.length >= 1, null, { timeout: 5000 });
     check((await text('pp-2')).includes('40,000 / 80,000 steps · 5:11 left'), `contract: Part 2's bar (${await text('pp-2')})`);
@@ -73,6 +73,7 @@ export async function checkContract(context, check, root, shot) {
     check((await text('session-left')) === 'session 5:12 left', `contract: the session's time left (${await text('session-left')})`);
     check((await text('m-eval')) === '187.3' && (await text('eval-part')) === 'Part 2 · 10 ep',
       `contract: the latest evaluation (${await text('m-eval')}, ${await text('eval-part')})`);
+    check((await text('ep-step')) === '3 · 41', `contract: the display's own episode number (${await text('ep-step')})`);
     check((await text('m-h')) === '+0.423', `contract: H's prediction for the shown step (${await text('m-h')})`);
     check((await text('m-agree')) === '80 % of 20', `contract: H's agreement (${await text('m-agree')})`);
     check((await text('c-events')) === '1,234' && (await text('c-presses')) === '12', 'contract: presses and credited steps');
@@ -84,6 +85,7 @@ export async function checkContract(context, check, root, shot) {
     if (shot) await page.screenshot({ path: shot });
     s.send('status', status({ status: 'waiting' }));
     await page.waitForSelector('#start-box:not(.hidden)', { timeout: 5000 });
+    check((await page.inputValue('#minutes')) === '10', `contract: the minutes field starts at the session's (${await page.inputValue('#minutes')})`);
     await page.fill('#minutes', '7');
     await page.click('#btn-start');
     await page.waitForSelector('#start-box.hidden', { state: 'attached', timeout: 5000 });

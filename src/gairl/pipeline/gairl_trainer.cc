@@ -165,12 +165,11 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
     const std::optional<EvalResult> e = points.add(gairl_curve, &gail_curve, "part1");
     if (e && o.on_eval) o.on_eval(LiveEval{"part1", e->mean, e->episodes, gail.total_steps()});
   });
-  run.say(
-      fmt::format("part 1: {} env steps, {} by D's accuracies {} in {:.1f} s; {} presses / {} "
-                  "credited steps",
-                  part1.env_steps, part1.converged ? "stopped" : "budget spent (not stopped)",
-                  part1.accuracy.dump(), part1.wall_s, part1.feedback.events,
-                  part1.feedback.labels));
+  run.say(fmt::format(
+      "part 1: {} env steps, {} by D's accuracies {} in {:.1f} s; {} presses / {} "
+      "credited steps",
+      part1.env_steps, part1.converged ? "stopped" : "budget spent (not stopped)",
+      part1.accuracy.dump(), part1.wall_s, part1.feedback.events, part1.feedback.labels));
   run.part1_done(part1.env_steps, part1.feedback.events);
   channel.set_log(flog.get());  // null when the GAIRL agent is done (no feedback follows)
 

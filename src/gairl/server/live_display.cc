@@ -158,7 +158,7 @@ void LiveDisplay::play(Env& env, int episode, Snapshot snap) {
     const Action a = (*snap.act)(obs);
     DisplayFrame f{ShownPair{obs, env.action_space().encode(a)},
                    snap.h ? snap.h->predict(obs, a) : std::numeric_limits<double>::quiet_NaN(),
-                   part, snap.version};
+                   part, snap.version, episode};
     const StepResult r = env.step(a);
     const double alpha = part == 2 ? config_.alpha : config_.alpha1;
     const LiveStep s{part == 2 ? "part2" : "part1",

@@ -19,16 +19,6 @@ namespace gairl {
 namespace {
 constexpr size_t kLogLines = 50;  // progress lines kept for a new watcher
 
-std::string sse(const std::string& event, const nlohmann::json& data) {
-  // replace: a log line with invalid UTF-8 must not take the stream down.
-  return "event: " + event +
-         "\ndata: " + data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n\n";
-}
-
-nlohmann::json finite_or_null(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
-}
-
 double wall_clock() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
@@ -48,6 +38,11 @@ void only_keys(const nlohmann::json& body, const std::set<std::string>& allowed,
 }
 }  // namespace
 
+std::string LiveSession::sse(const std::string& event, const nlohmann::json& data) {
+  // replace: a log line with invalid UTF-8 must not take the stream down.
+  return "event: " + event +
+         "\ndata: " + data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n\n";
+}
 
 LiveSession::LiveSession(LiveSessionConfig config)
     : config_(std::move(config)), epoch_(Clock::now()), fps_(config_.fps) {
@@ -64,13 +59,14 @@ double LiveSession::now() const {
 }
 
 void LiveSession::publish(const std::string& event, const nlohmann::json& data) {
-  std::string text = sse(event, data);
-  {
-    std::lock_guard lk(hub_mu_);
-    ring_.emplace_back(++seq_, std::move(text));
-    if (ring_.size() > config_.ring) ring_.pop_front();
-  }
+  push_message(sse(event, data));
   notify_watchers();
+}
+
+void LiveSession::push_message(std::string text) {
+  std::lock_guard lk(hub_mu_);
+  ring_.emplace_back(++seq_, std::move(text));
+  if (ring_.size() > config_.ring) ring_.pop_front();
 }
 
 void LiveSession::notify_watchers() {
@@ -232,61 +228,13 @@ bool LiveSession::show(const LiveStep& s, const DisplayFrame* display) {
     last_shown_ = t;
     id = frames_++;
     source = source_;
-    if (s.episode != episode_) {
-      ep_return_ = 0;
-      ep_gairl_return_ = 0;
-      ep_length_ = 0;
-    }
-    // Replay and watch have no GAIRL reward (NaN): it stays null.
-    if (std::isfinite(s.gairl_reward)) {
-      ep_gairl_return_ += s.gairl_reward;
-      gairl_reward_ = s.gairl_reward;
-    }
-    phase_ = s.phase;
-    alpha_ = s.alpha;
-    episode_ = s.episode;
-    step_ = s.step;
-    ep_return_ += s.reward;
-    ++ep_length_;
+    count_step_locked(s);
   }
   if (source && display) source->remember(StepId{s.episode, s.step}, display->pair);
   if (source) source->shown(id, StepId{s.episode, s.step}, t);
-  nlohmann::json frame = {{"id", id},
-                          {"episode", s.episode},
-                          {"step", s.step},
-                          {"phase", s.phase},
-                          {"alpha", s.alpha},
-                          {"reward", s.reward},
-                          {"gairl_reward", finite_or_null(s.gairl_reward)},
-                          {"terminated", s.terminated},
-                          {"truncated", s.truncated},
-                          {"t", t},
-                          {"scene", s.env.scene().to_json()},
-                          {"part", display ? display->part : part_of_phase(s.phase)}};
-  if (display) {
-    frame["h"] = finite_or_null(display->h);
-    frame["policy"] = display->policy;
-  }
+  nlohmann::json frame = frame_json(s, display, id, t);
   std::lock_guard lk(mu_);
-  frame["return"] = ep_return_;
-  // Null until a GAIRL reward was shown (always in replay and watch sessions).
-  const nlohmann::json gairl_return =
-      gairl_reward_.is_null() ? nlohmann::json() : nlohmann::json(ep_gairl_return_);
-  frame["gairl_return"] = gairl_return;
-  last_frame_ = sse("frame", frame);
-  {
-    std::lock_guard hk(hub_mu_);
-    ring_.emplace_back(++seq_, last_frame_);
-    if (ring_.size() > config_.ring) ring_.pop_front();
-  }
-  if (s.terminated || s.truncated) {
-    nlohmann::json episode = {{"episode", s.episode}, {"phase", s.phase},
-                              {"return", ep_return_}, {"gairl_return", gairl_return},
-                              {"length", ep_length_}, {"terminated", s.terminated}};
-    episodes_.push_back(episode);
-    if (episodes_.size() > config_.max_episodes) episodes_.erase(episodes_.begin());
-    publish("episode", episode);  // under mu_ too: a new watcher's snapshot has it or will get it
-  }
+  record_frame_locked(s, std::move(frame));
   notify_watchers();
   return true;
 }

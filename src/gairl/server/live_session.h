@@ -62,6 +62,7 @@ struct DisplayFrame {
   double h = 0;
   int part = 1;
   int64_t policy = 0;  // the version of the policy acting (LiveDisplay::policy_version)
+  int episode = 0;     // the display's own episode number, from 0 (the frame's display_episode)
 };
 
 class LiveSession {
@@ -144,7 +145,19 @@ class LiveSession {
   double start_minutes_locked(const nlohmann::json& body) const;
   // mu_ held: the `progress` message, when the last one is half a second old (or `force`).
   std::optional<nlohmann::json> progress_locked(bool force);
+  // The "event: …\ndata: …\n\n" text of an SSE message.
+  static std::string sse(const std::string& event, const nlohmann::json& data);
   void publish(const std::string& event, const nlohmann::json& data);
+  void push_message(std::string text);  // into the ring (hub_mu_ taken here), watchers not woken
+  // show()'s parts (live_session_frame.cc). mu_ held: the step counted into its episode's
+  // return and length, the phase and α taken.
+  void count_step_locked(const LiveStep& s);
+  // The frame message's fields that need no lock (the scene, H's prediction, the ids).
+  static nlohmann::json frame_json(const LiveStep& s, const DisplayFrame* display, int64_t id,
+                                   double t);
+  // mu_ held: the frame, with the episode's return so far, as the last frame and into the ring;
+  // an episode's end as an "episode" record.
+  void record_frame_locked(const LiveStep& s, nlohmann::json frame);
   void notify_watchers();  // hub_cv_ and the message hook; hub_mu_ not held
 
   LiveSessionConfig config_;

@@ -7,7 +7,6 @@
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
-
 #include "gairl/server/live_session.h"
 #include "gairl/server/part_texts.h"
 
@@ -31,8 +30,9 @@ bool LiveSession::wait_for_start() {
 double LiveSession::start_minutes_locked(const nlohmann::json& body) const {
   const std::string what = "POST /api/control: start";
   if (!waiting_)
-    throw InvalidState(what + ": the session is not waiting for a start (it has started, or "
-                              "gairl serve was started without --wait-start)");
+    throw InvalidState(what +
+                       ": the session is not waiting for a start (it has started, or "
+                       "gairl serve was started without --wait-start)");
   auto m = body.find("minutes");
   if (m == body.end()) return config_.plan.minutes;
   if (!m->is_number() || !(m->get<double>() >= kMinMinutes && m->get<double>() <= kMaxMinutes))
