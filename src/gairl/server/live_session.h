@@ -52,6 +52,7 @@ struct LiveSessionConfig {
   // current policy is shown (show with a DisplayFrame).
   std::string pace = "display";
   SessionPlan plan;  // session pace: minutes, Part 1's share, the parts' budgets
+                     // (the page's start control may set plan.minutes while waiting)
 };
 
 // What a session-paced display adds to its frame: the shown (s, a) (presses credited to the step
@@ -61,6 +62,7 @@ struct DisplayFrame {
   double h = 0;
   int part = 1;
   int64_t policy = 0;  // the version of the policy acting (LiveDisplay::policy_version)
+  int episode = 0;     // the display's own episode number, from 0 (the frame's display_episode)
 };
 
 class LiveSession {
@@ -68,6 +70,9 @@ class LiveSession {
   explicit LiveSession(LiveSessionConfig config);
 
   // ---- run thread ----
+  // `gairl serve --wait-start`: status "waiting" until the page's {"action": "start"} (true; its
+  // optional "minutes" replaces the plan's) or stop() (false). Call before the first begin_run.
+  bool wait_for_start();
   // A new run (train mode: its feedback source; null in replay/watch). Clears the curve.
   void begin_run(std::shared_ptr<WebFeedbackSource> source, std::string run_dir);
   // The run ended: status "finished" (with the run's summary), "stopped" or "error" (message).
@@ -100,7 +105,9 @@ class LiveSession {
   // ---- HTTP threads ----
   // POST /api/feedback body. ConfigError: bad body (400); InvalidState: no training run (409).
   nlohmann::json feedback(const nlohmann::json& body);
-  // POST /api/control body: {"action": "pause" | "resume" | "reset" | "speed", "fps": …}.
+  // POST /api/control body: {"action": "pause" | "resume" | "reset" | "speed" | "start", "fps": …,
+  // "minutes": …} ("fps": speed only; "minutes": start only, optional). InvalidState (409):
+  // start when the session is not waiting for it.
   nlohmann::json control(const nlohmann::json& body);
   nlohmann::json state() const;  // GET /api/state
 
@@ -133,9 +140,24 @@ class LiveSession {
   // when it changes nothing). mu_ held.
   std::pair<nlohmann::json, std::string> control_change_locked(const std::string& action,
                                                                double fps) const;
+  // mu_ held: the start control's session length (the plan's when `body` has no "minutes");
+  // ConfigError naming the range; InvalidState when the session is not waiting.
+  double start_minutes_locked(const nlohmann::json& body) const;
   // mu_ held: the `progress` message, when the last one is half a second old (or `force`).
   std::optional<nlohmann::json> progress_locked(bool force);
+  // The "event: …\ndata: …\n\n" text of an SSE message.
+  static std::string sse(const std::string& event, const nlohmann::json& data);
   void publish(const std::string& event, const nlohmann::json& data);
+  void push_message(std::string text);  // into the ring (hub_mu_ taken here), watchers not woken
+  // show()'s parts (live_session_frame.cc). mu_ held: the step counted into its episode's
+  // return and length, the phase and α taken.
+  void count_step_locked(const LiveStep& s);
+  // The frame message's fields that need no lock (the scene, H's prediction, the ids).
+  static nlohmann::json frame_json(const LiveStep& s, const DisplayFrame* display, int64_t id,
+                                   double t);
+  // mu_ held: the frame, with the episode's return so far, as the last frame and into the ring;
+  // an episode's end as an "episode" record.
+  void record_frame_locked(const LiveStep& s, nlohmann::json frame);
   void notify_watchers();  // hub_cv_ and the message hook; hub_mu_ not held
 
   LiveSessionConfig config_;
@@ -145,6 +167,7 @@ class LiveSession {
   mutable std::mutex mu_;
   mutable std::condition_variable cv_;
   bool paused_ = false, stop_ = false, reset_ = false;
+  bool waiting_ = false;  // wait_for_start() until the start control
   double fps_;
   std::string status_ = "starting";
   std::string run_dir_;
