@@ -52,8 +52,12 @@ CONFIGURE_MAIN = cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD) -DGAIRL_
 
 all: build
 
+# `make run` installs only the packages configuring and building need (scripts/install-deps.sh
+# build); every other target all of them.
+DEPS_SET ?= all
+run: DEPS_SET = build
 deps:
-	@scripts/install-deps.sh
+	@scripts/install-deps.sh $(DEPS_SET)
 
 configure: deps
 	@$(CONFIGURE_MAIN)
