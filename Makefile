@@ -153,6 +153,10 @@ fuzz: fuzz-build
 # -fsanitize=thread (-Werror=tsan) and TSan would not model it anyway; the hand-off they guard is
 # already ordered by the scheduler's mutex, which TSan does see.
 TSAN_REUSED := core;nn;envs;rl;imitation;experiment
+# Left out of the TSan run: ServeSession.WaitStart* checks when a session starts (one lockstep run
+# after the start control, no thread of its own): 8 s in Release, 138 s under TSan; Release and
+# ASan run it.
+TSAN_SKIP := ServeSession.WaitStart*
 TSAN_FROM := build/$(BUILD)
 test-tsan: deps
 	$(call STAGE,tsan-release)
@@ -166,7 +170,7 @@ test-tsan: deps
 	@cmake --build $(TSAN_DIR) -j $(JOBS) --target gairl_server_tests gairl_pipeline_tests
 	$(call STAGE,tsan-run)
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-	  $(TSAN_DIR)/tests/gairl_server_tests --gtest_filter='-*Learns*'
+	  $(TSAN_DIR)/tests/gairl_server_tests --gtest_filter='-*Learns*:$(TSAN_SKIP)'
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
 	  $(TSAN_DIR)/tests/gairl_pipeline_tests --gtest_filter='AgentJobs.*:GairlJobs.*'
 
