@@ -163,6 +163,8 @@
   // ---- status from the server ----
   function applyStatus(s) {
     const prev = page.state;
+    // A control's answer can arrive after a later status from the event stream: keep the later.
+    if (prev && s.rev !== undefined && prev.rev !== undefined && s.rev < prev.rev) return;
     page.state = s;
     mode = s.mode;
     $('env').textContent = s.env;

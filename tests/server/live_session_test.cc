@@ -95,6 +95,8 @@ TEST(LiveSessionStart, WaitsForTheStartControlAndTakesItsMinutes) {
   const nlohmann::json st = s.state();
   EXPECT_EQ(st["status"], "training");
   EXPECT_EQ(st["progress"]["session_seconds"], 150.0);
+  // The page keeps the later of two states by rev: the start's answer is older than this one.
+  EXPECT_GT(st["rev"].get<int64_t>(), r["state"]["rev"].get<int64_t>());
   EXPECT_EQ(invalid_state_of(s, {{"action", "start"}}), not_waiting);
 }
 

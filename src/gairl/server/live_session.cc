@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <optional>
@@ -391,6 +392,11 @@ nlohmann::json LiveSession::status_locked() const {
                       {"watchers", watchers.load()},
                       {"episodes_done", episodes_.size()},
                       {"pace", config_.pace}};
+  const auto now_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                          std::chrono::system_clock::now().time_since_epoch())
+                          .count();
+  status_rev_ = std::max<int64_t>(status_rev_ + 1, now_us);
+  j["rev"] = status_rev_;
   if (config_.pace == "session") {
     j["minutes"] = config_.plan.minutes;
     j["part1_share"] = config_.plan.part1_share;

@@ -170,6 +170,10 @@ class LiveSession {
   bool waiting_ = false;  // wait_for_start() until the start control
   double fps_;
   std::string status_ = "starting";
+  // The state's revision: microseconds since the epoch, strictly increasing per snapshot, so a
+  // page applies a control's answer only when no later state has reached it (an event stream's
+  // status can overtake an answer), also across a restarted server.
+  mutable int64_t status_rev_ = 0;
   std::string run_dir_;
   std::shared_ptr<WebFeedbackSource> source_;
   int64_t frames_ = 0;
