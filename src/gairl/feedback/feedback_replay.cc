@@ -66,7 +66,7 @@ FeedbackReplay FeedbackReplay::from_log(const std::filesystem::path& path, const
 void FeedbackReplay::observe(const ShownStep& step) {
   const StepId id = step.id();
   while (!by_step_.empty() && by_step_.begin()->first < id) by_step_.erase(by_step_.begin());
-  if (reached_ == 0 && total_ > 0 && by_step_.empty())
+  if (delivered_ == 0 && ready_.empty() && total_ > 0 && by_step_.empty())
     throw InvalidState(fmt::format(
         "replayed feedback: {}: none of its {} events can be delivered: this run reached episode {} "
         "step {} without showing any step they arrived at (the last at episode {} step {}); "
@@ -74,7 +74,6 @@ void FeedbackReplay::observe(const ShownStep& step) {
         name_, total_, id.episode, id.step, last_arrival_.episode, last_arrival_.step));
   auto it = by_step_.find(id);
   if (it == by_step_.end()) return;
-  reached_ += static_cast<int64_t>(it->second.size());
   for (auto& e : it->second) {
     e.run = step.run;
     ready_.push_back(std::move(e));

@@ -43,7 +43,6 @@ class FeedbackReplay : public FeedbackSource {
   std::vector<FeedbackEvent> ready_;
   int64_t total_ = 0;
   int64_t delivered_ = 0;
-  int64_t reached_ = 0;     // events whose step this run showed
   StepId last_arrival_{};   // the step the log's last event arrived at
   std::string name_ = "the replayed log";
   std::string warning_;
