@@ -101,22 +101,22 @@ test-web: build
 # -O1 -g1), and -g1 keeps the line tables ASan's reports need. It compiles for the same fixed
 # -march as the main build (never -march=native: at -O1 GCC 12 reports the AVX-512 intrinsics'
 # own `__m512 __Y = __Y;` as uninitialised, a false positive inside Eigen's vectorised exp).
-# Left out here besides the learns tests; each still runs in the Release CTest with the same
-# assertions, and what it executes runs under ASan in the tests named (135 s of the step's 508 s
-# of tests on the idle 2-core machine; docs/performance.md):
-#  - Jobs/GairlTrainerResume.*/1, the six resume scenarios on one thread: their twins on two
-#    threads (/2) run here, the same StageRunner begin/train/finish that write and read the
-#    checkpoints plus the thread pool; the one-thread loop runs in every other pipeline test.
-#  - GairlTrainer.OnlyTheGairlAgentDependsOnAlpha: two whole tiny runs that differ only in alpha,
-#    compared; a whole run on one thread is Golden.* and the other GairlTrainer tests.
+# The nn layer's compute is compiled without ASan's instrumentation here (UBSan and Eigen's bounds
+# asserts stay; safetensors.cc keeps ASan): Eigen's matrix-product kernel, checked at every load,
+# made the pipeline tests ~7x slower than they need be (src/gairl/CMakeLists.txt,
+# docs/performance.md). ASAN_NN=1 instruments it too.
+# Left out here besides the learns tests; it still runs in the Release CTest with the same
+# assertions, and what it executes runs under ASan in the tests named:
 #  - Discriminator.EntropyBonusKeepsLogitsSmaller: 2 x 300 updates of one discriminator on fixed
 #    data, compared; the update has no branch on entropy_coef and runs (default 1e-3) in every
 #    Discriminator and Gail test.
-ASAN_SKIP := ^Jobs/GairlTrainerResume\..*/1$$|^GairlTrainer\.OnlyTheGairlAgentDependsOnAlpha$$|^Discriminator\.EntropyBonusKeepsLogitsSmaller$$
+ASAN_SKIP := ^Discriminator\.EntropyBonusKeepsLogitsSmaller$$
+ASAN_NN ?= 0
 test-asan: deps
 	$(call STAGE,asan-configure)
 	@cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DGAIRL_SANITIZE=ON -DGAIRL_APPS=OFF \
-	  -DGAIRL_BENCH=OFF -DGAIRL_NATIVE=OFF -DCMAKE_CXX_FLAGS="-O1 -g1" >/dev/null
+	  -DGAIRL_BENCH=OFF -DGAIRL_NATIVE=OFF -DCMAKE_CXX_FLAGS="-O1 -g1" \
+	  -DGAIRL_ASAN_NN=$(if $(filter 1,$(ASAN_NN)),ON,OFF) >/dev/null
 	$(call STAGE,asan-build)
 	@cmake --build $(ASAN_DIR) -j $(JOBS) --target gairl_all_tests
 	$(call STAGE,asan-ctest)

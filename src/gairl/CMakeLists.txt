@@ -58,3 +58,17 @@ if(GAIRL_SANITIZE)
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/server/http_transport.cc PROPERTIES
     COMPILE_OPTIONS -O0)
 endif()
+# In the sanitizer build the nn layer's compute (networks, activations, losses, optimisers) is
+# compiled without AddressSanitizer's instrumentation unless GAIRL_ASAN_NN is ON; UBSan and Eigen's
+# bounds asserts stay on, and the safetensors parser (untrusted files) keeps ASan. Eigen's
+# matrix-product kernel took 65-70 % of the ASan test run's samples; a resume test's CPU time fell
+# from 24.1 s to ~4 s without it (docs/performance.md, "Where CI's time goes").
+option(GAIRL_ASAN_NN "ASan-instrument the nn layer's compute in the sanitizer build" OFF)
+if(GAIRL_SANITIZE AND TARGET gairl_nn AND NOT GAIRL_ASAN_NN)
+  get_target_property(nn_imported gairl_nn IMPORTED)
+  if(NOT nn_imported)
+    target_compile_options(gairl_nn PRIVATE -fno-sanitize=address)
+    set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/nn/safetensors.cc PROPERTIES
+      COMPILE_OPTIONS -fsanitize=address SKIP_UNITY_BUILD_INCLUSION ON)
+  endif()
+endif()
