@@ -207,6 +207,7 @@
     if (!done) return;
     const eps = r.episodes ? ` over ${r.episodes} episodes` : '';
     $('r-return').textContent = `${F.num(r.return, 1)} ± ${F.num(r.return_std, 1)}${eps}`;
+    $('r-kept').textContent = keptText(r.kept);
     $('r-demos').textContent = F.num(r.demos_return, 1);
     $('r-optimum').textContent = F.num(r.optimum, 0);
     // An older backend names only the run folder; gairl run saves the GAIRL agent in policies/gairl.
@@ -214,6 +215,13 @@
     $('r-policy').textContent = policy || '—';
     $('r-replay').textContent = r.replay_command || (r.run_dir ? 'gairl serve --replay ' + r.run_dir : '—');
     message('');
+  }
+  // Which of Part 2's policies the session kept: its best by the greedy evaluations (session
+  // pace; the last one's figure beside it) or its last.
+  function keptText(k) {
+    if (!k || k.policy !== 'best') return 'the last of Part 2';
+    const last = k.last ? `; the last: ${F.num(k.last.mean, 1)} ± ${F.num(k.last.std, 1)}` : '';
+    return `the best of Part 2 (${F.num(k.curve_return, 1)} at step ${F.num(k.env_steps)})${last}`;
   }
   // H's loss (with its update count), D's accuracies, the learner's latest greedy evaluation,
   // H's agreement with the recent presses.

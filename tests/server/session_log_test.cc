@@ -228,6 +228,28 @@ TEST(SessionResult, NamesDemonstrationsOptimumAndTheReplayCommand) {
   }
 }
 
+TEST(SessionResult, SaysWhichPart2PolicyWasKept) {
+  const fs::path run = fs::path("runs") / "serve-x" / "run-0";
+  // Without "kept" in the summary (gairl run, --pace display) the last policy is the result.
+  EXPECT_EQ(session_result(session_summary_example(), run)["kept"]["policy"], "last");
+  EXPECT_EQ(session_result_text(session_result(session_summary_example(), run)).find("kept:"),
+            std::string::npos);
+  nlohmann::json s = session_summary_example();
+  s["agents"]["gairl"]["kept"] = {{"policy", "best"},
+                                  {"env_steps", 85720},
+                                  {"curve_return", 500.0},
+                                  {"last", {{"episodes", 100}, {"mean", 203.25}, {"std", 8.0}}}};
+  const nlohmann::json r = session_result(s, run);
+  EXPECT_EQ(r["kept"]["policy"], "best");
+  EXPECT_EQ(r["kept"]["env_steps"], 85720);
+  EXPECT_EQ(r["kept"]["last"]["mean"], 203.25);
+  const std::string text = session_result_text(r);
+  EXPECT_NE(text.find("kept: the best Part 2 policy by its greedy evaluations (500.0 at env step "
+                      "85720); the last policy's final evaluation 203.2 ± 8.0"),
+            std::string::npos)
+      << text;
+}
+
 TEST_F(SessionLogTest, AFinishedServeRunPrintsItsResultAndTheReplayCommand) {
   ServeOptions o;
   o.overrides = testing::tiny_run_settings();

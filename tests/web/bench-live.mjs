@@ -124,11 +124,12 @@ const result = {
   refused: got.errors.length, ack_ms_median: quantile(got.presses, 0.5), ack_ms_p99: quantile(got.presses, 0.99),
   fps_requested: fpsWindows.length ? fpsWindows[fpsWindows.length - 1].requested : got.state.fps,
   fps_shown_median: shown, fps_shown_min: fpsWindows.length ? Math.min(...fpsWindows.map((w) => w.shown)) : null,
-  page_errors: pageErrors, run_dir: r.run_dir ?? null,
+  page_errors: pageErrors, run_dir: r.run_dir ?? null, kept: r.kept ?? null,
 };
 fs.writeFileSync(path.join(o.out, 'result.json'), JSON.stringify({ ...result, person_log: person.log }, null, 1) + '\n');
 const f = (v, d = 1) => (v === null || v === undefined ? '—' : Number(v).toFixed(d));
 console.log(`${o.task} seed ${o.seed} ${o.person.padEnd(6)} ${result.status}: final ${f(result.final_return)} ± ${f(result.final_std)}` +
   ` (demos ${f(demos)}), ${result.presses} presses (${result.mistakes} mistaken), ack ${f(result.ack_ms_median, 0)}/${f(result.ack_ms_p99, 0)} ms` +
-  ` median/p99, shown ${f(shown)} of ${result.fps_requested} fps, ${f(result.wall_s / 60)} min`);
+  ` median/p99, shown ${f(shown)} of ${result.fps_requested} fps, ${f(result.wall_s / 60)} min` +
+  (result.kept && result.kept.policy === 'best' ? `; kept the best (step ${result.kept.env_steps}), the last ${f(result.kept.last.mean)}` : ''));
 process.exit(result.status === 'finished' ? 0 : 1);

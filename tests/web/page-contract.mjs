@@ -92,10 +92,13 @@ export async function checkContract(context, check, root, shot) {
     check(JSON.stringify(s.controls) === '[{"action":"start","minutes":7}]', `contract: Start posts the minutes (${JSON.stringify(s.controls)})`);
 
     s.send('status', status({ status: 'finished', result: { return: 498.123, return_std: 3.456, episodes: 100, demos_return: 271.2,
-      optimum: 500, policy_dir: 'runs/x/run-0/policies/gairl', replay_command: 'gairl serve --replay runs/x/run-0/policies/gairl', run_dir: 'runs/x/run-0' } }));
+      optimum: 500, policy_dir: 'runs/x/run-0/policies/gairl', replay_command: 'gairl serve --replay runs/x/run-0/policies/gairl', run_dir: 'runs/x/run-0',
+      kept: { policy: 'best', env_steps: 85720, curve_return: 500, last: { episodes: 100, mean: 203.34, std: 8 } } } }));
     await page.waitForSelector('#end-card:not(.hidden)', { timeout: 5000 });
     check((await text('r-return')) === '498.1 ± 3.5 over 100 episodes' && (await text('r-demos')) === '271.2' && (await text('r-optimum')) === '500',
       `contract: the end screen (${await text('r-return')}, ${await text('r-demos')}, ${await text('r-optimum')})`);
+    check((await text('r-kept')) === 'the best of Part 2 (500.0 at step 85,720); the last: 203.3 ± 8.0',
+      `contract: the kept policy (${await text('r-kept')})`);
     check((await text('r-replay')) === 'gairl serve --replay runs/x/run-0/policies/gairl', 'contract: the end screen\'s replay command');
   } catch (e) {
     check(false, 'contract: ' + String(e && e.stack || e));

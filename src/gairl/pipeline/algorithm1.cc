@@ -144,6 +144,7 @@ Part2Result gairl_part2(Algorithm1& a, const RewardModel& d_frozen, const Part2S
   p.eval = &a.o.on_eval;
   p.policy = &a.o.on_policy;
   p.policy_every = std::max<int64_t>(1, a.o.policy_every);
+  p.keep_best = a.o.keep_best_part2;
   p.episode_offset = episode_offset;
   if (a.c.feedback.part2) p.observers.push_back(&feedback);  // lines 16–20 (feedback.part2)
   // Lines 15–16 and 21–23: "while policy improves" (here: for part2.total_steps env steps),

@@ -222,6 +222,10 @@ struct GairlRunOptions {
   std::function<void(const Discriminator&)> on_d;
   // When true (the live server) only Part 1 and the GAIRL agent train: the baselines are skipped.
   bool gairl_only = false;
+  // When true (the live server's session pace) the GAIRL agent's result is its best Part 2 policy
+  // by the curve's evaluations, not its last (Part2Context::keep_best; its summary entry says so
+  // in "kept"). `gairl run` keeps the last.
+  bool keep_best_part2 = false;
   // Continue the run in out_dir (killed, or stopped by stop_after): Part 1 is computed again —
   // the same, because every stream is seeded, which is checked — and the agents whose stage
   // finished (out_dir/stages/<agent>.json) are not trained again; the feedback log is cut back

@@ -44,6 +44,13 @@ nlohmann::json final_eval_json(const FinalEval& e) {
             {"returns", t.returns}}}};
 }
 
+nlohmann::json part2_kept_json(const Part2Kept& k, int64_t offset) {
+  return {{"policy", "best"},
+          {"env_steps", offset + k.env_steps},
+          {"curve_return", k.curve_return},
+          {"last", k.last.eval.to_json(false)}};
+}
+
 double step_reward(const RewardModel& model, const Vec& obs, const Vec& action_flat,
                    const Vec& next_obs, double env_reward) {
   const Mat o = obs, a = action_flat, n = next_obs;  // one column each
@@ -84,6 +91,23 @@ class Part2CurveObserver : public LoopObserver {
   const Part2Context& p_;
 };
 
+// keep_best: a copy of the agent's policy at each curve evaluation at least as good as every
+// earlier one (the latest of equal ones: it has trained longer).
+class Part2BestKeeper : public LoopObserver {
+ public:
+  void on_eval(OffPolicyLoop& loop, const EvalEvent& e) override {
+    if (best_ && e.result.mean < step_return_.second) return;
+    best_.emplace(loop.agent().policy());
+    step_return_ = {e.env_steps, e.result.mean};
+  }
+  const std::optional<Policy>& best() const { return best_; }
+  std::pair<int64_t, double> step_return() const { return step_return_; }
+
+ private:
+  std::optional<Policy> best_;
+  std::pair<int64_t, double> step_return_{0, 0.0};
+};
+
 std::unique_ptr<OffPolicyAgent> make_part2_agent(const GairlRunConfig& c, const Env& env,
                                                  Rng& rng) {
   if (env.action_space().is_discrete())
@@ -111,6 +135,8 @@ Part2Result run_part2(const Part2Context& p) {
   for (LoopObserver* o : p.observers) loop.add_observer(o);
   Part2CurveObserver curve(p);
   loop.add_observer(&curve);
+  Part2BestKeeper best;
+  if (p.keep_best) loop.add_observer(&best);
   std::optional<CheckpointObserver> checkpoints;
   if (ck) {
     checkpoints.emplace(*ck, p.curve, p.from ? p.from->wall_s : 0.0, t0,
@@ -135,6 +161,13 @@ Part2Result run_part2(const Part2Context& p) {
       *eval_env, [&a](const Vec& o) { return a.act(o); }, c.eval);
   r.env_steps = loop.env_steps();
   r.policy = agent->policy();
+  if (best.best()) {
+    const Policy& kept = *best.best();
+    r.kept = Part2Kept{best.step_return().first, best.step_return().second, r.final};
+    r.final = final_eval(
+        *eval_env, [&kept](const Vec& o) { return kept.act(o); }, c.eval);
+    r.policy = kept;
+  }
   r.wall_s = (p.from ? p.from->wall_s : 0.0) + seconds_since(t0);
   return r;
 }

@@ -61,14 +61,31 @@ struct Part2Context {
   const std::function<void(const LiveEval&)>* eval = nullptr;
   const std::function<void(const LivePolicy&)>* policy = nullptr;
   int64_t policy_every = 500;
+  // Keep the best policy by the curve's greedy evaluations (the latest of equal ones) instead of
+  // the last: the final evaluation runs on it, and the last policy's is reported beside it.
+  // The live server's session pace sets it; `gairl run` keeps the last (the paper's form).
+  bool keep_best = false;
+};
+
+// Which Part 2 policy a keep_best run kept: the curve evaluation that chose it (its env step
+// in Part 2 and mean return) and the last policy's final evaluation.
+struct Part2Kept {
+  int64_t env_steps = 0;
+  double curve_return = 0;
+  FinalEval last;
 };
 
 struct Part2Result {
   FinalEval final;
   int64_t env_steps = 0;
-  double wall_s = 0;             // training and final evaluation, over every attempt
-  std::optional<Policy> policy;  // the final policy (kept for the GAIRL agent)
+  double wall_s = 0;              // training and final evaluation, over every attempt
+  std::optional<Policy> policy;   // the final policy (kept for the GAIRL agent): the last, or
+                                  // with keep_best the best one `final` evaluated
+  std::optional<Part2Kept> kept;  // keep_best and a curve evaluation happened
 };
+// Part2Result::kept as an agent's summary entry "kept" holds it: {"policy": "best", "env_steps"
+// (the run's, Part 1's `offset` added), "curve_return", "last": {episodes, mean, std}}.
+nlohmann::json part2_kept_json(const Part2Kept& k, int64_t offset);
 
 // Trains a DQN (discrete actions) or TD3 agent for part2.total_steps on `p.reward`, then its
 // final evaluation. TrainingDiverged names the agent (and its kept checkpoint).

@@ -86,6 +86,7 @@ nlohmann::json GairlAgent::train(StageRunner& run, const AgentCheckpoints& ck,
                 {"rounds", part1_.rounds},
                 {"accuracy", part1_.accuracy},
                 {"feedback_events", part1_.feedback.events}};
+  if (r.kept) a["kept"] = part2_kept_json(*r.kept, in_.part1_steps);
   // The GAIRL agent's final policy (gairl eval / gairl serve --replay load it).
   r.policy->extra["agent"] = "gairl";
   r.policy->save(run.dir() / "policies" / "gairl");

@@ -208,6 +208,8 @@ void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::
     opt.source = catch_up ? static_cast<FeedbackSource*>(catch_up.get()) : source.get();
     opt.continue_live = again;
     opt.gairl_only = true;
+    // Session pace: the result is Part 2's best policy by its greedy evaluations (docs/web.md).
+    opt.keep_best_part2 = pace == "session";
     opt.log = [&session](const std::string& line) {
       std::fprintf(stderr, "%s\n", line.c_str());
       session.log(line);

@@ -31,6 +31,17 @@ std::pair<nlohmann::json, nlohmann::json> task_optimum(const std::string& env) {
   }
 }
 
+// The line saying which Part 2 policy was kept, when it is the best one ("" for the last).
+std::string kept_policy_text(const nlohmann::json& kept) {
+  if (kept.value("policy", "last") != "best") return "";
+  const nlohmann::json& last = kept.at("last");
+  return fmt::format(
+      "  kept: the best Part 2 policy by its greedy evaluations ({:.1f} at env step {}); the "
+      "last policy's final evaluation {:.1f} ± {:.1f}\n",
+      kept.at("curve_return").get<double>(), kept.at("env_steps").get<int64_t>(),
+      last.at("mean").get<double>(), last.at("std").get<double>());
+}
+
 }  // namespace
 
 std::string replay_command(const fs::path& policy_dir) {
@@ -52,6 +63,8 @@ nlohmann::json session_result(const nlohmann::json& summary, const fs::path& run
       run_dir / summary_field(gairl, "policy", "agents.gairl.policy").get<std::string>();
   const auto [optimum, optimum_source] =
       task_optimum(summary_field(summary, "env", "env").get<std::string>());
+  nlohmann::json kept = {{"policy", "last"}};
+  if (gairl.contains("kept")) kept = gairl["kept"];
   return {{"return", summary_field(eval, "mean", "agents.gairl.eval.mean")},
           {"return_std", summary_field(eval, "std", "agents.gairl.eval.std")},
           {"episodes", summary_field(eval, "episodes", "agents.gairl.eval.episodes")},
@@ -63,18 +76,21 @@ nlohmann::json session_result(const nlohmann::json& summary, const fs::path& run
           {"optimum_source", optimum_source},
           {"policy_dir", policy_dir.string()},
           {"replay_command", replay_command(policy_dir)},
-          {"run_dir", run_dir.string()}};
+          {"run_dir", run_dir.string()},
+          {"kept", kept}};
 }
 
 std::string session_result_text(const nlohmann::json& r) {
   const std::string optimum =
       r["optimum"].is_number() ? fmt::format("{:.1f}", r["optimum"].get<double>()) : "none known";
   return fmt::format(
-      "gairl serve: run finished: GAIRL return {:.1f} ± {:.1f} over {} episodes; demonstrations "
-      "{:.1f}; task optimum {}\n  run folder {}\n  policy {}\n  watch it: {}\n",
-      r["return"].get<double>(), r["return_std"].get<double>(), r["episodes"].get<int64_t>(),
-      r["demos_return"].get<double>(), optimum, r["run_dir"].get<std::string>(),
-      r["policy_dir"].get<std::string>(), r["replay_command"].get<std::string>());
+             "gairl serve: run finished: GAIRL return {:.1f} ± {:.1f} over {} episodes; "
+             "demonstrations "
+             "{:.1f}; task optimum {}\n  run folder {}\n  policy {}\n  watch it: {}\n",
+             r["return"].get<double>(), r["return_std"].get<double>(), r["episodes"].get<int64_t>(),
+             r["demos_return"].get<double>(), optimum, r["run_dir"].get<std::string>(),
+             r["policy_dir"].get<std::string>(), r["replay_command"].get<std::string>()) +
+         kept_policy_text(r.value("kept", nlohmann::json::object()));
 }
 
 }  // namespace gairl

@@ -13,7 +13,10 @@ namespace gairl {
 //  "demos_return" (the mean return of the demonstrations the run learnt from, as its summary
 //  measured them), "optimum" (the task's reference return where it has one: its maximum, or
 //  the shipped optimal demonstrator's measured return; else null), "optimum_source" (what that
-//  is), "policy_dir" (the saved GAIRL policy), "replay_command", "run_dir"}.
+//  is), "policy_dir" (the saved GAIRL policy), "replay_command", "run_dir", "kept" (which Part 2
+//  policy the run kept and evaluated: the summary's agents.gairl.kept, {"policy": "best",
+//  "env_steps", "curve_return", "last": the last policy's final evaluation}, or {"policy":
+//  "last"} when it has none)}.
 // IoError naming the field when the summary lacks one.
 nlohmann::json session_result(const nlohmann::json& summary, const std::filesystem::path& run_dir);
 
