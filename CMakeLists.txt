@@ -145,7 +145,7 @@ if(GAIRL_PYTHON)
       set(GAIRL_PYTHON_BUILT ON)
       # The layers the module links (python/CMakeLists.txt), compiled as position-independent
       # code so that a shared object can hold them.
-      set(GAIRL_PYTHON_LAYERS core nn envs rl imitation feedback pipeline)
+      set(GAIRL_PYTHON_LAYERS core nn envs rl imitation feedback pipeline experiment server)
     else()
       message(STATUS "gairl: Python module not built: needs pybind11 >= 2.10 and a Python 3 "
                      "with its development files and NumPy (Debian: pybind11-dev python3-dev "

@@ -8,9 +8,12 @@ file(GLOB gairl_py_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gairl/*
 
 # NO_EXTRAS: no link-time optimisation and no stripping (a quicker build; CI's time is short).
 pybind11_add_module(_gairl MODULE NO_EXTRAS bindings.cc bindings_data.cc
-                    bindings_custom_env.cc bindings_render.cc bindings_train.cc step_pool.cc)
+                    bindings_custom_env.cc bindings_render.cc bindings_train.cc
+                    bindings_experiment.cc step_pool.cc)
 target_include_directories(_gairl PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(_gairl PRIVATE gairl_pipeline)  # and below: GAIRL_PYTHON_LAYERS
+# gairl_server (gairl.serve) pulls in gairl_experiment (gairl.sweep, gairl.report) and the
+# layers below it: GAIRL_PYTHON_LAYERS.
+target_link_libraries(_gairl PRIVATE gairl_server)
 # The binding files compiled one by one (two at a time on two cores), not as one unity batch.
 set_target_properties(_gairl PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GAIRL_PY_OUT} UNITY_BUILD OFF)
 

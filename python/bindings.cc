@@ -308,4 +308,5 @@ PYBIND11_MODULE(_gairl, m) {
   gairl::py_bind::bind_data(m);
   gairl::py_bind::bind_custom_env(m);
   gairl::py_bind::bind_train(m);
+  gairl::py_bind::bind_experiment(m);
 }

@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -44,9 +45,41 @@ std::unique_ptr<FeedbackSource> feedback_source_from_py(py::object source, const
 // The frame of env's current state as an (height, width, 3) uint8 array (bindings_render.cc).
 py::array_t<uint8_t> render_rgb(const Env& env, int width, int height);
 
+// Python callbacks of a long call that runs with the GIL released (gairl.train, gairl.sweep):
+// call() takes the GIL, checks for Ctrl-C (a KeyboardInterrupt) and runs `f`; the first
+// exception either raises is kept (later calls do nothing) and raise_pending(), with the GIL,
+// raises it with the attribute `attr` = `value` set on it (the folder to continue from).
+class PyCallbackGuard {
+ public:
+  template <class F>
+  void call(F&& f) {
+    if (error_) return;
+    py::gil_scoped_acquire gil;
+    try {
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      f();
+    } catch (py::error_already_set& e) {
+      error_.emplace(std::move(e));
+    }
+  }
+  bool failed() const { return error_.has_value(); }
+  void raise_pending(const char* attr, const std::string& value) {
+    if (!error_) return;
+    py::error_already_set e = std::move(*error_);
+    error_.reset();
+    const py::str v(value);
+    if (PyObject_SetAttrString(e.value().ptr(), attr, v.ptr()) != 0) PyErr_Clear();
+    throw e;
+  }
+
+ private:
+  std::optional<py::error_already_set> error_;
+};
+
 void bind_envs(py::module_& m);
 void bind_data(py::module_& m);
 void bind_custom_env(py::module_& m);
-void bind_train(py::module_& m);  // bindings_train.cc
+void bind_train(py::module_& m);       // bindings_train.cc
+void bind_experiment(py::module_& m);  // bindings_experiment.cc: sweep, report
 
 }  // namespace gairl::py_bind

@@ -204,11 +204,13 @@ void bind_feedback_log(py::module_& m) {
   }, py::arg("path"), "Reads a feedback log (JSON Lines).");
 }
 
-// `gairl run` (apps/cmd_run.cc) without --resume: the run folder is locked as there, and a
-// folder that already holds a run is refused by run_gairl itself.
+// `gairl run` (apps/cmd_run.cc): the run folder is locked as there; without `resume` a folder
+// that already holds a run is refused by run_gairl itself, with it a killed run continues
+// (gairl.sweep's workers, python/gairl/_sweep_worker.py, pass --resume and --gairl-only so).
 void bind_run(py::module_& m) {
   m.def("run", [](const std::string& config, const std::vector<std::string>& overrides,
-                  const std::string& out, int jobs, bool progress, py::object feedback) {
+                  const std::string& out, int jobs, bool progress, py::object feedback,
+                  bool resume, bool gairl_only) {
     const GairlRunConfig cfg = load_gairl_config(config, overrides);
     // A Python gairl.FeedbackSource replaces the config's (feedback.source = "external").
     const std::unique_ptr<FeedbackSource> source =
@@ -221,6 +223,8 @@ void bind_run(py::module_& m) {
     opt.progress = progress;
     opt.jobs = jobs;
     opt.source = source.get();
+    opt.resume = resume;
+    opt.gairl_only = gairl_only;
     nlohmann::json summary;
     {
       py::gil_scoped_release nogil;
@@ -236,7 +240,7 @@ void bind_run(py::module_& m) {
     result["run_dir"] = dir.string();
     return result;
   }, py::arg("config"), py::arg("overrides"), py::arg("out"), py::arg("jobs"), py::arg("progress"),
-     py::arg("feedback") = py::none());
+     py::arg("feedback") = py::none(), py::arg("resume") = false, py::arg("gairl_only") = false);
 }
 
 }  // namespace

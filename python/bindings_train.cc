@@ -29,38 +29,29 @@ class PyTrainWatch {
     hooks_.progress = [this](int64_t done, int64_t total) { progress(done, total); };
     hooks_.checkpoint = [this](const std::filesystem::path& dir) {
       run_dir_ = dir.string();
-      if (error_) throw PyTrainStop{};
+      if (guard_.failed()) throw PyTrainStop{};
     };
   }
   const TrainHooks* hooks() const { return &hooks_; }
   // After the training, with the GIL: raises what the callback or Ctrl-C raised, if anything.
   void raise_pending(const std::string& run_dir) {
-    if (!error_) return;
-    py::error_already_set e = std::move(*error_);
-    error_.reset();
-    const py::str dir(run_dir_.empty() ? run_dir : run_dir_);
-    if (PyObject_SetAttrString(e.value().ptr(), "run_dir", dir.ptr()) != 0) PyErr_Clear();
-    throw e;
+    guard_.raise_pending("run_dir", run_dir_.empty() ? run_dir : run_dir_);
   }
   const std::string& checkpointed_dir() const { return run_dir_; }
 
  private:
   void progress(int64_t done, int64_t total) {
     const auto now = std::chrono::steady_clock::now();
-    if (error_ || (done < total && now - last_ < std::chrono::milliseconds(100))) return;
+    if (guard_.failed() || (done < total && now - last_ < std::chrono::milliseconds(100))) return;
     last_ = now;
-    py::gil_scoped_acquire gil;
-    try {
-      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    guard_.call([&] {
       if (!callback_.is_none()) callback_(done, total);
-    } catch (py::error_already_set& e) {
-      error_.emplace(std::move(e));
-    }
+    });
   }
 
   py::object callback_;
   TrainHooks hooks_;
-  std::optional<py::error_already_set> error_;
+  PyCallbackGuard guard_;
   std::chrono::steady_clock::time_point last_{};
   std::string run_dir_;
 };

@@ -8,12 +8,12 @@ from . import _gairl
 from .data import Policy, _toml_value
 
 
-def _tqdm_callback():
+def _tqdm_callback(unit="step"):
     try:
         import tqdm
     except ImportError:
         return None, None
-    bar = tqdm.tqdm(total=0, unit="step", dynamic_ncols=True)
+    bar = tqdm.tqdm(total=0, unit=unit, dynamic_ncols=True)
 
     def update(done, total):
         bar.total = total

@@ -14,6 +14,8 @@
 #include <map>
 #include <sstream>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "gairl/core/error.h"
 #include "test_dir.h"
@@ -183,6 +185,43 @@ TEST_F(SweepRunnerTest, AKilledSweepLeavesNoWorkersAndResumes) {
   EXPECT_TRUE(r.runs[1].resumed);
   EXPECT_FALSE(r.runs[4].resumed);
   for (const RunSpec& s : grid_.runs) EXPECT_TRUE(run_finished(s.dir));
+}
+
+// gairl.sweep's Ctrl-C (python/bindings_experiment.cc): stop_requested ends the running runs
+// (SIGTERM, waited for) and starts no other; the next sweep continues the stopped ones.
+TEST_F(SweepRunnerTest, StopRequestedEndsTheRunningRunsAndTheNextSweepResumesThem) {
+  write_file(grid_.out / "sleep", "30");
+  std::vector<std::pair<int, int>> progress;
+  opt_.progress = [&](int ended, int total) { progress.emplace_back(ended, total); };
+  opt_.stop_requested = [&] {  // once both workers are training
+    return fs::exists(grid_.runs[0].dir / "pid") && fs::exists(grid_.runs[1].dir / "pid");
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  SweepRunResult r = run_sweep(grid_, opt_);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(20));  // not the 30-s runs
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.failed, 2);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(r.runs[k].outcome, RunOutcome::kFailed);
+    EXPECT_EQ(r.runs[k].detail, "interrupted");
+    EXPECT_TRUE(process_gone(std::stoi(read_file(grid_.runs[k].dir / "pid"))));
+    EXPECT_FALSE(run_finished(grid_.runs[k].dir));
+  }
+  for (int k = 2; k < 5; ++k) {
+    EXPECT_EQ(r.runs[k].outcome, RunOutcome::kNotStarted);
+    EXPECT_FALSE(fs::exists(grid_.runs[k].dir / "run.json"));
+  }
+  EXPECT_NE(log_.find("interrupted " + grid_.runs[0].name), std::string::npos);
+  fs::remove(grid_.out / "sleep");
+  opt_.stop_requested = nullptr;
+  progress.clear();
+  r = run_sweep(grid_, opt_);
+  EXPECT_FALSE(r.interrupted);
+  EXPECT_EQ(r.done, 5);
+  EXPECT_TRUE(r.runs[0].resumed);
+  EXPECT_TRUE(r.runs[1].resumed);
+  ASSERT_FALSE(progress.empty());
+  EXPECT_EQ(progress.back(), std::make_pair(5, 5));
 }
 
 TEST_F(SweepRunnerTest, AFinishedRunWithOtherArgumentsIsAConflict) {

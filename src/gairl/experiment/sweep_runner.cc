@@ -172,6 +172,10 @@ class SweepScheduler {
                      grid_.runs.size(), result_.skipped, pending_.size(),
                      describe_core_plan(o_.plan), grid_.out.string()));
     while (next_ < pending_.size() || !running_.empty()) {
+      if (o_.stop_requested && o_.stop_requested()) {
+        stop_running_children();
+        return result_;
+      }
       while (next_ < pending_.size() && static_cast<int>(running_.size()) < o_.plan.processes)
         start(pending_[next_++]);
       const bool changed = reap_finished_children();
@@ -253,6 +257,26 @@ class SweepScheduler {
     return changed;
   }
 
+  // stop_requested: SIGTERM to every running run, each waited for and reported "interrupted";
+  // the runs not started yet are kNotStarted.
+  void stop_running_children() {
+    result_.interrupted = true;
+    for (size_t k = next_; k < pending_.size(); ++k)
+      result_.runs[pending_[k]].outcome = RunOutcome::kNotStarted;
+    for (const auto& [pid, run] : running_) ::kill(pid, SIGTERM);
+    for (const auto& [pid, run] : running_) {
+      int status = 0;
+      (void)::waitpid(pid, &status, 0);
+      RunReport& rep = result_.runs[run.index];
+      rep.outcome = RunOutcome::kFailed;
+      rep.detail = "interrupted";
+      rep.wall_s = seconds(Clock::now() - run.start);
+      ++result_.failed;
+      log_(fmt::format("sweep: interrupted {}; the next sweep continues it", rep.name));
+    }
+    running_.clear();
+  }
+
   void record_end(const Running& run, pid_t got, int status) {
     const RunSpec& r = grid_.runs[run.index];
     RunReport& rep = result_.runs[run.index];
@@ -290,6 +314,9 @@ class SweepScheduler {
                     result_.skipped, result_.failed, running_.size(), left,
                     format_duration(seconds(Clock::now() - t0_)), eta));
     last_progress_ = Clock::now();
+    if (o_.progress)
+      o_.progress(result_.skipped + result_.done + result_.failed,
+                  static_cast<int>(grid_.runs.size()));
   }
 
   const SweepGrid& grid_;

@@ -39,9 +39,16 @@ struct SweepRunOptions {
   double progress_every_s = 30;  // a progress line at least this often while runs go on
   double poll_s = 0.1;           // how often the workers' exits are collected
   std::function<void(const std::string&)> log;  // progress sink (default: stderr)
+  // With every progress line: runs ended so far (skipped, done and failed) and the grid's runs.
+  std::function<void(int ended, int total)> progress;
+  // Asked every poll_s (gairl.sweep from Python: Ctrl-C or its progress callback raised): when
+  // it returns true, no further run starts and the running ones get SIGTERM and are waited for;
+  // their folders are left unfinished, so the next sweep continues them (--resume).
+  std::function<bool()> stop_requested;
 };
 
-enum class RunOutcome { kSkipped, kDone, kFailed, kConflict };
+// kNotStarted: stop_requested ended the sweep before this run started.
+enum class RunOutcome { kSkipped, kDone, kFailed, kConflict, kNotStarted };
 
 struct RunReport {
   std::string name;
@@ -54,6 +61,7 @@ struct RunReport {
 struct SweepRunResult {
   std::vector<RunReport> runs;  // in grid order
   int skipped = 0, done = 0, failed = 0;
+  bool interrupted = false;  // stop_requested ended it; runs it stopped are kFailed, "interrupted"
 };
 
 // True when `dir` holds a finished run: summary.json parses and has an "agents" object.
