@@ -9,7 +9,7 @@ file(GLOB gairl_py_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gairl/*
 # NO_EXTRAS: no link-time optimisation and no stripping (a quicker build; CI's time is short).
 pybind11_add_module(_gairl MODULE NO_EXTRAS bindings.cc bindings_data.cc
                     bindings_custom_env.cc bindings_render.cc bindings_train.cc
-                    bindings_experiment.cc step_pool.cc)
+                    bindings_experiment.cc bindings_serve.cc step_pool.cc)
 target_include_directories(_gairl PRIVATE ${PROJECT_SOURCE_DIR})
 # gairl_server (gairl.serve) pulls in gairl_experiment (gairl.sweep, gairl.report) and the
 # layers below it: GAIRL_PYTHON_LAYERS.

@@ -309,4 +309,5 @@ PYBIND11_MODULE(_gairl, m) {
   gairl::py_bind::bind_custom_env(m);
   gairl::py_bind::bind_train(m);
   gairl::py_bind::bind_experiment(m);
+  gairl::py_bind::bind_serve(m);
 }

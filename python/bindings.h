@@ -81,5 +81,6 @@ void bind_data(py::module_& m);
 void bind_custom_env(py::module_& m);
 void bind_train(py::module_& m);       // bindings_train.cc
 void bind_experiment(py::module_& m);  // bindings_experiment.cc: sweep, report
+void bind_serve(py::module_& m);       // bindings_serve.cc
 
 }  // namespace gairl::py_bind

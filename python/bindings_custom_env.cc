@@ -19,6 +19,7 @@
 #include "gairl/envs/custom_envs.h"
 #include "gairl/envs/env.h"
 #include "gairl/envs/registry.h"
+#include "gairl/envs/scene_json.h"
 #include "gairl/feedback/feedback_event.h"
 #include "python/bindings.h"
 
@@ -70,7 +71,9 @@ class PyCallbackEnv final : public Env {
       : Env(std::move(spec), std::move(obs), std::move(act)),
         env_(std::move(env)),
         reset_(env_.attr("reset")),
-        step_(env_.attr("step")) {}
+        step_(env_.attr("step")),
+        scene_(py::hasattr(env_, "scene") ? py::object(env_.attr("scene"))
+                                          : py::object(py::none())) {}
 
   ~PyCallbackEnv() override {
     py::gil_scoped_acquire gil;
@@ -78,10 +81,17 @@ class PyCallbackEnv final : public Env {
       if (py::hasattr(env_, "close")) env_.attr("close")();
     } catch (const py::error_already_set&) {  // a destructor must not throw; close() is a courtesy
     }
-    reset_ = step_ = env_ = py::object();
+    reset_ = step_ = scene_ = env_ = py::object();
   }
 
-  Scene scene() const override { return Scene{}; }
+  // The environment's scene() (a dict in Scene::to_json's form, docs/python.md) when it has
+  // one: what the live page and render() draw; else an empty scene.
+  Scene scene() const override {
+    py::gil_scoped_acquire gil;
+    if (scene_.is_none()) return Scene{};
+    const std::string what = id() + ": scene()";
+    return scene_from_json(to_json(scene_(), what), what);
+  }
 
  protected:
   Vec reset_impl() override {
@@ -135,7 +145,7 @@ class PyCallbackEnv final : public Env {
     return v;
   }
 
-  py::object env_, reset_, step_;
+  py::object env_, reset_, step_, scene_;
   std::optional<std::mt19937_64> last_engine_;  // the generator as the last reset left it
 };
 

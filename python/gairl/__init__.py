@@ -1,6 +1,6 @@
 """gairl from Python: the environments with Gymnasium's API (one, or a batch stepped in C++),
-saved policies, demonstration datasets, the feedback log, whole GAIRL runs, sweeps and
-reports. docs/python.md.
+saved policies, demonstration datasets, the feedback log, whole GAIRL runs, sweeps and reports,
+and the live page (gairl.serve). docs/python.md.
 
     import gairl
     env = gairl.make("CartPole-v1")
@@ -15,12 +15,13 @@ from .data import (Dataset, EpisodeData, FeedbackArray, FeedbackLog, Policy, loa
 from .custom import CustomEnv, FeedbackSource
 from .envs import GairlEnv, make, register_envs
 from .experiment import report, sweep
+from .serving import ServeHandle, serve
 from .training import eval, train  # gairl.eval is `gairl eval` (shadows the builtin here only)
 
 __version__ = "0.1.0"
 
 __all__ = ["ConfigError", "CustomEnv", "Dataset", "EpisodeData", "Error", "FeedbackArray",
            "FeedbackLog", "FeedbackSource", "GairlEnv", "InvalidAction", "InvalidState", "IoError",
-           "Policy", "ShapeError", "TrainingDiverged", "custom", "demos", "env_ids", "eval",
-           "load_feedback_log", "make", "register_envs", "report", "run", "spaces", "sweep", "train",
+           "Policy", "ServeHandle", "ShapeError", "TrainingDiverged", "custom", "demos", "env_ids", "eval",
+           "load_feedback_log", "make", "register_envs", "report", "run", "serve", "spaces", "sweep", "train",
            "vector"]

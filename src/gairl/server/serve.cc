@@ -390,6 +390,10 @@ void serve(const ServeOptions& o) {
                  "encryption)\n",
                  o.bind.c_str());
   SignalStopper signals(session, o.handle_signals);
+  // ServeOptions::on_session: the session now, nullptr as serve() unwinds (before its end).
+  const std::unique_ptr<LiveSession, std::function<void(LiveSession*)>> session_hook(
+      o.on_session ? &session : nullptr, [&o](LiveSession*) { o.on_session(nullptr); });
+  if (session_hook) o.on_session(&session);
   const int port = server.start();
   announce_serve(o, p, serve_page_url(o.bind, port, hc.token), port);
 

@@ -10,6 +10,8 @@
 
 namespace gairl {
 
+class LiveSession;
+
 struct ServeOptions {
   std::string config;                  // GAIRL config (TOML); "" = the built-in default
   std::vector<std::string> overrides;  // --set key=value
@@ -44,6 +46,11 @@ struct ServeOptions {
   bool handle_signals = true;         // SIGINT/SIGTERM stop the session cleanly
   // Called with the page's address (token included) once the server listens; default: printed.
   std::function<void(const std::string& url, int port)> on_ready;
+  // Called with the session before the server listens (before on_ready), and with nullptr just
+  // before serve() returns or throws, once the session will take no more calls (gairl.serve in
+  // Python: presses, state and stop from another thread go through LiveSession's page-facing
+  // calls, feedback(), state(), stop(), hello(), exactly as the HTTP routes do).
+  std::function<void(LiveSession*)> on_session;
 };
 
 // Runs until the training run ends (exit_when_done), the episodes are shown, or SIGINT/SIGTERM.
