@@ -1,6 +1,8 @@
 """Steps per second of gairl's environments from Python (`make bench`; docs/python.md):
 one gairl.make("CartPole-v1") with random actions (the per-step cost of the Python layer is
-this figure against `gairl env bench`'s C++ one) and gairl.vector.make("CartPole-v1", 64).
+this figure against `gairl env bench`'s C++ one), gairl.vector.make("CartPole-v1", 64), and
+the same 64 envs in bench/python_vector_standin.py (a pure-Python CartPole-v1 in a
+SyncVectorEnv-shaped loop, standing in for gymnasium, which is not installable here).
 Usage: PYTHONPATH=BUILD/python python3 bench/python_bench.py [--cli BUILD/apps/gairl]
 One JSON line per case."""
 
@@ -12,6 +14,7 @@ import time
 import numpy as np
 
 import gairl
+from python_vector_standin import StandInCartPole, StandInSyncVector
 
 
 def timed(step_batch, min_seconds):
@@ -52,6 +55,20 @@ def vector_env(env_id, num_envs, seconds):
     return timed(batch, seconds)
 
 
+def standin_vector_env(num_envs, seconds):
+    vec = StandInSyncVector([StandInCartPole() for _ in range(num_envs)])
+    vec.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = [rng.integers(0, 2, num_envs).tolist() for _ in range(200)]
+
+    def batch():
+        for a in actions:
+            vec.step(a)
+        return len(actions) * num_envs
+
+    return timed(batch, seconds)
+
+
 def cpp_steps_per_s(cli, env_id):
     out = subprocess.run([cli, "env", "bench", "--env", env_id], capture_output=True, text=True,
                          check=True).stdout
@@ -73,6 +90,10 @@ def main():
     vec = vector_env(env_id, 64, args.seconds)
     print(json.dumps({"case": "python vector env", "env": env_id, "num_envs": 64,
                       "steps_per_s": round(vec)}), flush=True)
+    standin = standin_vector_env(64, args.seconds)
+    print(json.dumps({"case": "stand-in SyncVectorEnv (pure-Python CartPole-v1, not gymnasium)",
+                      "env": env_id, "num_envs": 64, "steps_per_s": round(standin),
+                      "gairl_vector_ratio": round(vec / standin, 1)}), flush=True)
 
 
 if __name__ == "__main__":
