@@ -21,7 +21,7 @@ const char* kind_name(Shape::Kind k) {
   return "polygon";
 }
 
-// A finite number at j[key] (`where` names it in errors).
+// The finite number `v` (`where` names it in errors).
 float scene_number(const nlohmann::json& v, const std::string& where) {
   if (!v.is_number() || !std::isfinite(v.get<double>()))
     throw ConfigError(fmt::format("{}: expected a finite number, got {}", where, v.dump()));
@@ -30,8 +30,8 @@ float scene_number(const nlohmann::json& v, const std::string& where) {
 
 Color scene_color(const nlohmann::json& v, const std::string& where) {
   if (!v.is_array() || (v.size() != 3 && v.size() != 4))
-    throw ConfigError(fmt::format("{}: expected a colour [r, g, b] or [r, g, b, a] in 0 … 1, got {}",
-                                  where, v.dump()));
+    throw ConfigError(fmt::format(
+        "{}: expected a colour [r, g, b] or [r, g, b, a] in 0 … 1, got {}", where, v.dump()));
   float c[4] = {0, 0, 0, 1};
   for (size_t i = 0; i < v.size(); ++i) {
     c[i] = scene_number(v[i], fmt::format("{}[{}]", where, i));
@@ -48,8 +48,11 @@ Shape scene_shape(const nlohmann::json& j, const std::string& where) {
   const Shape::Kind kinds[] = {Shape::Kind::kPolygon, Shape::Kind::kCapsule, Shape::Kind::kCircle,
                                Shape::Kind::kLine};
   bool known = false;
-  for (Shape::Kind k : kinds)
-    if (kind == kind_name(k)) s.kind = k, known = true;
+  for (Shape::Kind k : kinds) {
+    if (kind != kind_name(k)) continue;
+    s.kind = k;
+    known = true;
+  }
   if (!known)
     throw ConfigError(fmt::format("{}.kind: expected polygon, capsule, circle or line, got {}",
                                   where, j.contains("kind") ? j["kind"].dump() : "nothing"));
@@ -58,7 +61,8 @@ Shape scene_shape(const nlohmann::json& j, const std::string& where) {
   if (pts == j.end() || !pts->is_array() || pts->size() < need ||
       (s.kind == Shape::Kind::kCapsule && pts->size() != 2))
     throw ConfigError(fmt::format("{}.points: a {} needs {}{} [x, y] points", where, kind,
-                                  s.kind == Shape::Kind::kCapsule ? "exactly " : "at least ", need));
+                                  s.kind == Shape::Kind::kCapsule ? "exactly " : "at least ",
+                                  need));
   for (size_t i = 0; i < pts->size(); ++i) {
     const auto& p = (*pts)[i];
     const std::string at = fmt::format("{}.points[{}]", where, i);
@@ -143,7 +147,8 @@ Scene scene_from_json(const nlohmann::json& j, const std::string& what) {
   if (!j.is_object() || !j.contains("view") || !j.contains("shapes"))
     throw ConfigError(what + ": expected {\"view\": [xmin, xmax, ymin, ymax], \"shapes\": […]}");
   const auto& v = j["view"];
-  if (!v.is_array() || v.size() != 4) throw ConfigError(what + ".view: expected [xmin, xmax, ymin, ymax]");
+  if (!v.is_array() || v.size() != 4)
+    throw ConfigError(what + ".view: expected [xmin, xmax, ymin, ymax]");
   Scene sc;
   float* box[4] = {&sc.xmin, &sc.xmax, &sc.ymin, &sc.ymax};
   for (size_t i = 0; i < 4; ++i) *box[i] = scene_number(v[i], fmt::format("{}.view[{}]", what, i));
