@@ -48,7 +48,7 @@ add_library(gairl_fuzz_code STATIC
   ${src}/envs/scene.cc ${src}/envs/task_profile.cc ${src}/envs/custom_envs.cc
   ${src}/server/web_feedback.cc ${src}/server/live_session.cc ${src}/server/part_texts.cc
   ${src}/server/live_session_pace.cc ${src}/server/live_session_frame.cc
-  ${src}/server/session_clock.cc)
+  ${src}/server/session_clock.cc ${src}/server/shown_log.cc)
 target_include_directories(gairl_fuzz_code PUBLIC ${GAIRL_ROOT}/src)
 # core/paths.cc finds shipped data beside the sources (dataset_metadata checks their digests).
 target_compile_definitions(gairl_fuzz_code PRIVATE GAIRL_SOURCE_DIR="${GAIRL_ROOT}"

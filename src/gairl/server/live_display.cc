@@ -156,10 +156,10 @@ void LiveDisplay::play(Env& env, int episode, Snapshot snap) {
   const int part = snap.part;
   for (int t = 0;; ++t) {
     const Action a = (*snap.act)(obs);
+    const StepResult r = env.step(a);
     DisplayFrame f{ShownPair{obs, env.action_space().encode(a)},
                    snap.h ? snap.h->predict(obs, a) : std::numeric_limits<double>::quiet_NaN(),
-                   part, snap.version, episode};
-    const StepResult r = env.step(a);
+                   part, snap.version, episode, r.obs};
     const double alpha = part == 2 ? config_.alpha : config_.alpha1;
     const LiveStep s{part == 2 ? "part2" : "part1",
                      kDisplayEpisodeBase + episode,

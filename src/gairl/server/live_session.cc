@@ -14,6 +14,7 @@
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
 #include "gairl/server/part_texts.h"
+#include "gairl/server/shown_log.h"
 
 namespace gairl {
 
@@ -116,6 +117,10 @@ void LiveSession::begin_run(std::shared_ptr<WebFeedbackSource> source, std::stri
     std::lock_guard lk(mu_);
     source_ = std::move(source);
     run_dir_ = std::move(run_dir);
+    shown_.reset();
+    if (config_.pace == "session" && source_ && !run_dir_.empty())
+      shown_ = std::make_shared<ShownLog>(std::filesystem::path(run_dir_) / kShownLogFile,
+                                          config_.env, std::filesystem::path(run_dir_).filename());
     reset_ = false;
     status_ = config_.mode == "train" ? "training" : "playing";
     episodes_ = nlohmann::json::array();
@@ -138,13 +143,20 @@ void LiveSession::begin_run(std::shared_ptr<WebFeedbackSource> source, std::stri
 
 void LiveSession::end_run(const std::string& status, const nlohmann::json& detail) {
   nlohmann::json s;
+  std::shared_ptr<ShownLog> shown;
   {
     std::lock_guard lk(mu_);
+    shown = std::move(shown_);
     status_ = status;
     result_ = detail;
     source_.reset();  // feedback after the run is refused (409)
     s = status_locked();
     s["result"] = detail;
+  }
+  try {
+    if (shown) shown->close();  // the display episode on screen when the run ended
+  } catch (const Error& e) {
+    log(e.what());  // the run is over: its end is reported, this line with it
   }
   publish("status", s);
 }
@@ -207,6 +219,7 @@ bool LiveSession::show(const LiveStep& s, const DisplayFrame* display) {
   // previous part's policy for a moment.
   if (config_.pace != "session") start_part(part_of_phase(s.phase));
   std::shared_ptr<WebFeedbackSource> source;
+  std::shared_ptr<ShownLog> shown;
   int64_t id = 0;
   double t = 0;
   {
@@ -229,8 +242,10 @@ bool LiveSession::show(const LiveStep& s, const DisplayFrame* display) {
     last_shown_ = t;
     id = frames_++;
     source = source_;
+    shown = shown_;
     count_step_locked(s);
   }
+  if (shown && display) shown->add(id, t, s, *display);
   if (source && display) source->remember(StepId{s.episode, s.step}, display->pair);
   if (source) source->shown(id, StepId{s.episode, s.step}, t);
   nlohmann::json frame = frame_json(s, display, id, t);

@@ -63,7 +63,10 @@ struct DisplayFrame {
   int part = 1;
   int64_t policy = 0;  // the version of the policy acting (LiveDisplay::policy_version)
   int episode = 0;     // the display's own episode number, from 0 (the frame's display_episode)
+  Vec next_obs;        // the observation after the step (RUN_DIR/shown.jsonl's final_obs)
 };
+
+class ShownLog;
 
 class LiveSession {
  public:
@@ -73,7 +76,8 @@ class LiveSession {
   // `gairl serve --wait-start`: status "waiting" until the page's {"action": "start"} (true; its
   // optional "minutes" replaces the plan's) or stop() (false). Call before the first begin_run.
   bool wait_for_start();
-  // A new run (train mode: its feedback source; null in replay/watch). Clears the curve.
+  // A new run (train mode: its feedback source; null in replay/watch). Clears the curve. A
+  // session-paced training run records its display's steps in RUN_DIR/shown.jsonl (shown_log.h).
   void begin_run(std::shared_ptr<WebFeedbackSource> source, std::string run_dir);
   // The run ended: status "finished" (with the run's summary), "stopped" or "error" (message).
   void end_run(const std::string& status, const nlohmann::json& detail = {});
@@ -176,6 +180,7 @@ class LiveSession {
   mutable int64_t status_rev_ = 0;
   std::string run_dir_;
   std::shared_ptr<WebFeedbackSource> source_;
+  std::shared_ptr<ShownLog> shown_;  // session-paced training: RUN_DIR/shown.jsonl (shown_log.h)
   int64_t frames_ = 0;
   double last_shown_ = -1e9;
   std::string phase_;
