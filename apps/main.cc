@@ -60,6 +60,11 @@ void check_subcommand_words(const CLI::App& root, int argc, char** argv) {
       }
       known += (known.empty() ? "" : ", ") + s->get_name();
     }
+    // A command with subcommands and positionals of its own (`gairl study STUDY.toml` beside
+    // `gairl study export DIR`): another word is its positional.
+    if (at->get_name() != word && at != &root &&
+        !at->get_options([](const CLI::Option* o) { return o->get_positional(); }).empty())
+      return;
     if (at->get_name() != word)
       throw gairl::ConfigError(
           fmt::format("unknown command '{}{}' (known: {}; see {}--help)",

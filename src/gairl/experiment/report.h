@@ -74,6 +74,9 @@ struct LoadedResults {
   std::vector<std::string> incomplete;
 };
 LoadedResults load_results(const std::vector<std::filesystem::path>& dirs);
+// A run's curves/<agent>.csv (env_steps,mean,…): x = env steps, y = mean return. IoError naming
+// the file and line for a malformed line; a missing file is an empty curve.
+CurveXY read_curve(const std::filesystem::path& file);
 
 // One agent over the seeds of a group.
 struct AgentAggregate {

@@ -93,19 +93,6 @@ std::string paper_label(const std::string& env, const std::string& quality) {
   return env + "-" + quality;
 }
 
-namespace {
-
-double json_number(const nlohmann::json& j, double fallback = std::nan("")) {
-  if (j.is_number()) return j.get<double>();
-  if (j.is_string()) {
-    const std::string s = j.get<std::string>();
-    if (s == "nan") return std::nan("");
-    if (s == "inf") return INFINITY;
-    if (s == "-inf") return -INFINITY;
-  }
-  return fallback;
-}
-
 CurveXY read_curve(const fs::path& p) {
   CurveXY c;
   std::ifstream f(p);
@@ -123,6 +110,19 @@ CurveXY read_curve(const fs::path& p) {
     }
   }
   return c;
+}
+
+namespace {
+
+double json_number(const nlohmann::json& j, double fallback = std::nan("")) {
+  if (j.is_number()) return j.get<double>();
+  if (j.is_string()) {
+    const std::string s = j.get<std::string>();
+    if (s == "nan") return std::nan("");
+    if (s == "inf") return INFINITY;
+    if (s == "-inf") return -INFINITY;
+  }
+  return fallback;
 }
 
 void add_run(const fs::path& dir, LoadedResults& out) {
