@@ -8,7 +8,12 @@
 (function () {
   const $ = (id) => document.getElementById(id);
   const F = window.GairlFormat;
-  const token = new URLSearchParams(location.search).get('token') || '';
+  // Served by `gairl serve` at /: its API at /api/…, the token in ?token=. Served by `gairl study`
+  // at /live/ (a participant's practice or session step, docs/study.md): the participant's own
+  // live session at /api/live/…, their token in ?t=; the study fixes the session's length.
+  const live = location.pathname.startsWith('/live/');
+  const api = live ? '/api/live' : '/api';
+  const token = new URLSearchParams(location.search).get(live ? 't' : 'token') || '';
   const page = {
     framesDrawn: 0,       // frames painted
     frame: null,          // the frame on screen
@@ -24,6 +29,7 @@
     log: [],              // the log lines as shown
     connected: false,
     introOpen: false,
+    api,                  // the API base: /api or /api/live
   };
   window.gairlPage = page;
 
@@ -182,7 +188,8 @@
       document.querySelector('#btn-fail .val').textContent = '−' + scale;
       document.querySelectorAll('#intro .n').forEach((el) => { el.textContent = scale; });
     }
-    const training = s.mode === 'train' && s.feedback !== null;
+    // A study's practice round (watch mode, live) takes presses too: shown, nothing trains.
+    const training = (live || s.mode === 'train') && s.feedback !== null;
     for (const id of ['btn-goal', 'btn-good', 'btn-bad', 'btn-fail']) $(id).disabled = !training;
     if (s.feedback) applyCounts(s.feedback);
     applyMetrics(s.metrics || {});
@@ -317,11 +324,12 @@
   // ---- the event stream; EventSource reconnects by itself, the banner says so ----
   function connect() {
     if (!token) {
-      $('banner').textContent = 'No session token: open the address that gairl serve printed (…/?token=…).';
+      $('banner').textContent = live ? 'No participant token: open the study page again from its link.'
+        : 'No session token: open the address that gairl serve printed (…/?token=…).';
       $('banner').classList.remove('hidden');
       return;
     }
-    const es = new EventSource('/api/events?token=' + encodeURIComponent(token));
+    const es = new EventSource(api + '/events?' + (live ? 't=' : 'token=') + encodeURIComponent(token));
     es.onopen = () => {
       page.connected = true;
       $('banner').classList.add('hidden');
@@ -370,14 +378,14 @@
     setTimeout(() => btn.classList.remove('pressed'), 150);
   }
   async function press(kind) {
-    if (mode !== 'train') { message('this session only shows a policy: feedback trains nothing'); return; }
+    if (!live && mode !== 'train') { message('this session only shows a policy: feedback trains nothing'); return; }
     if (!page.frame) { message('no step shown yet'); return; }
     const value = { goal: scale, good: 1, bad: -1, fail: -scale }[kind];
     const body = { value, step_id: page.frame.id, client_time: performance.now() / 1000, shown_time: page.shownAt };
     flash(kind, value);
     try {
       const sent = performance.now();
-      const r = await fetch('/api/feedback', { method: 'POST', headers: headers(), body: JSON.stringify(body) });
+      const r = await fetch(api + '/feedback', { method: 'POST', headers: headers(), body: JSON.stringify(body) });
       const j = await r.json();
       if (!r.ok) { page.errors.push(j); message(j.error || ('HTTP ' + r.status)); return; }
       page.presses.push({ ...j, kind, step_id: body.step_id, sent, acked: performance.now() });
@@ -390,7 +398,7 @@
   }
   async function control(body) {
     try {
-      const r = await fetch('/api/control', { method: 'POST', headers: headers(), body: JSON.stringify(body) });
+      const r = await fetch(api + '/control', { method: 'POST', headers: headers(), body: JSON.stringify(body) });
       const j = await r.json();
       if (!r.ok) { page.errors.push(j); message(j.error); return; }
       applyStatus(j.state);
@@ -424,8 +432,15 @@
     e.currentTarget.blur();
     if (confirm('Start the training over? The current run stops; its folder is kept.')) control({ action: 'reset' });
   });
+  if (live) {  // a participant neither sets the study's session length nor starts over
+    const box = $('start-box'), m = $('minutes');
+    m.classList.add('hidden');
+    box.replaceChildren(document.createTextNode('The session has not started: press Start when you are ready. '), m, $('btn-start'));
+    $('btn-reset').classList.add('hidden');
+  }
   $('btn-start').addEventListener('click', (e) => {
     e.currentTarget.blur();
+    if (live) { control({ action: 'start' }); return; }
     const minutes = Math.round(Number($('minutes').value));
     if (!(minutes >= 1 && minutes <= 120)) { message('the session length must be 1–120 minutes'); return; }
     control({ action: 'start', minutes });
