@@ -83,8 +83,87 @@ function answersOf(step) {
   return out;
 }
 
+// ---- live steps (practice, session): Start/Join, the queue, the live page in a frame ----
+// The live view is the page of `gairl serve` served by the study at /live/ with this
+// participant's token; /api/me is polled until the step is done (the server moves them on).
+let poll = null;     // the timer polling /api/me during a live step
+let shownView = '';  // "STEP:VIEW" on screen (liveView); a poll that changes nothing keeps the frame
+
+function liveWhat(step) {
+  return step.type === 'practice'
+    ? `A practice round on ${step.env} (${step.seconds} s): your keys work and each press is shown, but nothing is trained.`
+    : `A training session on ${step.env} (${step.minutes} min): your key presses teach the agent.`;
+}
+
+const queueText = (live) =>
+  `Waiting for a free place: you are number ${live.position} of ${live.queued} in the queue. This page moves on by itself.`;
+const endedText = 'This step has ended; the next one comes in a moment.';
+
+// A live session that ended without completing its step (stopped, or an error): joining again
+// starts it over.
+const stoppedEarly = (live) => live.status === 'ended' && live.end !== undefined && live.end !== 'done';
+
+// What a live step shows: 'join' (before Start/Join), 'queued', 'live' (the frame) or, for a
+// practice round that has ended, 'ended' (a Continue in case the server has not moved on).
+function liveView(step, live) {
+  if (!live || live.step !== step.id || stoppedEarly(live)) return 'join';
+  if (live.status === 'queued') return 'queued';
+  return live.status === 'ended' && step.type === 'practice' ? 'ended' : 'live';
+}
+
+function renderLive(box, step, live) {
+  const view = liveView(step, live);
+  if (view === 'join') {
+    box.appendChild(node('p', {}, liveWhat(step)));
+    if (live && live.step === step.id && stoppedEarly(live))
+      box.appendChild(node('p', { class: 'error' }, `The live session stopped before its end (${live.end}). Press the button to start it again.`));
+    box.appendChild(button(step.type === 'practice' ? 'Start' : 'Join', async () => {
+      await api('POST', '/api/live/join', { step: step.id });
+      return api('GET', '/api/me');
+    }));
+  } else if (view === 'queued') {
+    box.appendChild(node('p', {}, liveWhat(step)));
+    box.appendChild(node('p', { id: 'queue', class: 'queue' }, queueText(live)));
+  } else if (view === 'ended') {
+    box.appendChild(node('p', {}, 'The practice round has ended.'));
+    box.appendChild(button('Continue', () => api('POST', '/api/done', { step: step.id })));
+  } else {
+    const frame = node('iframe', { id: 'live', title: 'the live task', src: '/live/?t=' + encodeURIComponent(token) });
+    frame.addEventListener('load', () => frame.contentWindow.focus());  // the keys go to the task
+    box.appendChild(frame);
+    box.appendChild(node('p', { id: 'live-note', class: 'muted' }, live.status === 'ended'
+      ? endedText
+      : 'Click on the task if your keys do not reach it. The next step comes by itself when this one ends.'));
+  }
+  shownView = step.id + ':' + view;
+  el('study').classList.toggle('wide', view === 'live');
+  if (view !== 'join' && view !== 'ended') poll = setTimeout(pollLive, 1000);
+}
+
+async function pollLive() {
+  poll = null;
+  let state;
+  try { state = await api('GET', '/api/me'); showError(''); } catch (e) {
+    showError('The server did not answer (' + e.message + '); trying again.');
+    poll = setTimeout(pollLive, 2000);
+    return;
+  }
+  const step = state.step, live = state.live;
+  const view = state.declined || !step || live === undefined ? '' : liveView(step, live);
+  if (view && step.id + ':' + view === shownView) {  // the same view: keep the frame
+    if (view === 'queued') el('queue').textContent = queueText(live);
+    else if (live.status === 'ended') el('live-note').textContent = endedText;
+    poll = setTimeout(pollLive, 1000);
+    return;
+  }
+  render(state);
+}
+
 function render(state) {
   const box = el('step');
+  if (poll) { clearTimeout(poll); poll = null; }
+  shownView = '';
+  el('study').classList.remove('wide');
   box.replaceChildren();
   el('title').textContent = 'Study: ' + state.study;
   if (state.declined) {
@@ -103,11 +182,13 @@ function render(state) {
       box.appendChild(button('Continue', () => api('POST', '/api/done', { step: step.id })));
     }
   } else if (step.type === 'practice' || step.type === 'session') {
-    const what = step.type === 'practice' ? `A practice round on ${step.env} (${step.seconds} s).`
-                                          : `A training session on ${step.env} (${step.minutes} min).`;
-    box.appendChild(node('p', {}, what));
-    box.appendChild(node('p', { class: 'muted' }, 'This version of the study server does not run the live page for this step yet (docs/study.md).'));
-    box.appendChild(button('Continue', () => api('POST', '/api/done', { step: step.id })));
+    if (state.live === undefined) {  // a study server without live steps: the step is a note
+      box.appendChild(node('p', {}, liveWhat(step)));
+      box.appendChild(node('p', { class: 'muted' }, 'This version of the study server does not run the live page for this step yet (docs/study.md).'));
+      box.appendChild(button('Continue', () => api('POST', '/api/done', { step: step.id })));
+    } else {
+      renderLive(box, step, state.live);
+    }
   } else if (step.type === 'questionnaire') {
     const form = node('form');
     for (const item of step.items) form.appendChild(itemField(item));

@@ -21,17 +21,27 @@ const status = (over) => ({ env: 'CartPole-v1', mode: 'train', status: 'training
     parts: [{ part: 1, steps: 30720, budget: 30720, seconds_left: 0 }, { part: 2, steps: 40000, budget: 80000, seconds_left: 310.7 }] },
   ...over });
 
+// Answers a request for one of `table`'s page files (URL path → file under web/) and says
+// whether it did; the study page's stub (study-live-stub.mjs) shares it.
+export function stubWebFile(table, root, u, res) {
+  const f = table[u.pathname];
+  if (!f) return false;
+  res.writeHead(200, { 'Content-Type': types[f.split('.').pop()] });
+  res.end(fs.readFileSync(path.join(root, 'web', f)));
+  return true;
+}
+// Starts an event stream's answer.
+export function stubEventStream(res) {
+  res.writeHead(200, { 'Content-Type': 'text/event-stream', 'Cache-Control': 'no-store' });
+}
+
 function stub(root) {
   const watchers = [], controls = [];
   const server = http.createServer((req, res) => {
     const u = new URL(req.url, 'http://x');
-    if (files[u.pathname]) {
-      const f = files[u.pathname];
-      res.writeHead(200, { 'Content-Type': types[f.split('.').pop()] });
-      return res.end(fs.readFileSync(path.join(root, 'web', f)));
-    }
+    if (stubWebFile(files, root, u, res)) return;
     if (u.pathname === '/api/events') {
-      res.writeHead(200, { 'Content-Type': 'text/event-stream', 'Cache-Control': 'no-store' });
+      stubEventStream(res);
       watchers.push(res);
       return;
     }
