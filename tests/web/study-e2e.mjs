@@ -1,0 +1,249 @@
+// End-to-end test of `gairl study` in a real browser (Debian's chromium, playwright-core), on a
+// tiny study written into OUT_DIR: three participants at once, each in their own browser
+// context, through consent → instructions → practice → a short training session with scripted
+// presses → questionnaire → completion code; one declines, one reloads mid-session and goes on.
+// Then the dashboard (admin token) lists all three with their step and condition; every /api/
+// route refuses participant A's token for B's data; the store holds exactly the acknowledged
+// records. The live steps (practice, session) run the live
+// page when the server has them (GET /api/me sends "live"); an older server records them with
+// Continue, and the page's live side is checked against a stub (study-live-stub.mjs).
+//   node tests/web/study-e2e.mjs GAIRL_BINARY OUT_DIR
+import { spawn } from 'node:child_process';
+import { createRequire } from 'node:module';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { checkStudyLive } from './study-live-stub.mjs';
+import { checkIsolation, storeRecords } from './study-checks.mjs';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '../..');
+const require = createRequire(path.join(root, 'web', 'package.json'));
+const { chromium } = require('playwright-core');
+
+const [gairl, outArg] = process.argv.slice(2);
+if (!gairl || !outArg) {
+  console.error('usage: node tests/web/study-e2e.mjs GAIRL_BINARY OUT_DIR');
+  process.exit(2);
+}
+const out = path.resolve(outArg);
+fs.rmSync(out, { recursive: true, force: true });
+fs.mkdirSync(path.join(out, 'screenshots'), { recursive: true });
+
+let failures = 0;
+function check(ok, what) {
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
+  if (!ok) failures++;
+}
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+// The study: practice of 3 s, a 0.1-minute session on a tiny budget, two conditions.
+const CODE = 'E2E-DONE-7';
+const studyDir = path.join(out, 'study');
+fs.mkdirSync(studyDir);
+fs.writeFileSync(path.join(studyDir, 'consent.md'), 'CONSENT TEXT: you may stop at any time.\n');
+fs.writeFileSync(path.join(studyDir, 'instructions.md'), 'INSTRUCTIONS: Up is good, Down is bad.\n');
+// Steps and items as inline tables, one a line (TOML: the same as [[steps]] tables).
+const budget = ['gail.total_steps=600', 'part2.total_steps=600', 'eval.final_episodes=2', 'eval.curve_freq=1000000',
+  'gail.g_steps=1', 'gail.trpo.timesteps_per_batch=200'];
+fs.writeFileSync(path.join(studyDir, 'study.toml'), [
+  'name = "browser"', 'seed = 5', 'participant_param = "PID"', 'max_concurrent = 2', 'steps = [',
+  '  { type = "consent", text_file = "consent.md" },',
+  '  { type = "instructions", text_file = "instructions.md" },',
+  '  { type = "practice", seconds = 3 },',
+  `  { type = "session", id = "train", minutes = 0.1, fps = 30, set = ${JSON.stringify(budget)} },`,
+  '  { type = "questionnaire", id = "survey", items = [',
+  '    { id = "effort", kind = "likert", label = "Effort", points = 5 },',
+  '    { id = "keys", kind = "choice", label = "Keys used most", options = ["Good / Bad", "Goal / Fail"] },',
+  '    { id = "notes", kind = "text", label = "Notes", required = false, max_chars = 200 } ] },',
+  `  { type = "completion", code = "${CODE}" } ]`,
+  'conditions = [ { name = "a" }, { name = "b", set = ["alpha=0.5"] } ]', ''].join('\n'));
+
+// Starts `gairl study` on --out DIR (a free port); resolves with the base address and the
+// admin dashboard's.
+function study(dir, name) {
+  const child = spawn(gairl, ['study', path.relative(root, path.join(studyDir, 'study.toml')), '--port', '0',
+    '--out', path.relative(root, dir)], { cwd: root, stdio: ['ignore', 'pipe', 'pipe'] });
+  const log = fs.createWriteStream(path.join(out, `${name}.log`));
+  child.stdout.pipe(log);
+  child.stderr.pipe(log);
+  return new Promise((resolve, reject) => {
+    let text = '';
+    const timer = setTimeout(() => reject(new Error(`${name}: no address printed in 30 s`)), 30000);
+    child.stdout.on('data', (d) => {
+      text += d;
+      const link = text.match(/participants' link: (http:\/\/[^/\s]+\/)/), dash = text.match(/dashboard \(admin\): (\S+)/);
+      if (link && dash) { clearTimeout(timer); resolve({ child, base: link[1], dashboard: dash[1] }); }
+    });
+    child.on('exit', (code) => { clearTimeout(timer); reject(new Error(`${name}: gairl study exited (${code}); see ${name}.log`)); });
+  });
+}
+function stop(child, signal = 'SIGINT') {
+  return new Promise((resolve) => {
+    if (child.exitCode !== null) return resolve(child.exitCode);
+    const t = setTimeout(() => child.kill('SIGKILL'), 15000);
+    child.once('exit', (code, sig) => { clearTimeout(t); resolve(code ?? sig); });
+    child.kill(signal);
+  });
+}
+const getJson = async (url) => (await fetch(url)).json();
+
+// One participant's browser: the page, what the server acknowledged (POSTs answered 200).
+async function participant(browser, base, id) {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
+  const page = await context.newPage();
+  const who = { id, context, page, acked: [], errors: [], presses: 0 };
+  page.on('pageerror', (e) => who.errors.push(String(e)));
+  page.on('response', async (r) => {
+    const u = new URL(r.url());
+    if (r.request().method() === 'POST' && r.ok() && u.pathname.startsWith('/api/'))
+      who.acked.push({ path: u.pathname, body: JSON.parse(r.request().postData() || '{}') });
+  });
+  await page.goto(`${base}?PID=${id}`);
+  await page.waitForFunction(() => /[?&]t=/.test(location.search), null, { timeout: 10000 });
+  who.token = new URL(page.url()).searchParams.get('t');
+  return who;
+}
+const stepButton = (who, label) => who.page.click(`#step button:text-is("${label}")`, { timeout: 10000 });
+async function atStep(who, pattern, ms = 10000) {
+  try {
+    await who.page.waitForFunction((p) => new RegExp(p).test(document.getElementById('progress').textContent +
+      ' ' + document.getElementById('step').textContent), pattern, { timeout: ms, polling: 100 });
+    return true;
+  } catch { check(false, `${who.id}: reaches ${pattern} (within ${ms} ms)`); return false; }
+}
+const liveFrame = (who) => who.page.frames().find((f) => new URL(f.url()).pathname === '/live/');
+
+// A live step (practice or session) in the live view: Start/Join, then presses once frames show;
+// returns when the page has moved on. Without live steps on the server: Continue.
+async function liveStep(who, kind, opts = {}) {
+  const label = await who.page.textContent('#step button');
+  if (label === 'Continue') {  // a server without live steps
+    if (opts.reload) {
+      await who.page.reload();
+      await who.page.waitForSelector('#step button');
+      check(/training session/.test(await who.page.textContent('#step')), `${who.id}: a reload mid-session shows the same step`);
+    }
+    await stepButton(who, 'Continue');
+    return 'continue';
+  }
+  await stepButton(who, kind === 'practice' ? 'Start' : 'Join');
+  await who.page.waitForSelector('iframe#live', { timeout: 60000 });
+  let frame = liveFrame(who);
+  await frame.waitForFunction(() => window.gairlPage && window.gairlPage.state, null, { timeout: 20000 });
+  const prepare = async () => {
+    if (await frame.isVisible('#btn-intro-ok')) await frame.click('#btn-intro-ok');
+    if (await frame.isVisible('#btn-start')) await frame.click('#btn-start');  // --wait-start
+    await frame.waitForFunction(() => window.gairlPage.framesDrawn >= 3, null, { timeout: 20000 });
+  };
+  const press = async (n) => {
+    for (let i = 0; i < n; i++) {
+      await frame.press('body', i % 2 ? 'ArrowDown' : 'ArrowUp');  // the keys, as a person
+      await frame.waitForFunction((k) => window.gairlPage.presses.length >= k, i + 1, { timeout: 5000 });
+    }
+    who.presses += n;
+  };
+  await prepare();
+  await press(2);
+  if (opts.reload) {
+    await who.page.reload();
+    await who.page.waitForSelector('iframe#live', { timeout: 10000 });
+    frame = liveFrame(who);
+    await frame.waitForFunction(() => window.gairlPage && window.gairlPage.state, null, { timeout: 10000 });
+    const counted = await frame.textContent('#c-presses');
+    check(counted === '2', `${who.id}: after a reload mid-session the live view is back, its 2 presses counted (${counted})`);
+    await prepare().catch(() => {});
+    await press(1);
+  }
+  return 'live';
+}
+
+// Through the whole study; `reload` reloads mid-session.
+async function walk(who, reload) {
+  await atStep(who, 'CONSENT TEXT');
+  await stepButton(who, 'I agree');
+  await atStep(who, 'INSTRUCTIONS');
+  await stepButton(who, 'Continue');
+  await atStep(who, 'practice round');
+  who.mode = await liveStep(who, 'practice');
+  await atStep(who, 'training session', 30000);
+  await liveStep(who, 'session', { reload });
+  if (!await atStep(who, 'Effort', 60000)) return;
+  await who.page.check('input[name="effort"][value="4"]');
+  await who.page.check('input[name="keys"][value="Good / Bad"]');
+  await who.page.fill('textarea[name="notes"]', `notes of ${who.id}`);
+  await stepButton(who, 'Submit');
+  await atStep(who, CODE);
+}
+
+// What the store holds of `who` as "consent:…", "step:…", "answers:…" lines, and what the server
+// acknowledged to their page in the same words (live steps the server ends itself have no POST).
+const recorded = (r) => r.record === 'consent' ? `consent:${r.agree}` : r.record === 'answers'
+  ? `answers:${r.step}:${JSON.stringify(r.answers)}` : `step:${r.step}`;
+const acknowledged = (who) => who.acked.filter((x) => ['/api/consent', '/api/done', '/api/answers'].includes(x.path))
+  .map((x) => x.path === '/api/consent' ? `consent:${x.body.agree}` : x.path === '/api/answers'
+    ? `answers:${x.body.step}:${JSON.stringify(x.body.answers)}` : `step:${x.body.step}`);
+function storeOf(dir, who) {
+  const acked = acknowledged(who);
+  return storeRecords(dir).filter((r) => r.participant === who.id && r.record !== 'arrival').map(recorded)
+    .filter((d) => acked.includes(d) || !(who.mode === 'live' && ['step:practice', 'step:train'].includes(d)));
+}
+
+const t0 = Date.now();
+const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true,
+  args: ['--no-sandbox'] });
+let server = null;
+try {
+  // ---------- the page's live side against the contract (a stub server) ----------
+  await checkStudyLive(browser, check, root, null);
+
+  // ---------- three participants at once on the real server ----------
+  const storeDir = path.join(out, 'out');
+  server = await study(storeDir, 'study');
+  const [a, b, c] = await Promise.all(['PA', 'PB', 'PC'].map((id) => participant(browser, server.base, id)));
+  await Promise.all([
+    walk(a, false),
+    walk(b, true),
+    (async () => { await atStep(c, 'CONSENT TEXT'); await stepButton(c, 'I do not agree'); await atStep(c, 'did not agree'); })(),
+  ]);
+  console.log(`     (live steps: ${a.mode === 'live' ? 'the live page' : 'this server has none; recorded with Continue'})`);
+  for (const who of [a, b]) {
+    check((await who.page.textContent('.code')) === CODE, `${who.id}: the completion code is shown`);
+    check(who.errors.length === 0, `${who.id}: no error in the page (${who.errors.join(' | ')})`);
+  }
+  await a.page.screenshot({ path: path.join(out, 'screenshots', 'study-completion.png') });
+  const c1 = await getJson(`${server.base}api/me?t=${c.token}`);
+  check(c1.declined === true && !c1.step, 'PC: declined, no step shown');
+
+  // The dashboard: all three, their step and condition, the conditions balanced.
+  const dash = await getJson(server.dashboard);
+  const row = Object.fromEntries(dash.participants.map((p) => [p.participant, p]));
+  check(dash.participants.length === 3 && row.PA && row.PB && row.PC, `the dashboard lists the three participants (${dash.participants.map((p) => p.participant)})`);
+  check(row.PA.step === 'completion' && row.PA.completed && row.PB.step === 'completion' && row.PB.completed,
+    `the dashboard: PA and PB completed (${row.PA.step}, ${row.PB.step})`);
+  check(row.PC.consent === 'declined' && row.PC.condition === '' && !row.PC.completed, 'the dashboard: PC declined, unassigned');
+  check(new Set([row.PA.condition, row.PB.condition]).size === 2 && ['a', 'b'].includes(row.PA.condition),
+    `the dashboard: PA and PB in the two conditions (${row.PA.condition}, ${row.PB.condition})`);
+
+  // Isolation: A's token on every route never reaches B.
+  await checkIsolation(check, server.base, a.token, b.token, 'PB', storeDir, a.mode === 'live');
+
+  // The store: exactly the acknowledged consents, steps and answers, nothing of PC but the decline.
+  const records = storeRecords(storeDir);
+  for (const who of [a, b, c])
+    check(JSON.stringify(storeOf(storeDir, who)) === JSON.stringify(acknowledged(who)),
+      `${who.id}: the store holds exactly the acknowledged records (${storeOf(storeDir, who).join(', ')})`);
+  check(records.filter((r) => r.participant === 'PC').length === 2, 'PC: the store holds only the arrival and the decline');
+  check((await stop(server.child)) === 0, 'gairl study stops cleanly on SIGINT');
+  server = null;
+
+  for (const who of [a, b, c]) await who.context.close();
+
+} catch (e) {
+  check(false, String(e && e.stack || e));
+} finally {
+  if (server) await stop(server.child);
+  await browser.close();
+}
+console.log(`${failures === 0 ? 'PASS' : 'FAILED'}: study browser test, ${failures} failure(s), ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+process.exit(failures === 0 ? 0 : 1);
