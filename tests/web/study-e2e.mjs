@@ -4,7 +4,8 @@
 // presses → questionnaire → completion code; one declines, one reloads mid-session and goes on.
 // Then the dashboard (admin token) lists all three with their step and condition; every /api/
 // route refuses participant A's token for B's data; the store holds exactly the acknowledged
-// records. The live steps (practice, session) run the live
+// records; and a SIGKILL mid-study with a restart on the same --out loses nothing acknowledged,
+// every participant continuing where they were. The live steps (practice, session) run the live
 // page when the server has them (GET /api/me sends "live"); an older server records them with
 // Continue, and the page's live side is checked against a stub (study-live-stub.mjs).
 //   node tests/web/study-e2e.mjs GAIRL_BINARY OUT_DIR
@@ -189,6 +190,61 @@ function storeOf(dir, who) {
     .filter((d) => acked.includes(d) || !(who.mode === 'live' && ['step:practice', 'step:train'].includes(d)));
 }
 
+// Two participants, KA in the practice step and KB just acknowledged their answers, when the
+// server is SIGKILLed; restarted on the same --out (another port), each reopens their address
+// (same t=) and is where they were, with every acknowledged record in the store; KA goes on.
+async function killRestart() {
+  const dir = path.join(out, 'out-restart');
+  let s = await study(dir, 'study-kill');
+  const [ka, kb] = await Promise.all(['KA', 'KB'].map((id) => participant(browser, s.base, id)));
+  const upTo = async (who, untilPractice) => {
+    await atStep(who, 'CONSENT TEXT'); await stepButton(who, 'I agree');
+    await atStep(who, 'INSTRUCTIONS'); await stepButton(who, 'Continue');
+    await atStep(who, 'practice round');
+    if (untilPractice) return;
+    who.mode = await liveStep(who, 'practice');
+    await atStep(who, 'training session', 30000);
+    await liveStep(who, 'session');
+    await atStep(who, 'Effort', 60000);
+    await who.page.check('input[name="effort"][value="2"]');
+    await who.page.check('input[name="keys"][value="Goal / Fail"]');
+    await stepButton(who, 'Submit');
+    await who.page.waitForFunction(() => document.querySelector('.code'), null, { timeout: 10000 });
+  };
+  await Promise.all([upTo(ka, true), upTo(kb, false)]);
+  ka.mode = kb.mode;
+  if (ka.mode === 'live') {  // KA mid-practice: the live view with a press
+    await stepButton(ka, 'Start');
+    await ka.page.waitForSelector('iframe#live', { timeout: 20000 });
+  }
+  check((await stop(s.child, 'SIGKILL')) === 'SIGKILL', 'gairl study is killed (SIGKILL) mid-study');
+  const before = { KA: storeOf(dir, ka), KB: storeOf(dir, kb) };
+  for (const who of [ka, kb])
+    check(JSON.stringify(before[who.id]) === JSON.stringify(acknowledged(who)),
+      `kill: ${who.id}'s acknowledged records are all in the store (${before[who.id].join(', ')})`);
+  s = await study(dir, 'study-restart');
+  try {
+    for (const who of [ka, kb]) await who.page.goto(`${s.base}?t=${who.token}`);
+    await atStep(kb, CODE);
+    check((await kb.page.textContent('.code')) === CODE, 'restart: KB continues at the completion code');
+    await atStep(ka, 'practice round');
+    const me = await getJson(`${s.base}api/me?t=${ka.token}`);
+    check(me.step && me.step.id === 'practice' && me.position === 2, `restart: KA continues at the practice step (${me.step && me.step.id})`);
+    if (ka.mode === 'live' && await ka.page.$('iframe#live')) await ka.page.waitForSelector('#step button', { timeout: 30000 });
+    else await liveStep(ka, 'practice');
+    await atStep(ka, 'training session', 30000);
+    const dash = await getJson(s.dashboard);
+    const steps = Object.fromEntries(dash.participants.map((p) => [p.participant, p.step]));
+    check(steps.KA === 'train' && steps.KB === 'completion', `restart: the dashboard has KA at the session, KB done (${JSON.stringify(steps)})`);
+    for (const who of [ka, kb])
+      check(JSON.stringify(storeOf(dir, who)) === JSON.stringify(acknowledged(who)),
+        `restart: ${who.id}'s store holds exactly the acknowledged records (${storeOf(dir, who).join(', ')})`);
+  } finally {
+    check((await stop(s.child)) === 0, 'the restarted gairl study stops cleanly');
+    for (const who of [ka, kb]) await who.context.close();
+  }
+}
+
 const t0 = Date.now();
 const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true,
   args: ['--no-sandbox'] });
@@ -239,6 +295,8 @@ try {
 
   for (const who of [a, b, c]) await who.context.close();
 
+  // ---------- SIGKILL mid-study, restart on the same --out ----------
+  await killRestart();
 } catch (e) {
   check(false, String(e && e.stack || e));
 } finally {
