@@ -146,6 +146,7 @@ async function liveStep(who, kind, opts = {}) {
   };
   await prepare();
   await press(2);
+  if (opts.shot) await who.page.screenshot({ path: path.join(out, 'screenshots', opts.shot) });
   if (opts.reload) {
     await who.page.reload();
     await who.page.waitForSelector('iframe#live', { timeout: 10000 });
@@ -168,7 +169,7 @@ async function walk(who, reload) {
   await atStep(who, 'practice round');
   who.mode = await liveStep(who, 'practice');
   await atStep(who, 'training session', 30000);
-  await liveStep(who, 'session', { reload });
+  await liveStep(who, 'session', { reload, shot: reload ? undefined : 'study-session.png' });
   if (!await atStep(who, 'Effort', 60000)) return;
   await who.page.check('input[name="effort"][value="4"]');
   await who.page.check('input[name="keys"][value="Good / Bad"]');
