@@ -9,6 +9,30 @@ export function storeRecords(dir) {
   return lines.slice(1).map((l) => JSON.parse(l));
 }
 
+// The presses a feedback log holds (gairl serve's web log format: a header line, then a record
+// a press — control records left out); 0 when the file is missing.
+export function loggedPresses(file) {
+  if (!fs.existsSync(file)) return 0;
+  const records = fs.readFileSync(file, 'utf8').split('\n').filter((l) => l).slice(1).map((l) => JSON.parse(l));
+  return new Set(records.filter((r) => !r.control && r.press !== undefined).map((r) => r.press)).size;
+}
+// A participant's live step folder (contract of #21: OUT/sessions/a<ARRIVAL>/<STEP>), the
+// arrival counted from the store.
+export function stepFolder(dir, id, step) {
+  const arrival = storeRecords(dir).filter((r) => r.record === 'arrival').findIndex((r) => r.participant === id);
+  return path.join(dir, 'sessions', `a${arrival}`, step);
+}
+// The presses logged in a live step's folder: presses.jsonl (practice) or each run's
+// feedback-web.jsonl (session).
+export function stepPresses(dir, id, step) {
+  const f = stepFolder(dir, id, step);
+  if (!fs.existsSync(f)) return 0;
+  let n = loggedPresses(path.join(f, 'presses.jsonl'));
+  for (const run of fs.readdirSync(f).filter((d) => d.startsWith('run-')))
+    n += loggedPresses(path.join(f, run, 'feedback-web.jsonl'));
+  return n;
+}
+
 // Every route the study serves under /api/ (docs/study.md "HTTP"), with a body that would act if
 // the token's participant were at the right step.
 const routes = [
@@ -52,8 +76,8 @@ export async function checkIsolation(check, base, tokenA, tokenB, idB, storeDir,
   const leaks = [], refused = [];
   for (const [method, route, body] of routes) {
     const r = await call(base, method, route, tokenA, body);
-    const arrivalB = storeRecords(storeDir).filter((x) => x.record === 'arrival').findIndex((x) => x.participant === idB);
-    if (r.text.includes(`"${idB}"`) || r.text.includes(tokenB) || r.text.includes(`a${arrivalB}/`)) leaks.push(`${method} ${route}`);
+    const folderB = path.relative(storeDir, stepFolder(storeDir, idB, '')) + '/';
+    if (r.text.includes(`"${idB}"`) || r.text.includes(tokenB) || r.text.includes(folderB)) leaks.push(`${method} ${route}`);
     if (route.startsWith('/api/admin/') && r.status !== 401) refused.push(`${method} ${route} → ${r.status}`);
     for (const t of ['', 'x'.repeat(32)]) {
       if (route.startsWith('/api/admin/') || (!live && route.startsWith('/api/live/'))) continue;

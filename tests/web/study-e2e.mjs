@@ -15,7 +15,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { checkStudyLive } from './study-live-stub.mjs';
-import { checkIsolation, storeRecords } from './study-checks.mjs';
+import { checkIsolation, stepPresses, storeRecords } from './study-checks.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
@@ -93,7 +93,7 @@ const getJson = async (url) => (await fetch(url)).json();
 async function participant(browser, base, id) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
   const page = await context.newPage();
-  const who = { id, context, page, acked: [], errors: [], presses: 0 };
+  const who = { id, context, page, acked: [], errors: [], pressed: {} };  // pressed: acknowledged presses a step
   page.on('pageerror', (e) => who.errors.push(String(e)));
   page.on('response', async (r) => {
     const u = new URL(r.url());
@@ -141,8 +141,8 @@ async function liveStep(who, kind, opts = {}) {
     for (let i = 0; i < n; i++) {
       await frame.press('body', i % 2 ? 'ArrowDown' : 'ArrowUp');  // the keys, as a person
       await frame.waitForFunction((k) => window.gairlPage.presses.length >= k, i + 1, { timeout: 5000 });
+      who.pressed[kind] = (who.pressed[kind] || 0) + 1;  // acknowledged
     }
-    who.presses += n;
   };
   await prepare();
   await press(2);
@@ -214,11 +214,18 @@ async function killRestart() {
   };
   await Promise.all([upTo(ka, true), upTo(kb, false)]);
   ka.mode = kb.mode;
-  if (ka.mode === 'live') {  // KA mid-practice: the live view with a press
+  if (ka.mode === 'live') {  // KA mid-practice: the live view with an acknowledged press
     await stepButton(ka, 'Start');
     await ka.page.waitForSelector('iframe#live', { timeout: 20000 });
+    const f = liveFrame(ka);
+    await f.waitForFunction(() => window.gairlPage && window.gairlPage.framesDrawn >= 1, null, { timeout: 10000 });
+    if (await f.isVisible('#btn-intro-ok')) await f.click('#btn-intro-ok');
+    await f.press('body', 'ArrowUp');
+    await f.waitForFunction(() => window.gairlPage.presses.length >= 1, null, { timeout: 5000 });
   }
   check((await stop(s.child, 'SIGKILL')) === 'SIGKILL', 'gairl study is killed (SIGKILL) mid-study');
+  if (ka.mode === 'live')
+    check(stepPresses(dir, 'KA', 'practice') === 1, `kill: KA's acknowledged practice press is logged (${stepPresses(dir, 'KA', 'practice')})`);
   const before = { KA: storeOf(dir, ka), KB: storeOf(dir, kb) };
   for (const who of [ka, kb])
     check(JSON.stringify(before[who.id]) === JSON.stringify(acknowledged(who)),
@@ -291,6 +298,12 @@ try {
     check(JSON.stringify(storeOf(storeDir, who)) === JSON.stringify(acknowledged(who)),
       `${who.id}: the store holds exactly the acknowledged records (${storeOf(storeDir, who).join(', ')})`);
   check(records.filter((r) => r.participant === 'PC').length === 2, 'PC: the store holds only the arrival and the decline');
+  if (a.mode === 'live') {
+    for (const who of [a, b])
+      for (const [step, kind] of [['practice', 'practice'], ['train', 'session']])
+        check(stepPresses(storeDir, who.id, step) === who.pressed[kind],
+          `${who.id}: the ${step} folder logs exactly the ${who.pressed[kind]} acknowledged presses (${stepPresses(storeDir, who.id, step)})`);
+  }
   check((await stop(server.child)) === 0, 'gairl study stops cleanly on SIGINT');
   server = null;
 
