@@ -240,6 +240,7 @@
     $('m-agree').textContent = !a || !a.presses ? '—' : `${F.percent(a.share)} of ${a.presses}`;
   }
   function applyCounts(c) {
+    if (!c) return;  // an answer without counts (a practice round's) changes none
     for (const k of ['presses', 'goal', 'good', 'bad', 'fail']) $('c-' + k).textContent = F.num(c[k]);
     $('c-events').textContent = F.num(c.credited_steps ?? c.events);
   }
@@ -448,6 +449,20 @@
   $('fps').addEventListener('input', () => { $('fps-value').textContent = $('fps').value; });
   $('fps').addEventListener('change', () => { control({ action: 'speed', fps: Number($('fps').value) }); $('fps').blur(); });
 
+  // Under /live/ the study page is the way on: back to it once /api/me says this participant's
+  // live step is no longer running (done, stopped, or another step); each 1.5 s.
+  async function studyStep() {
+    try {
+      const r = await fetch('/api/me', { headers: headers() });
+      const me = await r.json();
+      const l = me.live;
+      if (r.ok && !(me.step && l && l.step === me.step.id && l.status === 'running'))
+        return location.replace('/?t=' + encodeURIComponent(token));
+    } catch { /* the server is away: the banner says so; try again */ }
+    setTimeout(studyStep, 1500);
+  }
+
   drawCurve();
   connect();
+  if (live && token) studyStep();
 })();

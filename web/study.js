@@ -83,11 +83,12 @@ function answersOf(step) {
   return out;
 }
 
-// ---- live steps (practice, session): Start/Join, the queue, the live page in a frame ----
-// The live view is the page of `gairl serve` served by the study at /live/ with this
-// participant's token; /api/me is polled until the step is done (the server moves them on).
-let poll = null;     // the timer polling /api/me during a live step
-let shownView = '';  // "STEP:VIEW" on screen (liveView); a poll that changes nothing keeps the frame
+// ---- live steps (practice, session): Start/Join, the queue, then the live page ----
+// The live view is the page of `gairl serve` served by the study at /live/?t=TOKEN (the server
+// forbids framing its pages, so it replaces this page rather than sit in a frame); it comes
+// back here when /api/me says the step is over. While queued, /api/me is polled here.
+let poll = null;     // the timer polling /api/me while queued
+let shownView = '';  // "STEP:VIEW" on screen (liveView); a poll that changes nothing keeps it
 
 function liveWhat(step) {
   return step.type === 'practice'
@@ -97,13 +98,12 @@ function liveWhat(step) {
 
 const queueText = (live) =>
   `Waiting for a free place: you are number ${live.position} of ${live.queued} in the queue. This page moves on by itself.`;
-const endedText = 'This step has ended; the next one comes in a moment.';
 
 // A live session that ended without completing its step (stopped, or an error): joining again
 // starts it over.
 const stoppedEarly = (live) => live.status === 'ended' && live.end !== undefined && live.end !== 'done';
 
-// What a live step shows: 'join' (before Start/Join), 'queued', 'live' (the frame) or, for a
+// What a live step shows: 'join' (before Start/Join), 'queued', 'live' (the live page) or, for a
 // practice round that has ended, 'ended' (a Continue in case the server has not moved on).
 function liveView(step, live) {
   if (!live || live.step !== step.id || stoppedEarly(live)) return 'join';
@@ -127,17 +127,15 @@ function renderLive(box, step, live) {
   } else if (view === 'ended') {
     box.appendChild(node('p', {}, 'The practice round has ended.'));
     box.appendChild(button('Continue', () => api('POST', '/api/done', { step: step.id })));
+  } else if (live.status === 'ended') {  // a session's end is being recorded
+    box.appendChild(node('p', { id: 'live-note', class: 'muted' }, 'This step has ended; the next one comes in a moment.'));
   } else {
-    const frame = node('iframe', { id: 'live', title: 'the live task', src: '/live/?t=' + encodeURIComponent(token) });
-    frame.addEventListener('load', () => frame.contentWindow.focus());  // the keys go to the task
-    box.appendChild(frame);
-    box.appendChild(node('p', { id: 'live-note', class: 'muted' }, live.status === 'ended'
-      ? endedText
-      : 'Click on the task if your keys do not reach it. The next step comes by itself when this one ends.'));
+    box.appendChild(node('p', { class: 'muted' }, 'Opening the live task…'));
+    location.replace('/live/?t=' + encodeURIComponent(token));
+    return;
   }
-  shownView = step.id + ':' + view;
-  el('study').classList.toggle('wide', view === 'live');
-  if (view !== 'join' && view !== 'ended') poll = setTimeout(pollLive, 1000);
+  shownView = step.id + ':' + view + ':' + live?.status;
+  if (view === 'queued' || view === 'live') poll = setTimeout(pollLive, 1000);
 }
 
 async function pollLive() {
@@ -150,9 +148,8 @@ async function pollLive() {
   }
   const step = state.step, live = state.live;
   const view = state.declined || !step || live === undefined ? '' : liveView(step, live);
-  if (view && step.id + ':' + view === shownView) {  // the same view: keep the frame
+  if (view && step.id + ':' + view + ':' + live?.status === shownView) {  // the same view: keep it
     if (view === 'queued') el('queue').textContent = queueText(live);
-    else if (live.status === 'ended') el('live-note').textContent = endedText;
     poll = setTimeout(pollLive, 1000);
     return;
   }
@@ -163,7 +160,6 @@ function render(state) {
   const box = el('step');
   if (poll) { clearTimeout(poll); poll = null; }
   shownView = '';
-  el('study').classList.remove('wide');
   box.replaceChildren();
   el('title').textContent = 'Study: ' + state.study;
   if (state.declined) {

@@ -38,7 +38,7 @@ function check(ok, what) {
 }
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
-// The study: practice of 3 s, a 0.1-minute session on a tiny budget, two conditions.
+// The study: practice of 6 s, a 0.2-minute session on a tiny budget, two conditions.
 const CODE = 'E2E-DONE-7';
 const studyDir = path.join(out, 'study');
 fs.mkdirSync(studyDir);
@@ -51,8 +51,8 @@ fs.writeFileSync(path.join(studyDir, 'study.toml'), [
   'name = "browser"', 'seed = 5', 'participant_param = "PID"', 'max_concurrent = 2', 'steps = [',
   '  { type = "consent", text_file = "consent.md" },',
   '  { type = "instructions", text_file = "instructions.md" },',
-  '  { type = "practice", seconds = 3 },',
-  `  { type = "session", id = "train", minutes = 0.1, fps = 30, set = ${JSON.stringify(budget)} },`,
+  '  { type = "practice", seconds = 6 },',
+  `  { type = "session", id = "train", minutes = 0.2, fps = 30, set = ${JSON.stringify(budget)} },`,
   '  { type = "questionnaire", id = "survey", items = [',
   '    { id = "effort", kind = "likert", label = "Effort", points = 5 },',
   '    { id = "keys", kind = "choice", label = "Keys used most", options = ["Good / Bad", "Goal / Fail"] },',
@@ -93,7 +93,8 @@ const getJson = async (url) => (await fetch(url)).json();
 async function participant(browser, base, id) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
   const page = await context.newPage();
-  const who = { id, context, page, acked: [], errors: [], pressed: {} };  // pressed: acknowledged presses a step
+  // marks: where each live step's answers begin in `acked`
+  const who = { id, context, page, acked: [], errors: [], marks: {} };
   page.on('pageerror', (e) => who.errors.push(String(e)));
   page.on('response', async (r) => {
     const u = new URL(r.url());
@@ -108,12 +109,24 @@ async function participant(browser, base, id) {
 const stepButton = (who, label) => who.page.click(`#step button:text-is("${label}")`, { timeout: 10000 });
 async function atStep(who, pattern, ms = 10000) {
   try {
-    await who.page.waitForFunction((p) => new RegExp(p).test(document.getElementById('progress').textContent +
-      ' ' + document.getElementById('step').textContent), pattern, { timeout: ms, polling: 100 });
+    await who.page.waitForFunction((p) => location.pathname === '/' && document.getElementById('step') &&
+      new RegExp(p).test(document.getElementById('progress').textContent + ' ' + document.getElementById('step').textContent),
+    pattern, { timeout: ms, polling: 100 });
     return true;
   } catch { check(false, `${who.id}: reaches ${pattern} (within ${ms} ms)`); return false; }
 }
-const liveFrame = (who) => who.page.frames().find((f) => new URL(f.url()).pathname === '/live/');
+// The live page (it replaces the study page during a live step), once it has the session's state.
+async function livePage(who) {
+  await who.page.waitForURL((u) => u.pathname === '/live/', { timeout: 60000 });
+  await who.page.waitForFunction(() => window.gairlPage && window.gairlPage.state, null, { timeout: 20000 });
+  return who.page;
+}
+
+// The presses the server acknowledged to `who` in their live step `kind` (its latest round).
+function acknowledgedPresses(who, kind) {
+  const end = kind === 'practice' && who.marks.session > who.marks.practice ? who.marks.session : undefined;
+  return who.acked.slice(who.marks[kind], end).filter((x) => x.path === '/api/live/feedback').length;
+}
 
 // A live step (practice or session) in the live view: Start/Join, then presses once frames show;
 // returns when the page has moved on. Without live steps on the server: Continue.
@@ -128,36 +141,41 @@ async function liveStep(who, kind, opts = {}) {
     await stepButton(who, 'Continue');
     return 'continue';
   }
+  who.marks[kind] = who.acked.length;
   await stepButton(who, kind === 'practice' ? 'Start' : 'Join');
-  await who.page.waitForSelector('iframe#live', { timeout: 60000 });
-  let frame = liveFrame(who);
-  await frame.waitForFunction(() => window.gairlPage && window.gairlPage.state, null, { timeout: 20000 });
+  try {
+    await liveSteps(who, kind, opts);
+  } catch (e) {  // a practice round is short: on a slow machine it may end before its presses
+    if (kind !== 'practice' || new URL(who.page.url()).pathname === '/live/') throw e;
+    console.log(`     (${who.id}: the practice round ended after ${acknowledgedPresses(who, 'practice')} presses)`);
+  }
+  return 'live';
+}
+async function liveSteps(who, kind, opts) {
+  const lp = await livePage(who);
   const prepare = async () => {
-    if (await frame.isVisible('#btn-intro-ok')) await frame.click('#btn-intro-ok');
-    if (await frame.isVisible('#btn-start')) await frame.click('#btn-start');  // --wait-start
-    await frame.waitForFunction(() => window.gairlPage.framesDrawn >= 3, null, { timeout: 20000 });
+    if (await lp.isVisible('#btn-intro-ok')) await lp.click('#btn-intro-ok');
+    if (await lp.isVisible('#btn-start')) await lp.click('#btn-start');  // --wait-start
+    await lp.waitForFunction(() => window.gairlPage.framesDrawn >= 3, null, { timeout: 20000 });
   };
+  // n presses, each acknowledged before the next.
   const press = async (n) => {
     for (let i = 0; i < n; i++) {
-      await frame.press('body', i % 2 ? 'ArrowDown' : 'ArrowUp');  // the keys, as a person
-      await frame.waitForFunction((k) => window.gairlPage.presses.length >= k, i + 1, { timeout: 5000 });
-      who.pressed[kind] = (who.pressed[kind] || 0) + 1;  // acknowledged
+      await lp.press('body', i % 2 ? 'ArrowDown' : 'ArrowUp');  // the keys, as a person
+      await lp.waitForFunction((k) => window.gairlPage.presses.length >= k, i + 1, { timeout: 5000 });
     }
   };
   await prepare();
-  await press(2);
+  await press(opts.presses ?? 2);
   if (opts.shot) await who.page.screenshot({ path: path.join(out, 'screenshots', opts.shot) });
   if (opts.reload) {
     await who.page.reload();
-    await who.page.waitForSelector('iframe#live', { timeout: 10000 });
-    frame = liveFrame(who);
-    await frame.waitForFunction(() => window.gairlPage && window.gairlPage.state, null, { timeout: 10000 });
-    const counted = await frame.textContent('#c-presses');
+    await livePage(who);
+    const counted = await lp.textContent('#c-presses');
     check(counted === '2', `${who.id}: after a reload mid-session the live view is back, its 2 presses counted (${counted})`);
     await prepare().catch(() => {});
     await press(1);
   }
-  return 'live';
 }
 
 // Through the whole study; `reload` reloads mid-session.
@@ -191,20 +209,21 @@ function storeOf(dir, who) {
     .filter((d) => acked.includes(d) || !(who.mode === 'live' && ['step:practice', 'step:train'].includes(d)));
 }
 
-// Two participants, KA in the practice step and KB just acknowledged their answers, when the
-// server is SIGKILLed; restarted on the same --out (another port), each reopens their address
-// (same t=) and is where they were, with every acknowledged record in the store; KA goes on.
+// Two participants, KA in the training session (in its live view with a press acknowledged, on
+// a server with live steps) and KB just acknowledged their answers, when the server is
+// SIGKILLed; restarted on the same --out (another port), each reopens their address (same t=)
+// and is where they were, with every acknowledged record and press on disk; KA joins again.
 async function killRestart() {
   const dir = path.join(out, 'out-restart');
   let s = await study(dir, 'study-kill');
   const [ka, kb] = await Promise.all(['KA', 'KB'].map((id) => participant(browser, s.base, id)));
-  const upTo = async (who, untilPractice) => {
+  const upTo = async (who, untilSession) => {
     await atStep(who, 'CONSENT TEXT'); await stepButton(who, 'I agree');
     await atStep(who, 'INSTRUCTIONS'); await stepButton(who, 'Continue');
     await atStep(who, 'practice round');
-    if (untilPractice) return;
-    who.mode = await liveStep(who, 'practice');
+    who.mode = await liveStep(who, 'practice', { presses: 0 });
     await atStep(who, 'training session', 30000);
+    if (untilSession) return;
     await liveStep(who, 'session');
     await atStep(who, 'Effort', 60000);
     await who.page.check('input[name="effort"][value="2"]');
@@ -213,19 +232,13 @@ async function killRestart() {
     await who.page.waitForFunction(() => document.querySelector('.code'), null, { timeout: 10000 });
   };
   await Promise.all([upTo(ka, true), upTo(kb, false)]);
-  ka.mode = kb.mode;
-  if (ka.mode === 'live') {  // KA mid-practice: the live view with an acknowledged press
-    await stepButton(ka, 'Start');
-    await ka.page.waitForSelector('iframe#live', { timeout: 20000 });
-    const f = liveFrame(ka);
-    await f.waitForFunction(() => window.gairlPage && window.gairlPage.framesDrawn >= 1, null, { timeout: 10000 });
-    if (await f.isVisible('#btn-intro-ok')) await f.click('#btn-intro-ok');
-    await f.press('body', 'ArrowUp');
-    await f.waitForFunction(() => window.gairlPage.presses.length >= 1, null, { timeout: 5000 });
-  }
+  if (ka.mode === 'live') await liveStep(ka, 'session', { presses: 1 });  // KA mid-session, a press acknowledged
   check((await stop(s.child, 'SIGKILL')) === 'SIGKILL', 'gairl study is killed (SIGKILL) mid-study');
   if (ka.mode === 'live')
-    check(stepPresses(dir, 'KA', 'practice') === 1, `kill: KA's acknowledged practice press is logged (${stepPresses(dir, 'KA', 'practice')})`);
+    check(stepPresses(dir, 'KA', 'train') === acknowledgedPresses(ka, 'session') && acknowledgedPresses(ka, 'session') === 1,
+      `kill: KA's acknowledged press of the session cut short is logged (${stepPresses(dir, 'KA', 'train')})`);
+  // Where each was: one step on per consent given, step done and questionnaire answered.
+  const position = (who) => storeRecords(dir).filter((r) => r.participant === who.id && r.record !== 'arrival').length;
   const before = { KA: storeOf(dir, ka), KB: storeOf(dir, kb) };
   for (const who of [ka, kb])
     check(JSON.stringify(before[who.id]) === JSON.stringify(acknowledged(who)),
@@ -235,12 +248,17 @@ async function killRestart() {
     for (const who of [ka, kb]) await who.page.goto(`${s.base}?t=${who.token}`);
     await atStep(kb, CODE);
     check((await kb.page.textContent('.code')) === CODE, 'restart: KB continues at the completion code');
-    await atStep(ka, 'practice round');
     const me = await getJson(`${s.base}api/me?t=${ka.token}`);
-    check(me.step && me.step.id === 'practice' && me.position === 2, `restart: KA continues at the practice step (${me.step && me.step.id})`);
-    if (ka.mode === 'live' && await ka.page.$('iframe#live')) await ka.page.waitForSelector('#step button', { timeout: 30000 });
-    else await liveStep(ka, 'practice');
+    check(me.step && me.position === position(ka) && me.position >= 2,
+      `restart: KA continues where they were (step ${me.step && me.step.id}, position ${me.position} of the store's ${position(ka)})`);
     await atStep(ka, 'training session', 30000);
+    if (ka.mode === 'live') {  // the session cut by the kill starts again with Join
+      await stepButton(ka, 'Join');
+      await livePage(ka);
+      await ka.page.waitForSelector('#start-box:not(.hidden)', { timeout: 10000 }).catch(() => {});
+      check(await ka.page.isVisible('#start-box') && (await ka.page.textContent('#env')) === 'CartPole-v1',
+        'restart: KA joins the session again: its live view waits for Start');
+    }
     const dash = await getJson(s.dashboard);
     const steps = Object.fromEntries(dash.participants.map((p) => [p.participant, p.step]));
     check(steps.KA === 'train' && steps.KB === 'completion', `restart: the dashboard has KA at the session, KB done (${JSON.stringify(steps)})`);
@@ -301,8 +319,8 @@ try {
   if (a.mode === 'live') {
     for (const who of [a, b])
       for (const [step, kind] of [['practice', 'practice'], ['train', 'session']])
-        check(stepPresses(storeDir, who.id, step) === who.pressed[kind],
-          `${who.id}: the ${step} folder logs exactly the ${who.pressed[kind]} acknowledged presses (${stepPresses(storeDir, who.id, step)})`);
+        check(stepPresses(storeDir, who.id, step) === acknowledgedPresses(who, kind),
+          `${who.id}: the ${step} folder logs exactly the ${acknowledgedPresses(who, kind)} acknowledged presses (${stepPresses(storeDir, who.id, step)})`);
   }
   check((await stop(server.child)) === 0, 'gairl study stops cleanly on SIGINT');
   server = null;

@@ -1,8 +1,8 @@
 // The study page's live steps against the contract of issue #21 (docs/study.md "HTTP"), served
 // by a stub: a small node server with the study page at /, the live page at /live/ and the
 // participant routes /api/me, /api/live/join and /api/live/{events,feedback,control}, scripted
-// through queued → running → done, so the page's side (Start, the queue, the live view in its
-// frame under /live/ with the participant's ?t= token, moving on, a reload mid-step) is checked
+// through queued → running → done, so the page's side (Start, the queue, the live page under
+// /live/ with the participant's ?t= token, back and on when done, a reload mid-step) is checked
 // whether or not the real backend runs live steps yet. Called by study-e2e.mjs:
 //   await checkStudyLive(browser, check, root, screenshot path or null)
 import http from 'node:http';
@@ -87,38 +87,40 @@ export async function checkStudyLive(browser, check, root, shot) {
     s.st.live = { ...s.st.live, position: 1, queued: 1 };
     check(await until(async () => (await page.textContent('#queue')).includes('number 1 of 1'), 4000), 'live stub: the queue position follows /api/me');
     s.st.live = { step: 'practice', mode: 'practice', status: 'running' };
-    await page.waitForSelector('iframe#live', { timeout: 5000 });
-    const src = await page.getAttribute('iframe#live', 'src');
-    check(src === '/live/?t=' + encodeURIComponent('tok-stub-1'), `live stub: the live view is the frame /live/?t=TOKEN (${src})`);
-    check(await until(() => s.st.events.length === 1, 5000) && s.st.events[0] === '?t=tok-stub-1',
+    await page.waitForURL((u) => u.pathname === '/live/', { timeout: 5000 });
+    const at = new URL(page.url());
+    check(at.search === '?t=' + TOKEN, `live stub: the live view is the page /live/?t=TOKEN (${at.pathname}${at.search})`);
+    check(await until(() => s.st.events.length === 1, 5000) && s.st.events[0] === '?t=' + TOKEN,
       `live stub: the live page's event stream is /api/live/events?t=TOKEN (${JSON.stringify(s.st.events)})`);
-    const frame = page.frames().find((f) => f.url().includes('/live/'));
     s.send('state', { ...liveStatus, episodes: [], log: [] });
     s.send('frame', { id: 5, episode: 0, step: 3, phase: 'watch', alpha: 1, return: 3, scene });
-    await frame.waitForFunction(() => window.gairlPage && window.gairlPage.framesDrawn >= 1, null, { timeout: 5000 });
-    check(await frame.evaluate(() => window.gairlPage.api) === '/api/live', 'live stub: under /live/ the page talks to /api/live');
-    await frame.click('#btn-intro-ok');
-    await frame.click('#btn-good');
+    await page.waitForFunction(() => window.gairlPage && window.gairlPage.framesDrawn >= 1, null, { timeout: 5000 });
+    check(await page.evaluate(() => window.gairlPage.api) === '/api/live', 'live stub: under /live/ the page talks to /api/live');
+    await page.keyboard.press('Enter');  // the first-visit guide
+    await page.keyboard.press('ArrowUp');
     check(await until(() => s.st.feedback.length === 1, 5000) && s.st.feedback[0].step_id === 5 && s.st.feedback[0].value === 1,
-      `live stub: a press in the live view posts /api/live/feedback with the shown frame (${JSON.stringify(s.st.feedback)})`);
+      `live stub: a key in the practice round (watch mode) posts /api/live/feedback with the shown frame (${JSON.stringify(s.st.feedback)})`);
     const fb = s.st.requests.find((r) => r.path === '/api/live/feedback');
     check(fb && fb.auth, 'live stub: the press carries the participant\'s token');
     check(!s.st.requests.some((r) => r.path.startsWith('/api/') && !r.path.startsWith('/api/live/') && r.path !== '/api/me'),
       'live stub: the live view calls no route of gairl serve\'s (/api/events, /api/feedback …)');
     if (shot) await page.screenshot({ path: shot });
 
-    // A reload mid-step returns to the live view without joining again.
-    const streams = s.st.events.length;
+    // A reload mid-step (of the live page, or of the study page's address) returns to the live
+    // view without joining again.
     await page.reload();
-    await page.waitForSelector('iframe#live', { timeout: 5000 });
-    check(await until(() => s.st.events.length === streams + 1, 5000) && s.st.joins.length === 1,
-      `live stub: a reload mid-step shows the same live view (joins ${s.st.joins.length})`);
+    const reloaded = await until(() => s.st.events.length === 2, 5000);
+    await page.goto(s.url);
+    await page.waitForURL((u) => u.pathname === '/live/', { timeout: 5000 });
+    check(reloaded && await until(() => s.st.events.length === 3, 5000) && s.st.joins.length === 1,
+      `live stub: a reload mid-step comes back to the live view (streams ${s.st.events.length}, joins ${s.st.joins.length})`);
 
-    // The server records the step done: the page moves on by itself.
+    // The server records the step done: the live page goes back to the study page, which moves on.
     s.st.position = 1;
-    s.st.live = { step: 'practice', mode: 'practice', status: 'ended' };
-    check(await until(async () => (await page.$('fieldset[data-item="q"]')) !== null, 5000) && (await page.$('iframe#live')) === null,
-      'live stub: when /api/me moves on, the next step replaces the live view');
+    s.st.live = { step: 'practice', mode: 'practice', status: 'ended', end: 'done' };
+    await page.waitForURL((u) => u.pathname === '/', { timeout: 5000 });
+    check(await until(async () => (await page.$('fieldset[data-item="q"]')) !== null, 5000) && new URL(page.url()).search === '?t=' + TOKEN,
+      'live stub: when /api/me moves on, the live page returns to the study page at the next step');
     check(errors.length === 0, `live stub: no error in the page (${errors.join(' | ')})`);
   } catch (e) {
     check(false, 'live stub: ' + String(e && e.stack || e));
