@@ -46,6 +46,8 @@ int http_hex(char c) {
 
 }  // namespace
 
+const HttpFiles& http_live_page_routes() { return kHttpStatic; }
+
 bool http_same(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   unsigned char d = 0;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -32,12 +33,18 @@ struct HttpRequestView {
   std::string_view body;
 };
 
+class HttpRoutes;
+
 struct HttpReply {
   int status = 200;
   std::string content_type;  // of `body`; "" for none
   std::string body;
   std::vector<std::pair<std::string, std::string>> headers;  // besides http_common_headers()
   bool events = false;  // an authorised GET /api/events: the transport opens the stream
+  // With `events`: the routes whose event stream this is, instead of the server's own (a study
+  // serves one live session per participant). The connection holds them while it streams; the
+  // transport sets their message hook when the stream opens and clears it at its stop.
+  std::shared_ptr<const HttpRoutes> stream;
 };
 
 // Sent once on every response, errors and refusals included.
@@ -85,6 +92,9 @@ bool http_origin_ok(const HttpRequestView& r, int port);
 
 // A page's files, read once: route ("/app.js") → (body, MIME type).
 using HttpFiles = std::map<std::string, std::pair<std::string, std::string>>;
+// The live page's routes (route → (file name, MIME type)): `gairl serve`'s page, which the study
+// also serves under /live/.
+const HttpFiles& http_live_page_routes();
 // Reads each route's file, named in `routes` (route → (file name, MIME type)), from `dir`; IoError
 // naming a file that cannot be read.
 HttpFiles http_read_files(const std::filesystem::path& dir, const HttpFiles& routes);
@@ -109,6 +119,22 @@ class HttpRoutes {
   virtual int watchers() const = 0;
   virtual bool streams_ending() const = 0;
   virtual void set_message_hook(std::function<void()> hook) const = 0;
+};
+
+// Routes without an event stream of their own (a study's: its replies may carry a session's,
+// HttpReply::stream).
+class HttpRoutesWithoutStream : public HttpRoutes {
+ public:
+  std::string stream_hello(int64_t&) const override { return ""; }
+  std::string stream_news(int64_t&, bool& closed) const override {
+    closed = true;
+    return "";
+  }
+  bool add_watcher() const override { return false; }
+  void remove_watcher() const override {}
+  int watchers() const override { return 0; }
+  bool streams_ending() const override { return true; }
+  void set_message_hook(std::function<void()>) const override {}
 };
 
 class HttpApi : public HttpRoutes {

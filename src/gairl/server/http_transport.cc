@@ -96,7 +96,9 @@ class BeastConnection : public std::enable_shared_from_this<BeastConnection> {
   void linger_close(gbeast::error_code = {}, size_t = 0);
   void drain(gbeast::error_code ec, size_t n);
   void close(gbeast::error_code = {}, size_t = 0);
-  void start_events();
+  void start_events(std::shared_ptr<const HttpRoutes> own);
+  // The routes of this connection's event stream: the reply's own, else the server's.
+  const HttpRoutes& stream_routes() const;
   void pump(gbeast::error_code = {}, size_t = 0);
 
   BeastServer& srv_;
@@ -111,6 +113,7 @@ class BeastConnection : public std::enable_shared_from_this<BeastConnection> {
   size_t drained_ = 0;
   // event stream
   bool watching_ = false, waiting_ = false, chunked_ = true;
+  std::shared_ptr<const HttpRoutes> own_stream_;
   gasio::steady_timer timer_;
   int64_t cursor_ = 0;
   GClock::time_point last_write_;
@@ -128,8 +131,10 @@ class BeastServer : public HttpTransport {
   int start() override;
   void stop() override;
 
-  bool add_watcher(const std::shared_ptr<BeastConnection>& c);
-  void remove_watcher();
+  // Counts the stream in its routes (`own`: a reply's own, else the server's) and, for its own
+  // routes, hooks their messages to the streams' wake-up.
+  bool add_watcher(const std::shared_ptr<BeastConnection>& c,
+                   const std::shared_ptr<const HttpRoutes>& own);
 
   const HttpServerConfig& cfg;
   HttpRoutes& api;
@@ -144,6 +149,7 @@ class BeastServer : public HttpTransport {
 
   std::mutex watch_mu_;
   std::vector<std::weak_ptr<BeastConnection>> watchers_;
+  std::vector<std::weak_ptr<const HttpRoutes>> own_streams_;  // their hooks are cleared at stop
   std::atomic<bool> wake_pending_{false};
   std::atomic<bool> stop_called_{false};
   // Destroyed first (declared last): its pending handlers own the connections.
@@ -164,7 +170,7 @@ BeastConnection::BeastConnection(BeastServer& server, GTcp::socket socket, std::
       timer_(stream_.get_executor()) {}
 
 BeastConnection::~BeastConnection() {
-  if (watching_) srv_.remove_watcher();
+  if (watching_) stream_routes().remove_watcher();
   srv_.limits.release(peer_);
 }
 
@@ -246,7 +252,7 @@ void BeastConnection::on_request(gbeast::error_code ec, size_t) {
   v.body = req.body();
   head_ = req.method() == ghttp::verb::head;
   const HttpReply reply = srv_.api.handle(v);
-  if (reply.events) return start_events();
+  if (reply.events) return start_events(reply.stream);
   send(reply, req.keep_alive() && !srv_.stopping);
 }
 
@@ -299,15 +305,20 @@ void BeastConnection::close(gbeast::error_code, size_t) {
 
 // ---- event stream ----
 
-void BeastConnection::start_events() {
-  if (!srv_.add_watcher(shared_from_this()))
+const HttpRoutes& BeastConnection::stream_routes() const {
+  return own_stream_ ? *own_stream_ : srv_.api;
+}
+
+void BeastConnection::start_events(std::shared_ptr<const HttpRoutes> own) {
+  own_stream_ = std::move(own);
+  if (!srv_.add_watcher(shared_from_this(), own_stream_))
     return send(
         http_error_reply(503, fmt::format("too many watchers (at most {})", cfg_.max_watchers)),
         false);
   watching_ = true;
   const int minor = parser_->get().version() == 10 ? 0 : 1;
   chunked_ = minor == 1;  // HTTP/1.0: the stream ends with the connection
-  const std::string first = srv_.api.stream_hello(cursor_);
+  const std::string first = stream_routes().stream_hello(cursor_);
   last_write_ = GClock::now();
   write(http_stream_head_text(minor) + (chunked_ ? http_chunk(first) : first),
         &BeastConnection::pump);
@@ -319,7 +330,7 @@ void BeastConnection::pump(gbeast::error_code, size_t) {
   waiting_ = false;
   if (srv_.stopping) return close();
   bool closed = false;
-  std::string text = srv_.api.stream_news(cursor_, closed);
+  std::string text = stream_routes().stream_news(cursor_, closed);
   if (closed) {  // what was published before the stop still goes out, then the stream's end
     if (!chunked_)
       return text.empty() ? linger_close() : write(std::move(text), &BeastConnection::linger_close);
@@ -348,15 +359,19 @@ void BeastConnection::poke() {
 
 // ---- server ----
 
-bool BeastServer::add_watcher(const std::shared_ptr<BeastConnection>& c) {
-  if (!api.add_watcher()) return false;
+bool BeastServer::add_watcher(const std::shared_ptr<BeastConnection>& c,
+                              const std::shared_ptr<const HttpRoutes>& own) {
+  if (!(own ? own->add_watcher() : api.add_watcher())) return false;
   std::lock_guard lk(watch_mu_);
   std::erase_if(watchers_, [](const auto& w) { return w.expired(); });
   watchers_.push_back(c);
+  if (own) {
+    std::erase_if(own_streams_, [](const auto& w) { return w.expired(); });
+    own_streams_.push_back(own);
+    own->set_message_hook([this] { wake_watchers(); });
+  }
   return true;
 }
-
-void BeastServer::remove_watcher() { api.remove_watcher(); }
 
 // From the publishing thread: one wake-up in flight at a time, which pokes every stream on its
 // own strand.
@@ -463,6 +478,12 @@ void BeastServer::stop() {
   ioc.stop();
   for (std::thread& t : threads_) t.join();
   threads_.clear();
+  // No I/O thread runs now to set a hook again: the routes of the streams that are still alive
+  // (their owner may outlive the server) stop calling into it.
+  std::lock_guard lk(watch_mu_);
+  for (const auto& w : own_streams_)
+    if (auto r = w.lock()) r->set_message_hook({});
+  own_streams_.clear();
 }
 
 }  // namespace
