@@ -33,6 +33,7 @@
 #include "gairl/server/live_display.h"
 #include "gairl/server/live_session.h"
 #include "gairl/server/part_texts.h"
+#include "gairl/server/serve_run.h"
 #include "gairl/server/session_result.h"
 
 namespace gairl {
@@ -83,18 +84,6 @@ fs::path find_policy_dir(const fs::path& dir) {
       "--replay {}: no policy.json there nor in policy/, policies/gairl/ or gairl/ below it (a "
       "policy folder as `gairl train` writes, or a run folder holding one)",
       dir.string()));
-}
-
-std::unique_ptr<FeedbackSource> simulated_source(const GairlRunConfig& c, uint64_t seed) {
-  // The same simulated trainer as `gairl run` (the optimal demonstrator's judgement).
-  return make_simulated_trainer(c, seed);
-}
-
-Action random_action(const Space& s, Rng& rng) {
-  if (s.is_discrete()) return Action::discrete(rng.integer(s.n()));
-  Vec a(s.dim());
-  for (int i = 0; i < s.dim(); ++i) a[i] = static_cast<float>(rng.uniform(s.low()[i], s.high()[i]));
-  return Action::box(std::move(a));
 }
 
 // --out of a new session: a folder that does not exist yet (or is empty) and can be created.
@@ -151,134 +140,6 @@ int killed_serve_run(const fs::path& out, const GairlRunConfig& cfg) {
   return last;
 }
 
-// The page's source for run folder `dir`: a new web log, or (again: --resume) the killed run's,
-// reopened to be appended to, with its earlier presses' numbering continued.
-std::shared_ptr<WebFeedbackSource> web_source(const ServeOptions& o, const GairlRunConfig& cfg,
-                                              const std::string& pace, const fs::path& dir,
-                                              bool again,
-                                              const std::vector<FeedbackEvent>& recorded) {
-  const CreditConfig credit{credit_mode_from_string(o.credit)};
-  FeedbackLogHeader header;
-  header.run = dir.filename().string();  // run_gairl's run id
-  header.env = cfg.env;
-  header.scale = feedback_scale(cfg.env);
-  header.meta = {{"source", "web"},  {"credit", to_string(credit.mode)}, {"fps", o.fps},
-                 {"seed", cfg.seed}, {"simulated", o.simulated},         {"pace", pace}};
-  const fs::path log = dir / "feedback-web.jsonl";
-  auto source = std::make_shared<WebFeedbackSource>(
-      header.run, cfg.env, credit,
-      again ? FeedbackLog::reopen(log) : FeedbackLog::create(log, header),
-      o.simulated ? simulated_source(
-                        cfg, stream_seed(static_cast<uint64_t>(cfg.seed), Stream::kFeedbackSource))
-                  : nullptr);
-  int64_t next = 0;
-  for (const FeedbackEvent& e : recorded) next = std::max(next, e.press + 1);
-  source->continue_presses(next);
-  return source;
-}
-
-// Training runs, one per reset, until the session stops or (exit_when_done) a run ends; the
-// first is run-`first`, computed again from its recorded feedback when `resume`.
-void serve_training(const ServeOptions& o, const GairlRunConfig& cfg, const fs::path& out,
-                    LiveSession& session, const std::string& pace, int first, bool resume) {
-  for (int r = first;; ++r) {
-    const fs::path dir = out / fmt::format("run-{}", r);
-    const bool again = resume && r == first;
-    if (!again && (fs::exists(dir / "feedback.jsonl") || fs::exists(dir / "feedback-web.jsonl")))
-      throw ConfigError("--out " + out.string() + ": " + dir.string() + " already holds a run");
-    std::vector<FeedbackEvent> recorded;
-    if (again) recorded = recorded_session_feedback(dir, cfg.env);
-    auto source = web_source(o, cfg, pace, dir, again, recorded);
-    std::unique_ptr<CatchUpFeedback> catch_up;
-    if (!recorded.empty()) {
-      const StepId last = recorded.back().received_at;
-      const size_t n = recorded.size();
-      catch_up =
-          std::make_unique<CatchUpFeedback>(FeedbackReplay(std::move(recorded)), last, *source);
-      const std::string line = fmt::format(
-          "resuming {}: computing the run again with its {} recorded feedback events up to "
-          "episode {} step {} (not shown), then live",
-          dir.string(), n, last.episode, last.step);
-      std::fprintf(stderr, "%s\n", line.c_str());
-      session.log(line);
-    }
-    session.begin_run(source, dir.string());
-    GairlRunOptions opt;
-    opt.out_dir = dir;
-    opt.source = catch_up ? static_cast<FeedbackSource*>(catch_up.get()) : source.get();
-    opt.continue_live = again;
-    opt.gairl_only = true;
-    opt.log = [&session](const std::string& line) {
-      std::fprintf(stderr, "%s\n", line.c_str());
-      session.log(line);
-    };
-    opt.on_step = [&session, c = catch_up.get()](const LiveStep& s) {
-      // Steps the page saw before the kill are computed again at full speed, not shown.
-      if (c && c->catching_up()) {
-        if (session.stopped()) throw SessionInterrupted(true);
-        return;
-      }
-      session.show(s);
-    };
-    opt.on_metrics = [&session](const LiveMetrics& m) { session.metrics(m); };
-    opt.on_eval = [&session](const LiveEval& e) { session.eval(e); };
-    // --pace session: the learner runs on the session's schedule, a display thread shows its
-    // current policy (the hooks above for the run's own steps are replaced).
-    std::unique_ptr<LiveDisplay> display;
-    if (pace == "session") {
-      display = std::make_unique<LiveDisplay>(session, cfg);
-      display->attach(opt, *source);
-      display->start();
-    }
-    try {
-      const GairlRunResult res = run_gairl(cfg, opt);
-      if (display) display->finish();
-      const nlohmann::json result = session_result(res.summary, dir);
-      session.end_run("finished", result);
-      std::fputs(session_result_text(result).c_str(), stdout);
-      std::fflush(stdout);
-      return;
-    } catch (const SessionInterrupted& e) {
-      display.reset();
-      session.end_run(e.stop() ? "stopped" : "reset");
-      if (e.stop()) return;
-      session.log(
-          fmt::format("reset: starting over in {}", (out / fmt::format("run-{}", r + 1)).string()));
-    } catch (const Error& e) {
-      display.reset();
-      session.end_run("error", {{"message", e.what()}});
-      throw;
-    }
-  }
-}
-
-// A saved policy (replay) or random actions (watch), episode after episode.
-void serve_playback(const ServeOptions& o, Env& env, const Policy* policy, LiveSession& session) {
-  const char* phase = policy ? "replay" : "watch";
-  Rng rng(stream_seed(o.seed, Stream::kWatchActions));
-  for (;;) {
-    session.begin_run(nullptr, o.replay);
-    try {
-      for (int ep = 0; o.episodes == 0 || ep < o.episodes; ++ep) {
-        Vec obs = env.reset(o.seed + static_cast<uint64_t>(ep));
-        for (int t = 0;; ++t) {
-          const Action a = policy ? policy->act(obs) : random_action(env.action_space(), rng);
-          const StepResult r = env.step(a);
-          session.show(LiveStep{phase, ep, t, env, r.reward, r.terminated, r.truncated, 0.0,
-                                std::numeric_limits<double>::quiet_NaN()});
-          obs = r.obs;
-          if (r.terminated || r.truncated) break;
-        }
-      }
-      session.end_run("finished", {{"episodes", o.episodes}});
-      return;
-    } catch (const SessionInterrupted& e) {
-      session.end_run(e.stop() ? "stopped" : "reset");
-      if (e.stop()) return;
-    }
-  }
-}
-
 void check_serve_options(const ServeOptions& o) {
   if (!o.replay.empty() && !o.watch.empty())
     throw ConfigError("--replay and --watch exclude each other");
@@ -321,14 +182,8 @@ ServePlan plan_serve(const ServeOptions& o) {
     p.env = make_env(p.sc.env);
   } else {
     p.cfg = load_gairl_config(o.config, o.overrides);
-    p.sc.mode = "train";
-    p.sc.env = p.cfg.env;
-    p.sc.parts = part_texts_json(
-        {make_env(p.cfg.env)->action_space().is_discrete(), p.cfg.alpha1, p.cfg.alpha});
     // --resume computes the killed run again in lockstep: only display-paced runs resume.
-    p.sc.pace = o.resume.empty() ? o.pace : "display";
-    p.sc.plan =
-        SessionPlan{o.minutes, o.part1_share, {p.cfg.gail.total_steps, p.cfg.part2.total_steps}};
+    p.sc = training_session_config(o, p.cfg, o.resume.empty() ? o.pace : "display");
     if (!o.resume.empty()) {
       p.out = o.resume;
       p.first_run = killed_serve_run(p.out, p.cfg);
@@ -337,7 +192,7 @@ ServePlan plan_serve(const ServeOptions& o) {
                             : fs::path(o.out);
       check_new_serve_folder(p.out);
     }
-    if (o.simulated) (void)simulated_source(p.cfg, 0);
+    if (o.simulated) (void)make_simulated_trainer(p.cfg, 0);
   }
   return p;
 }
@@ -394,12 +249,15 @@ void serve(const ServeOptions& o) {
   announce_serve(o, p, serve_page_url(o.bind, port, hc.token), port);
 
   try {
-    if (p.sc.mode == "train" && o.wait_start && !session.wait_for_start()) {
-      // stopped before the page's Start: nothing was trained
-    } else if (p.sc.mode == "train")
-      serve_training(o, p.cfg, p.out, session, p.sc.pace, p.first_run, !o.resume.empty());
-    else
+    ServeRun run(session, [&]() -> nlohmann::json {
+      if (p.sc.mode == "train" && o.wait_start && !session.wait_for_start())
+        return nullptr;  // stopped before the page's Start: nothing was trained
+      if (p.sc.mode == "train")
+        return serve_training(o, p.cfg, p.out, session, p.sc.pace, p.first_run, !o.resume.empty());
       serve_playback(o, *p.env, p.policy.get(), session);
+      return nullptr;
+    });
+    run.join();
   } catch (...) {
     session.stop();
     server.stop();
