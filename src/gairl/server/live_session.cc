@@ -402,7 +402,8 @@ nlohmann::json LiveSession::status_locked() const {
     j["part1_share"] = config_.plan.part1_share;
     if (!progress_.is_null()) j["progress"] = progress_;
   }
-  if (config_.mode == "train") {
+  // A watch session taking presses (a study's practice round) shows the keys too.
+  if (config_.mode == "train" || source_) {
     const int n = feedback_scale(config_.env);
     j["keys"] = {{"goal", n}, {"good", 1}, {"bad", -1}, {"fail", -n}};
   } else {

@@ -59,8 +59,13 @@ void run_study(const StudyOptions& o) {
     sigaddset(&set, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &set, nullptr);
   }
+  // Before the server (destroyed after it): the participants' live steps.
+  StudySessions sessions(store, out, hc);
   HttpServer server(
-      [&store](const HttpServerConfig& c) { return std::make_unique<StudyApi>(store, c); }, hc);
+      [&store, &sessions](const HttpServerConfig& c) {
+        return std::make_unique<StudyApi>(store, c, &sessions);
+      },
+      hc);
   if (!is_loopback_address(o.bind))
     std::fprintf(stderr,
                  "gairl study: WARNING: listening on %s, not loopback: participants reach it in "

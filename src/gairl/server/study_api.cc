@@ -51,12 +51,32 @@ bool study_is_string(const nlohmann::json& j) { return j.is_string(); }
 bool study_is_bool(const nlohmann::json& j) { return j.is_boolean(); }
 bool study_is_object(const nlohmann::json& j) { return j.is_object(); }
 
+// The routes of a participant's live step: /api/live/X → the session's /api/X.
+bool study_is_live_route(std::string_view path, bool& post) {
+  post = path == "/api/live/join" || path == "/api/live/feedback" || path == "/api/live/control";
+  return post || path == "/api/live/state" || path == "/api/live/events";
+}
+
+// The live page's files under /live/ (the same as `gairl serve`'s page).
+HttpFiles study_files_with_live_page(const HttpServerConfig& config) {
+  HttpFiles files = http_read_files(config.web_dir, kStudyStatic);
+  for (auto& [route, file] : http_read_files(config.web_dir, http_live_page_routes()))
+    files["/live" + route] = std::move(file);
+  return files;
+}
+
 }  // namespace
 
-StudyApi::StudyApi(StudyStore& store, const HttpServerConfig& config)
+StudyApi::StudyApi(StudyStore& store, const HttpServerConfig& config, StudySessions* sessions)
     : store_(store),
+      sessions_(sessions),
       admin_token_(config.token),
-      files_(http_read_files(config.web_dir, kStudyStatic)) {}
+      files_(study_files_with_live_page(config)) {}
+
+void StudyApi::set_port(int port) {
+  port_ = port;
+  if (sessions_) sessions_->set_port(port);
+}
 
 HttpReply StudyApi::handle(const HttpRequestView& r) const {
   const size_t q = r.target.find('?');
@@ -88,10 +108,12 @@ HttpReply StudyApi::route(const HttpRequestView& r, std::string_view path,
   std::string token(http_bearer(r.authorization));
   if (token.empty()) token = http_query_value(query, "t");
   const bool admin = !token.empty() && http_same(token, admin_token_);
+  bool live_post = false;
+  const bool live = study_is_live_route(path, live_post);
   const bool post = path == "/api/arrive" || path == "/api/consent" || path == "/api/answers" ||
-                    path == "/api/done";
-  const bool known =
-      post || path == "/api/me" || path == "/api/admin/dashboard" || path == "/api/admin/download";
+                    path == "/api/done" || live_post;
+  const bool known = post || live || path == "/api/me" || path == "/api/admin/dashboard" ||
+                     path == "/api/admin/download";
   if (!known) return http_error_reply(404, "no such route: " + where);
   if (post != (r.method == "POST") || (!post && r.method != "GET"))
     return http_error_reply(405,
@@ -127,7 +149,21 @@ HttpReply StudyApi::route(const HttpRequestView& r, std::string_view path,
     return e;
   }
   if (path == "/api/me") return http_json_reply(200, participant_json(*me));
+  if (live) return live_route(r, path, *me, token);
   return participant_route(r, path, token);
+}
+
+HttpReply StudyApi::live_route(const HttpRequestView& r, std::string_view path,
+                               const StudyParticipant& me, const std::string& token) const {
+  if (!sessions_) return http_error_reply(404, "this study server runs no live sessions");
+  if (path != "/api/live/join")
+    return sessions_->forward(me, r, "/api" + std::string(path.substr(9)));
+  const std::string where = "POST /api/live/join";
+  const nlohmann::json body = parse_json_body(r.body, where);
+  if (!body.is_object()) throw ConfigError(where + ": the body must be a JSON object");
+  const std::string step =
+      study_field(body, "step", study_is_string, "a step id", where).get<std::string>();
+  return http_json_reply(200, sessions_->join(me, token, step));
 }
 
 HttpReply StudyApi::participant_route(const HttpRequestView& r, std::string_view path,
@@ -145,6 +181,10 @@ HttpReply StudyApi::participant_route(const HttpRequestView& r, std::string_view
     if (path == "/api/answers")
       p = store_.answer(token, step,
                         study_field(body, "answers", study_is_object, "an object", where));
+    else if (sessions_ && store_.find(token) && sessions_->holds(*store_.find(token), step))
+      throw InvalidState(
+          fmt::format("step \"{}\" is live: its session's end completes it, not POST /api/done",
+                      step.substr(0, 64)));
     else
       p = store_.step_done(token, step);
   }
@@ -158,7 +198,8 @@ nlohmann::json StudyApi::participant_json(const StudyParticipant& p) const {
                       {"study", s.name},
                       {"steps", steps.size()},
                       {"position", p.step},
-                      {"declined", p.consent == "declined"}};
+                      {"declined", p.consent == "declined"},
+                      {"live", sessions_ ? sessions_->live_json(p) : nlohmann::json()}};
   if (p.consent != "declined") {
     const StudyStep& st = s.steps[static_cast<size_t>(steps[static_cast<size_t>(p.step)])];
     j["step"] = study_step_json(st);

@@ -3,7 +3,8 @@
 // token, and the experimenter's dashboard and download behind the admin token. A route acts
 // only on the participant whose token the request carries, so no request can name — let alone
 // read or change — another participant. Served by HttpServer's transport within the same
-// bounds as `gairl serve` (http_config.h); it has no event stream.
+// bounds as `gairl serve` (http_config.h). A participant's live step (study_sessions.h) is
+// reached under /api/live/ and its page under /live/; its event stream is the session's own.
 #pragma once
 
 #include <atomic>
@@ -12,28 +13,18 @@
 #include <utility>
 
 #include "gairl/server/http_api.h"
+#include "gairl/server/study_sessions.h"
 #include "gairl/server/study_store.h"
 
 namespace gairl {
 
-class StudyApi : public HttpRoutes {
+class StudyApi : public HttpRoutesWithoutStream {
  public:
   // config.token is the admin token; the page's files come from config.web_dir (IoError naming a
-  // missing one).
-  StudyApi(StudyStore& store, const HttpServerConfig& config);
+  // missing one). `sessions` (optional) runs the live steps; without it /api/live/ answers 404.
+  StudyApi(StudyStore& store, const HttpServerConfig& config, StudySessions* sessions = nullptr);
   HttpReply handle(const HttpRequestView& request) const override;
-  void set_port(int port) override { port_ = port; }
-
-  std::string stream_hello(int64_t&) const override { return ""; }
-  std::string stream_news(int64_t&, bool& closed) const override {
-    closed = true;
-    return "";
-  }
-  bool add_watcher() const override { return false; }
-  void remove_watcher() const override {}
-  int watchers() const override { return 0; }
-  bool streams_ending() const override { return true; }
-  void set_message_hook(std::function<void()>) const override {}
+  void set_port(int port) override;
 
   // GET /api/me's body for a participant.
   nlohmann::json participant_json(const StudyParticipant& p) const;
@@ -45,8 +36,11 @@ class StudyApi : public HttpRoutes {
   HttpReply participant_route(const HttpRequestView& r, std::string_view path,
                               const std::string& token) const;
   HttpReply admin_route(std::string_view path) const;
+  HttpReply live_route(const HttpRequestView& r, std::string_view path, const StudyParticipant& me,
+                       const std::string& token) const;
 
   StudyStore& store_;
+  StudySessions* sessions_;
   std::string admin_token_;
   HttpFiles files_;
   std::atomic<int> port_{-1};

@@ -248,6 +248,17 @@ void parse_conditions(StudyConfig& s, const nlohmann::json& j, const SettingsCon
   if (s.conditions.empty()) s.conditions.push_back(StudyCondition{"default", {}, ""});
 }
 
+}  // namespace
+
+GairlRunConfig study_session_run_config(const StudySessionSettings& ss, const StudyCondition& cond,
+                                        const fs::path& dir) {
+  std::vector<std::string> set = ss.set;
+  set.insert(set.end(), cond.set.begin(), cond.set.end());
+  return load_gairl_config(ss.config.empty() ? fs::path() : dir / ss.config, set);
+}
+
+namespace {
+
 // Every session's GAIRL config under every condition loads (the run's own checks: env id,
 // demonstrations, every key), and a practice step's task exists.
 void check_study_runs(StudyConfig& s, const fs::path& dir) {
@@ -255,11 +266,8 @@ void check_study_runs(StudyConfig& s, const fs::path& dir) {
   for (int i : sessions) {
     const StudySessionSettings& ss = s.steps[i].session;
     for (const StudyCondition& cond : s.conditions) {
-      std::vector<std::string> set = ss.set;
-      set.insert(set.end(), cond.set.begin(), cond.set.end());
       try {
-        const GairlRunConfig cfg =
-            load_gairl_config(ss.config.empty() ? fs::path() : dir / ss.config, set);
+        const GairlRunConfig cfg = study_session_run_config(ss, cond, dir);
         if (s.steps[static_cast<size_t>(i)].env.empty()) s.steps[i].env = cfg.env;
       } catch (const Error& e) {
         throw ConfigError(fmt::format("{}: [steps[{}]] (session \"{}\") under condition \"{}\": {}",

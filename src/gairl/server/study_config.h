@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "gairl/pipeline/gairl_trainer.h"
+
 namespace gairl {
 
 // One question of a questionnaire step.
@@ -70,6 +72,12 @@ struct StudyConfig {
   // The step index of `id`, or -1.
   int step_index(const std::string& id) const;
 };
+
+// The GAIRL config of a session step under a condition: its config file (relative to `dir`, the
+// study file's folder) with the step's --set, then the condition's.
+GairlRunConfig study_session_run_config(const StudySessionSettings& session,
+                                        const StudyCondition& condition,
+                                        const std::filesystem::path& dir);
 
 // Reads and checks STUDY.toml (IoError when it cannot be read, ConfigError for anything wrong).
 StudyConfig load_study_config(const std::filesystem::path& file);

@@ -348,4 +348,9 @@ std::map<std::string, int> StudyStore::condition_counts() const {
   return out;
 }
 
+std::filesystem::path study_session_dir(const std::filesystem::path& out, int arrival,
+                                        const std::string& step_id) {
+  return out / "sessions" / ("a" + std::to_string(arrival)) / step_id;
+}
+
 }  // namespace gairl

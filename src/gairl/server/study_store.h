@@ -50,6 +50,11 @@ int balanced_condition(const std::vector<int>& counts, double draw);
 std::vector<int> latin_square_row(int n, int r);
 int latin_square_rows(int n);
 
+// The `gairl serve --out` folder of a participant's live step (practice or session):
+// OUT/sessions/a<ARRIVAL>/<STEP_ID> (the arrival number, never the URL's id, names it).
+std::filesystem::path study_session_dir(const std::filesystem::path& out, int arrival,
+                                        const std::string& step_id);
+
 class StudyStore {
  public:
   // Opens OUT/study.jsonl (creating OUT and the file for a new study), replaying its records.
