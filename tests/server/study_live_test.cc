@@ -1,7 +1,8 @@
 // The study's live steps (server/study_sessions.h) on the real server: each participant's own
 // session behind their token only (every /api/live/ route), the max_concurrent queue, a short
-// training session recorded as the step done with its folder and result and a practice round whose
-// presses are acknowledged and train nothing.
+// training session recorded as the step done with its folder and result, a practice round whose
+// presses are acknowledged and train nothing, and a restart that keeps an interrupted session's
+// presses.
 // clang-format off
 #include "gairl/core/paths.h"
 #include "gairl/server/http_server.h"
@@ -265,6 +266,31 @@ TEST_F(StudyLiveTest, WithOneSessionAtATimeTheSecondWaitsAndStartsWhenTheFirstEn
   EXPECT_TRUE(fs::exists(study_session_dir(out(), 0, "train") / "run-0" / "feedback-web.jsonl"));
   EXPECT_TRUE(eventually([&] { return get("/api/live/state", ta)["http"] == 404; }, 10));
   EXPECT_EQ(get("/api/live/state", tb)["status"], "waiting");  // bob's own session now
+}
+
+// Killed mid-session: the restarted study runs the step again in a new folder (restart-1) and
+// the interrupted run's acknowledged presses stay in its folder.
+TEST_F(StudyLiveTest, ARestartRunsTheSessionAgainInANewFolderAndKeepsTheOldPresses) {
+  start(live_study_toml(1, false, 0, 5));
+  const std::string t = arrive("alice");
+  join("train", t);
+  ASSERT_TRUE(eventually([&] { return get("/api/live/state", t)["status"] == "waiting"; }, 30));
+  ASSERT_EQ(post("/api/live/control", {{"action", "start"}}, t)->status, 200);
+  auto r = press(t, 1);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const fs::path old_log = study_session_dir(out(), 0, "train") / "run-0" / "feedback-web.jsonl";
+  EXPECT_EQ(presses_in(old_log), 1u);
+  restart();  // the store continues; the session did not end
+  nlohmann::json me = get("/api/me", t);
+  EXPECT_EQ(me["step"]["id"], "train");
+  EXPECT_TRUE(me["live"].is_null());
+  EXPECT_EQ(join("train", t)["status"], "running");
+  const fs::path again = study_session_dir(out(), 0, "train") / "restart-1";
+  ASSERT_TRUE(eventually([&] { return get("/api/live/state", t)["status"] == "waiting"; }, 30));
+  EXPECT_TRUE(fs::is_directory(again));
+  EXPECT_EQ(presses_in(old_log), 1u);  // nothing acknowledged was lost
+  ASSERT_EQ(post("/api/live/control", {{"action", "start"}}, t)->status, 200);
+  EXPECT_TRUE(eventually([&] { return fs::exists(again / "run-0" / "feedback-web.jsonl"); }, 30));
 }
 
 }  // namespace
