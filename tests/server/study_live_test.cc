@@ -227,8 +227,10 @@ TEST_F(StudyLiveTest, PracticeAcknowledgesPressesTrainsNothingAndEndsAfterItsSec
   EXPECT_EQ(done["step"], "practice");
   EXPECT_EQ(done["detail"]["serve_dir"], "sessions/a0/practice");
   EXPECT_EQ(done["detail"]["presses"], 1);
-  // Its session is gone: the live routes answer 404.
+  // Its session is gone: the live routes answer 404; the next live step joins at once.
   EXPECT_TRUE(eventually([&] { return get("/api/live/state", t)["http"] == 404; }, 10));
+  EXPECT_EQ(join("train", t)["status"], "running");
+  EXPECT_EQ(join("train", t)["mode"], "session");
 }
 
 TEST_F(StudyLiveTest, WithOneSessionAtATimeTheSecondWaitsAndStartsWhenTheFirstEnds) {

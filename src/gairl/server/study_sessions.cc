@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <utility>
 
@@ -121,11 +122,15 @@ nlohmann::json StudySessions::join(const StudyParticipant& p, const std::string&
   if (st.type != "practice" && st.type != "session")
     throw InvalidState(
         fmt::format("step \"{}\" is a {} step, not a practice or session step", st.id, st.type));
-  if (it != live_.end()) {
-    if (it->second->run || it->second->routes)
-      throw InvalidState("the participant's previous live session is still ending; join again");
-    live_.erase(it);
-  }
+  // The previous step's session (its end just recorded) may still be being let go.
+  auto letting_go = [&] {
+    it = live_.find(p.arrival);
+    return it != live_.end() && (it->second->run || it->second->routes);
+  };
+  if (letting_go()) cv_.wait_for(lk, std::chrono::seconds(10), [&] { return !letting_go(); });
+  if (letting_go())
+    throw InvalidState("the participant's previous live session is still ending; join again");
+  if (it != live_.end()) live_.erase(it);
   auto l = std::make_unique<Live>();
   l->arrival = p.arrival;
   l->token = token;
@@ -253,6 +258,7 @@ void StudySessions::reap_loop() {
     runs.clear();  // joined (each has ended)
     routes.clear();
     lk.lock();
+    cv_.notify_all();  // a join waiting for its previous session to go
     int running = 0;
     for (const auto& [arrival, l] : live_)
       running += l->mode == "session" && l->status == "running";
