@@ -23,15 +23,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A live session and its routes, owned together (the routes refer to the session); an events
-// stream holds them (aliased to the routes) while it is open.
-struct StudyLiveRoutes {
-  StudyLiveRoutes(LiveSessionConfig sc, const HttpServerConfig& hc)
-      : session(std::move(sc)), api(session, hc) {}
-  LiveSession session;
-  HttpApi api;
-};
-
 // The step's folder, or (a restarted study: the folder holds an earlier, interrupted run) its
 // first free restart-K below it; the earlier run's files stay where they are.
 fs::path study_fresh_live_dir(const fs::path& base) {
@@ -51,6 +42,15 @@ const StudyCondition& study_condition_of(const StudyConfig& s, const std::string
 
 }  // namespace
 
+// A live session and its routes, owned together (the routes refer to the session); an events
+// stream holds them (aliased to the routes) while it is open.
+struct StudySessions::LiveRoutes {
+  LiveRoutes(LiveSessionConfig sc, const HttpServerConfig& hc)
+      : session(std::move(sc)), api(session, hc) {}
+  LiveSession session;
+  HttpApi api;
+};
+
 struct StudySessions::Live {
   int arrival = 0;
   std::string token;              // the participant's capability (their step is recorded under it)
@@ -60,7 +60,7 @@ struct StudySessions::Live {
   std::string end;                // ended: "done", "stopped" or the error
   std::string session_token;      // the live session's own (never leaves the server)
   fs::path dir;
-  std::shared_ptr<StudyLiveRoutes> routes;
+  std::shared_ptr<LiveRoutes> routes;
   std::unique_ptr<ServeRun> run;
 };
 
@@ -174,7 +174,7 @@ void StudySessions::start_locked(Live& l) {
     sc.mode = "watch";
     sc.env = st.env;
     sc.fps = o.fps;
-    l.routes = std::make_shared<StudyLiveRoutes>(sc, hc);
+    l.routes = std::make_shared<LiveRoutes>(sc, hc);
     std::shared_ptr<Env> env = make_env(st.env);
     auto presses = watch_press_source(o, st.env, l.dir / "presses.jsonl", l.step);
     body = [o, env, presses, seconds = st.seconds, &session = l.routes->session] {
@@ -189,7 +189,7 @@ void StudySessions::start_locked(Live& l) {
     o.part1_share = ss.part1_share;
     o.wait_start = true;
     const GairlRunConfig cfg = study_session_run_config(ss, cond, s.file.parent_path());
-    l.routes = std::make_shared<StudyLiveRoutes>(training_session_config(o, cfg, "session"), hc);
+    l.routes = std::make_shared<LiveRoutes>(training_session_config(o, cfg, "session"), hc);
     // --wait-start: the page's Start begins the run (its length is the study's).
     body = [o, cfg, dir = l.dir, &session = l.routes->session] {
       if (!session.wait_for_start()) return nlohmann::json();
@@ -247,7 +247,7 @@ void StudySessions::reap_loop() {
     cv_.wait(lk, [this] { return stopping_ || !ended_.empty(); });
     if (stopping_) return;
     std::vector<std::unique_ptr<ServeRun>> runs;
-    std::vector<std::shared_ptr<StudyLiveRoutes>> routes;
+    std::vector<std::shared_ptr<LiveRoutes>> routes;
     for (int a : std::exchange(ended_, {})) {
       Live& l = *live_.at(a);
       runs.push_back(std::move(l.run));
@@ -302,7 +302,7 @@ bool StudySessions::holds(const StudyParticipant& p, const std::string& step_id)
 
 HttpReply StudySessions::forward(const StudyParticipant& p, const HttpRequestView& r,
                                  std::string_view api_path) const {
-  std::shared_ptr<StudyLiveRoutes> routes;
+  std::shared_ptr<LiveRoutes> routes;
   std::string token;
   bool session = false;
   {

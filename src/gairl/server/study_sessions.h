@@ -54,6 +54,7 @@ class StudySessions {
   int running() const;  // session steps running now
 
  private:
+  struct LiveRoutes;
   struct Live;
   void start_locked(Live& live);  // mu_ held
   // The run thread, at its end: the step recorded, the live session queued for reaping.
