@@ -150,6 +150,32 @@ TEST_F(StudyOutputTest, ExportHoldsExactlyTheAcknowledgedPressesAndGairlReadsIt)
     EXPECT_EQ(entry.path().filename().string().find("partial"), std::string::npos);
 }
 
+// A session step restarted after a kill (docs/study.md "Restart") holds the new run in
+// restart-K/run-N: its runs are found after the step's own, and the study file defaults to the
+// one the store's first line names.
+TEST_F(StudyOutputTest, RestartedStepsRunsAreFoundAndTheStoreNamesTheStudyFile) {
+  const fs::path step = study_session_dir(out(), 0, session_);
+  fs::create_directories(step / "restart-1");
+  fs::copy(step / "run-0", step / "restart-1" / "run-0", fs::copy_options::recursive);
+  fs::create_directories(step / "restart-x" / "run-0");  // not a restart folder: ignored
+  const std::vector<StudySessionFound> found = study_sessions_found(*store_, out());
+  ASSERT_EQ(found.size(), 1u);
+  ASSERT_EQ(found[0].runs.size(), 2u);
+  EXPECT_EQ(found[0].runs[0], step / "run-0");
+  EXPECT_EQ(found[0].runs[1], step / "restart-1" / "run-0");
+  const StudyExportResult r = export_study(*store_, out(), dir_ / "export");
+  EXPECT_EQ(r.presses, 16);  // the same 8 presses in each of the two runs
+
+  EXPECT_EQ(load_study_of(out(), "").name, study_.name);  // the store's "file"
+  fs::remove(study_file());
+  try {
+    (void)load_study_of(out(), "");
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("the store's study file"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(StudyOutputTest, ReplayWithTheSessionsSettingsReproducesItsRunAndAnotherAlphaChangesIt) {
   const fs::path run = study_session_dir(out(), 0, session_) / "run-0";
   const nlohmann::json live = read_json_file(run / "summary.json");

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <fstream>
 #include <map>
 
 #include "gairl/core/error.h"
@@ -21,19 +22,30 @@ namespace fs = std::filesystem;
 namespace {
 
 // The run-N folders of a serve folder, N ascending.
-std::vector<fs::path> study_run_folders(const fs::path& dir) {
-  std::vector<std::pair<int, fs::path>> runs;
+// The folders `prefix`N (N a number) below `dir`, N ascending.
+std::vector<fs::path> study_numbered_folders(const fs::path& dir, const std::string& prefix) {
+  std::vector<std::pair<int, fs::path>> found;
   std::error_code ec;
+  const size_t k = prefix.size();
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.size() > 4 && name.size() < 10 && name.rfind("run-", 0) == 0 &&
-        name.find_first_not_of("0123456789", 4) == std::string::npos && e.is_directory())
-      runs.emplace_back(std::stoi(name.substr(4)), e.path());
+    if (name.size() > k && name.size() < k + 6 && name.rfind(prefix, 0) == 0 &&
+        name.find_first_not_of("0123456789", k) == std::string::npos && e.is_directory())
+      found.emplace_back(std::stoi(name.substr(k)), e.path());
   }
-  std::sort(runs.begin(), runs.end());
+  std::sort(found.begin(), found.end());
   std::vector<fs::path> out;
-  for (auto& [n, p] : runs) out.push_back(std::move(p));
+  for (auto& [n, p] : found) out.push_back(std::move(p));
   return out;
+}
+
+// A session step's runs: its run-N folders, then those of each restart-K folder (a study restarted
+// during the step starts it over there, docs/study.md "Restart"), K ascending.
+std::vector<fs::path> study_run_folders(const fs::path& dir) {
+  std::vector<fs::path> runs = study_numbered_folders(dir, "run-");
+  for (const fs::path& again : study_numbered_folders(dir, "restart-"))
+    for (fs::path& r : study_numbered_folders(again, "run-")) runs.push_back(std::move(r));
+  return runs;
 }
 
 // A shown episode as a Minari episode (its steps' observations, then the one after the last).
@@ -76,6 +88,8 @@ Dataset study_session_dataset(const StudyConfig& study, const StudySessionFound&
   for (const fs::path& run : s.runs) {
     if (!fs::exists(run / kShownLogFile)) continue;  // ended before anything was shown
     const LoadedShownLog log = load_shown_log(run / kShownLogFile);
+    // "run-0", or "restart-1/run-0" for a run after a restart
+    const std::string run_name = fs::relative(run, s.dir).generic_string();
     const std::string env_id = log.header.value("env", "");
     if (!env) {
       env = make_env(env_id);
@@ -92,7 +106,7 @@ Dataset study_session_dataset(const StudyConfig& study, const StudySessionFound&
         places[StepId{e.episode, st.step}] =
             StudyStepPlace{index, st.step - e.steps.front().step, st.frame};
       d.episodes.push_back(study_episode(e, *env));
-      episodes.push_back({{"run", run.filename().string()},
+      episodes.push_back({{"run", run_name},
                           {"display_episode", e.display_episode},
                           {"part", e.part},
                           {"end", e.end},
@@ -102,7 +116,7 @@ Dataset study_session_dataset(const StudyConfig& study, const StudySessionFound&
     nlohmann::json meta = web.header.meta;
     meta.erase("seed");  // the run's settings have it
     nlohmann::json summary = read_json_file_or_null(run / "summary.json");
-    runs.push_back({{"run", run.filename().string()},
+    runs.push_back({{"run", run_name},
                     {"live", meta},
                     {"settings", summary.is_null() ? nlohmann::json()
                                                    : summary.value("config", nlohmann::json())},
@@ -110,7 +124,7 @@ Dataset study_session_dataset(const StudyConfig& study, const StudySessionFound&
     for (const FeedbackEvent& ev : web.events) {
       auto it = places.find(ev.step_id());
       press_list.push_back(
-          {{"run", run.filename().string()},
+          {{"run", run_name},
            {"press", ev.press},
            {"value", ev.value},
            {"weight", ev.weight},
@@ -149,21 +163,31 @@ Dataset study_session_dataset(const StudyConfig& study, const StudySessionFound&
 
 }  // namespace
 
-fs::path study_session_dir(const fs::path& out, int arrival, const std::string& step_id) {
-  return out / "sessions" / ("a" + std::to_string(arrival)) / step_id;
-}
-
 StudyConfig load_study_of(const fs::path& out, const std::string& file) {
   if (!fs::exists(out / "study.jsonl"))
     throw ConfigError(out.string() +
                       ": not a study folder (no study.jsonl, the store `gairl study "
                       "--out` writes)");
-  const fs::path f = file.empty() ? out / "study.toml" : fs::path(file);
+  // Default: OUT/study.toml, else the file the store says `gairl study` was started with (as it
+  // was given, relative to that command's folder).
+  fs::path f = file;
+  std::string tried = f.string() + " does not exist";
+  if (f.empty()) {
+    f = out / "study.toml";
+    tried = "no study.toml there";
+    std::ifstream in(out / "study.jsonl");
+    std::string first;
+    std::getline(in, first);
+    const nlohmann::json h = nlohmann::json::parse(first, nullptr, false);
+    if (!fs::exists(f) && h.is_object() && h.contains("file") && h["file"].is_string()) {
+      f = h["file"].get<std::string>();
+      tried = "no study.toml there, and the store's study file " + f.string() + " does not exist";
+    }
+  }
   if (!fs::exists(f))
-    throw ConfigError(fmt::format(
-        "{}: {}; give the study file the folder was run with (--study "
-        "STUDY.toml)",
-        out.string(), file.empty() ? "no study.toml there" : f.string() + " does not exist"));
+    throw ConfigError(
+        fmt::format("{}: {}; give the study file the folder was run with (--study STUDY.toml)",
+                    out.string(), tried));
   return load_study_config(f);
 }
 

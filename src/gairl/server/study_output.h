@@ -14,11 +14,6 @@
 
 namespace gairl {
 
-// OUT/sessions/a<ARRIVAL>/<STEP_ID>: a participant's live session folder (contract of #21; the
-// arrival number, never the id from the URL).
-std::filesystem::path study_session_dir(const std::filesystem::path& out, int arrival,
-                                        const std::string& step_id);
-
 // The study file of the study folder `out`: `file` when given, else OUT/study.toml; a
 // ConfigError saying to give --study when neither is there. The store checks it is that study's.
 StudyConfig load_study_of(const std::filesystem::path& out, const std::string& file);
@@ -29,7 +24,7 @@ struct StudySessionFound {
   std::string step_id;
   int step_index = -1;                      // into the study's steps
   std::filesystem::path dir;                // study_session_dir(…)
-  std::vector<std::filesystem::path> runs;  // its run-N folders, N ascending
+  std::vector<std::filesystem::path> runs;  // its run-N folders, then restart-K/run-N ones
 };
 // Every participant's session steps found on disk, in arrival order then the participant's order.
 std::vector<StudySessionFound> study_sessions_found(const StudyStore& store,

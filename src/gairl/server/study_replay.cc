@@ -10,6 +10,7 @@
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
 #include "gairl/core/settings.h"
+#include "gairl/feedback/feedback_log.h"
 #include "gairl/feedback/feedback_replay.h"
 #include "gairl/rl/run_output.h"
 #include "gairl/server/shown_log.h"
@@ -95,6 +96,10 @@ StudyReplayResult replay_study_session(const StudyStore& store, const fs::path& 
   opt.out_dir = dir;
   opt.source = &source;
   opt.gairl_only = true;  // as the live session ran it
+  // A session-paced session kept Part 2's best policy (docs/web.md): the replay does too.
+  opt.keep_best_part2 =
+      load_feedback_log(res.session_run / "feedback-web.jsonl").header.meta.value("pace", "") ==
+      "session";
   opt.progress = r.progress;
   res.run = run_gairl(cfg, opt);
   bool partial = false;

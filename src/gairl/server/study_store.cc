@@ -106,6 +106,7 @@ StudyStore::StudyStore(const StudyConfig& study, const fs::path& out)
     lines_ = DurableLines::create(path_, {{"format", kStudyStoreFormat},
                                           {"version", kStudyStoreVersion},
                                           {"study", study.name},
+                                          {"file", study.file.string()},
                                           {"created", study_now()}});
     return;
   }
