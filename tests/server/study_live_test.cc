@@ -248,6 +248,21 @@ TEST_F(StudyLiveTest, WithOneSessionAtATimeTheSecondWaitsAndStartsWhenTheFirstEn
   EXPECT_EQ(post("/api/live/control", {{"action", "start"}, {"minutes", 5}}, ta)->status, 400);
   auto r = post("/api/live/control", {{"action", "start"}}, ta);
   ASSERT_EQ(r->status, 200) << r->body;
+  // Two presses while alice trains: the dashboard counts them as they are acknowledged.
+  int acked = 0;
+  for (int i = 0; i < 2; ++i) {
+    auto p = press(ta, i ? -1 : 1);
+    acked += p && p->status == 200;
+  }
+  const auto dash_row = [&](const std::string& who) {
+    const nlohmann::json dash = get("/api/admin/dashboard", kLiveAdmin);
+    for (const nlohmann::json& row : dash.value("participants", nlohmann::json::array()))
+      if (row["participant"] == who) return row;
+    return nlohmann::json();
+  };
+  EXPECT_EQ(dash_row("alice")["presses"], acked);
+  EXPECT_EQ(dash_row("bob")["presses"], 0);
+  EXPECT_TRUE(dash_row("bob")["return"].is_null());
   ASSERT_TRUE(eventually([&] { return get("/api/me", ta)["position"] == 1; }, 120))
       << get("/api/me", ta).dump();
   ASSERT_TRUE(eventually([&] { return get("/api/me", tb)["live"]["status"] == "running"; }, 30));
@@ -265,6 +280,13 @@ TEST_F(StudyLiveTest, WithOneSessionAtATimeTheSecondWaitsAndStartsWhenTheFirstEn
   const nlohmann::json summary =
       read_json_file(study_session_dir(out(), 0, "train") / "run-0" / "summary.json");
   EXPECT_EQ(done["detail"]["result"], summary);
+  // Her presses and H's agreement at the end are recorded; the dashboard keeps them and shows
+  // the session's final evaluation as her return.
+  EXPECT_EQ(done["detail"]["presses"], acked);
+  EXPECT_TRUE(done["detail"].contains("h_agree"));
+  EXPECT_EQ(store_->by_id("alice")->details.at("train"), done["detail"]);
+  EXPECT_EQ(dash_row("alice")["presses"], acked);
+  EXPECT_EQ(dash_row("alice")["return"], summary["agents"]["gairl"]["eval"]["mean"]);
   EXPECT_TRUE(fs::exists(study_session_dir(out(), 0, "train") / "run-0" / "feedback-web.jsonl"));
   EXPECT_TRUE(eventually([&] { return get("/api/live/state", ta)["http"] == 404; }, 10));
   EXPECT_EQ(get("/api/live/state", tb)["status"], "waiting");  // bob's own session now

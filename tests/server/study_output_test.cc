@@ -12,6 +12,7 @@
 #include <iterator>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
@@ -77,7 +78,11 @@ class StudyOutputTest : public StudyDirTest {
           fs::copy(shared_recorded_session().dir, to, fs::copy_options::recursive);
         }
       }
-      store_->step_done(token, st.id);
+      // A live session's end records H's agreement with the presses (study_sessions.cc).
+      store_->step_done(token, st.id,
+                        st.type == "session"
+                            ? nlohmann::json{{"h_agree", {{"share", 0.75}, {"presses", 4}}}}
+                            : nlohmann::json());
     }
     store_->answer(token, "tlx", answers);
   }
@@ -118,12 +123,14 @@ TEST_F(StudyOutputTest, ExportHoldsExactlyTheAcknowledgedPressesAndGairlReadsIt)
 
   // Exactly the acknowledged presses, each credited step where the page's answer put it.
   std::set<int64_t> acked, exported;
-  std::map<std::pair<int64_t, int>, double> credit;  // (press, step of the display) → weight
+  // (press, episode, step of the display) → weight: a press's window may span two episodes,
+  // whose steps share numbers.
+  std::map<std::tuple<int64_t, int64_t, int>, double> credit;
   for (const nlohmann::json& a : rec.acks) {
     acked.insert(a.at("press").get<int64_t>());
     for (const nlohmann::json& c : a.at("credited"))
-      credit[{a.at("press").get<int64_t>(), c.at("step").get<int>()}] =
-          c.at("weight").get<double>();
+      credit[{a.at("press").get<int64_t>(), c.at("episode").get<int64_t>(),
+              c.at("step").get<int>()}] = c.at("weight").get<double>();
   }
   for (const nlohmann::json& p : g.at("presses")) {
     exported.insert(p.at("press").get<int64_t>());
@@ -134,7 +141,7 @@ TEST_F(StudyOutputTest, ExportHoldsExactlyTheAcknowledgedPressesAndGairlReadsIt)
     const ShownLogStep& st = se.steps.at(p.at("step").get<size_t>());
     EXPECT_EQ(p.at("frame").get<int64_t>(), st.frame);
     EXPECT_DOUBLE_EQ(p.at("weight").get<double>(),
-                     credit.at({p.at("press").get<int64_t>(), st.step}));
+                     credit.at({p.at("press").get<int64_t>(), se.episode, st.step}));
   }
   EXPECT_EQ(exported, acked);
   EXPECT_EQ(g.at("presses").size(), credit.size());
@@ -249,7 +256,13 @@ TEST_F(StudyOutputTest, ReportAggregatesEachConditionsSessionsPressesAndAnswers)
       EXPECT_EQ(g.at("final_return").at("ci95").get<double>(), 0.0);  // the same run
     }
     EXPECT_NEAR(g.at("presses_per_minute").at("mean").get<double>(), 8 / minutes, 1e-9);
-    EXPECT_EQ(g.at("h_agree").at("n"), 0) << "no session recorded it";
+    // Every session recorded it but alice's first (made before the record had it).
+    const bool alices_first =
+        g.at("condition") == store_->by_id("alice")->condition && g.at("step") == session_;
+    EXPECT_EQ(g.at("h_agree").at("n"), n - (alices_first ? 1 : 0)) << g.dump();
+    if (n > 1 || !alices_first) {
+      EXPECT_DOUBLE_EQ(g.at("h_agree").at("mean").get<double>(), 0.75);
+    }
     EXPECT_GT(g.at("curve_points").get<int>(), 1);
   }
   // Likert: mean and t CI of 7, 14, 3 (t(0.975, 2) = 4.3027, s = √31); choice: counts.

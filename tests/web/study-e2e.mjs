@@ -9,13 +9,13 @@
 // page when the server has them (GET /api/me sends "live"); an older server records them with
 // Continue, and the page's live side is checked against a stub (study-live-stub.mjs).
 //   node tests/web/study-e2e.mjs GAIRL_BINARY OUT_DIR
-import { spawn } from 'node:child_process';
+import { execFileSync, spawn } from 'node:child_process';
 import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { checkStudyLive } from './study-live-stub.mjs';
-import { checkIsolation, stepPresses, storeRecords } from './study-checks.mjs';
+import { checkIsolation, stepFolder, stepPresses, storeRecords } from './study-checks.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
@@ -306,6 +306,11 @@ try {
   check(row.PC.consent === 'declined' && row.PC.condition === '' && !row.PC.completed, 'the dashboard: PC declined, unassigned');
   check(new Set([row.PA.condition, row.PB.condition]).size === 2 && ['a', 'b'].includes(row.PA.condition),
     `the dashboard: PA and PB in the two conditions (${row.PA.condition}, ${row.PB.condition})`);
+  if (a.mode === 'live')
+    for (const [who, r] of [[a, row.PA], [b, row.PB]]) {
+      const n = acknowledgedPresses(who, 'practice') + acknowledgedPresses(who, 'session');
+      check(r.presses === n, `the dashboard: ${who.id}'s presses are the ${n} acknowledged (${r.presses})`);
+    }
 
   // Isolation: A's token on every route never reaches B.
   await checkIsolation(check, server.base, a.token, b.token, 'PB', storeDir, a.mode === 'live');
@@ -324,6 +329,20 @@ try {
   }
   check((await stop(server.child)) === 0, 'gairl study stops cleanly on SIGINT');
   server = null;
+  if (a.mode === 'live') {
+    // `gairl study export` (its study file from the store, as started from root): each session's
+    // dataset holds exactly the acknowledged presses.
+    const dataset = path.join(out, 'export');
+    execFileSync(gairl, ['study', 'export', path.relative(root, storeDir), '--out', path.relative(root, dataset)],
+      { cwd: root, stdio: ['ignore', 'pipe', 'pipe'] });
+    for (const who of [a, b]) {
+      const arrival = path.basename(path.dirname(stepFolder(storeDir, who.id, 'train')));
+      const meta = JSON.parse(fs.readFileSync(path.join(dataset, `${arrival}-train`, 'data', 'metadata.json'), 'utf8'));
+      const exported = new Set(meta.gairl.presses.map((p) => `${p.run}/${p.press}`)).size;
+      check(exported === acknowledgedPresses(who, 'session'),
+        `${who.id}: the export's session dataset holds exactly the ${acknowledgedPresses(who, 'session')} acknowledged presses (${exported})`);
+    }
+  }
 
   for (const who of [a, b, c]) await who.context.close();
 

@@ -209,6 +209,35 @@ nlohmann::json StudyApi::participant_json(const StudyParticipant& p) const {
   return j;
 }
 
+namespace {
+
+// A participant's presses over their live steps (the finished ones' records, plus the one running
+// now) and their current return: the running session's latest greedy evaluation, else the final
+// one of their last finished session (their order), null before any.
+nlohmann::json study_dashboard_progress(const StudyParticipant& p, const StudySessions* sessions) {
+  int64_t presses = 0;
+  for (const auto& [step, d] : p.details)
+    if (d.is_object() && d.contains("presses") && d["presses"].is_number_integer())
+      presses += d["presses"].get<int64_t>();
+  nlohmann::json ret = nullptr;
+  for (const std::string& step : p.order) {
+    const auto it = p.details.find(step);
+    if (it == p.details.end() || !it->second.is_object()) continue;
+    const nlohmann::json eval =
+        it->second.value("/result/agents/gairl/eval/mean"_json_pointer, nlohmann::json());
+    if (eval.is_number()) ret = eval;
+  }
+  const nlohmann::json live = sessions ? sessions->dashboard_live(p) : nlohmann::json();
+  // A session whose end is being recorded is running still: its detail counts, not it.
+  if (live.is_object() && !p.details.count(live.value("step", ""))) {
+    presses += live.value("presses", int64_t{0});
+    if (live["return"].is_number()) ret = live["return"];
+  }
+  return {{"presses", presses}, {"return", ret}};
+}
+
+}  // namespace
+
 nlohmann::json StudyApi::dashboard_json() const {
   const StudyConfig& s = store_.study();
   nlohmann::json people = nlohmann::json::array();
@@ -217,6 +246,7 @@ nlohmann::json StudyApi::dashboard_json() const {
   int declined = 0;
   for (const StudyParticipant& p : store_.participants()) {
     const std::vector<int> steps = store_.steps(p);
+    const nlohmann::json progress = study_dashboard_progress(p, sessions_);
     const bool completed = p.consent != "declined" && p.step + 1 == static_cast<int>(steps.size());
     if (!p.condition.empty()) ++per[p.condition].first, per[p.condition].second += completed;
     declined += p.consent == "declined";
@@ -228,7 +258,8 @@ nlohmann::json StudyApi::dashboard_json() const {
                       {"step", s.steps[static_cast<size_t>(steps[static_cast<size_t>(p.step)])].id},
                       {"position", p.step},
                       {"completed", completed},
-                      {"presses", nullptr},  // training sessions: not in this wave
+                      {"presses", progress.at("presses")},
+                      {"return", progress.at("return")},
                       {"arrived", p.arrived},
                       {"last_seen", p.last_seen}});
   }

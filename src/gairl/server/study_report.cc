@@ -73,6 +73,11 @@ std::optional<StudyReportRun> study_report_run(const StudySessionFound& s) {
     r.wall_s = g.value("wall_s", 0.0);
     r.events = sum.at("feedback").value("events", 0.0);
     if (sum.contains("h_agree")) r.h_agree = sum.at("h_agree");
+    // The live session's end records it in the step's detail (share of the person's recent
+    // presses whose sign H agreed with; null when there were too few).
+    const auto d = s.participant.details.find(s.step_id);
+    if (r.h_agree.is_null() && d != s.participant.details.end() && d->second.is_object())
+      r.h_agree = d->second.value("/h_agree/share"_json_pointer, nlohmann::json());
   } catch (const nlohmann::json::exception& e) {
     throw IoError(fmt::format("{}: not a GAIRL run's summary ({})", (run / "summary.json").string(),
                               e.what()));

@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <set>
 #include <utility>
 
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
 #include "gairl/envs/registry.h"
+#include "gairl/feedback/feedback_log.h"
 #include "gairl/server/http_server.h"
 #include "gairl/server/json_body.h"
 #include "gairl/server/live_session.h"
@@ -22,6 +24,25 @@ namespace gairl {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The person's presses a web log holds (each acknowledged only once written there); its
+// events are a press's credited pieces.
+// Null when the log cannot be read (the step's end is recorded all the same).
+nlohmann::json study_logged_presses(const fs::path& log) {
+  std::set<int64_t> presses;
+  try {
+    for (const FeedbackEvent& e : load_feedback_log(log).events) presses.insert(e.press);
+  } catch (const Error&) {
+    return nullptr;
+  }
+  return static_cast<int64_t>(presses.size());
+}
+
+// The person's presses acknowledged by a running live session, from its state (GET /api/state).
+int64_t study_live_presses(const nlohmann::json& state) {
+  const nlohmann::json& f = state.value("feedback", nlohmann::json());
+  return f.is_object() ? f.value("presses", int64_t{0}) : 0;
+}
 
 // The step's folder, or (a restarted study: the folder holds an earlier, interrupted run) its
 // first free restart-K below it; the earlier run's files stay where they are.
@@ -202,10 +223,27 @@ void StudySessions::start_locked(Live& l) {
                                      [this, a = l.arrival] { finished(a); });
 }
 
+nlohmann::json StudySessions::dashboard_live(const StudyParticipant& p) const {
+  std::shared_ptr<LiveRoutes> routes;
+  std::string live_step;
+  {
+    std::lock_guard lk(mu_);
+    const auto it = live_.find(p.arrival);
+    if (it == live_.end() || it->second->status != "running") return nullptr;
+    routes = it->second->routes;
+    live_step = it->second->step;
+  }
+  const nlohmann::json state = routes->session.state();
+  const nlohmann::json& eval = state.at("metrics").value("eval", nlohmann::json());
+  return {{"step", live_step},
+          {"presses", study_live_presses(state)},
+          {"return", eval.is_object() ? eval.value("return", nlohmann::json()) : nullptr}};
+}
+
 void StudySessions::finished(int arrival) {
   std::string token, step, mode, error;
   fs::path dir;
-  nlohmann::json result;
+  nlohmann::json result, state;
   {
     std::lock_guard lk(mu_);
     const auto it = live_.find(arrival);
@@ -214,15 +252,22 @@ void StudySessions::finished(int arrival) {
     token = l.token, step = l.step, mode = l.mode, dir = l.dir;
     result = l.run->result();
     error = l.run->error();
+    state = l.routes->session.state();
   }
   if (!result.is_null()) {
     try {
       nlohmann::json detail = {{"serve_dir", dir.lexically_relative(out_).generic_string()}};
-      if (mode == "session")
+      if (mode == "session") {
         detail["result"] =
             read_json_file(fs::path(result.at("run_dir").get<std::string>()) / "summary.json");
-      else
+        // The person's presses, and the share of their recent ones whose sign H agreed with at
+        // the end (null when there were too few): the dashboard's and `gairl study report`'s.
+        detail["presses"] = study_logged_presses(fs::path(result.at("run_dir").get<std::string>()) /
+                                                 "feedback-web.jsonl");
+        detail["h_agree"] = state.at("metrics").value("h_agree", nlohmann::json());
+      } else {
         detail["presses"] = result.at("presses");
+      }
       store_.step_done(token, step, detail);
     } catch (const std::exception& e) {
       error = fmt::format("the end of step \"{}\" could not be recorded: {}", step, e.what());

@@ -50,6 +50,9 @@ class StudySessions {
   // fixes the length).
   HttpReply forward(const StudyParticipant& p, const HttpRequestView& request,
                     std::string_view api_path) const;
+  // The dashboard's figures of `p`'s running live session: {"step", "presses", "return" (its
+  // latest greedy evaluation, null before the first)}; null when none runs.
+  nlohmann::json dashboard_live(const StudyParticipant& p) const;
   void set_port(int port);
   int running() const;  // session steps running now
 

@@ -226,6 +226,7 @@ void StudyStore::apply(const nlohmann::json& r, const std::string& where) {
       throw IoError(fmt::format("{}: participant \"{}\" completes step \"{}\" while at \"{}\"",
                                 where, id, r.value("step", ""), current));
     if (kind == "answers") p.answers[current] = r.value("answers", nlohmann::json::object());
+    if (kind == "step" && r.contains("detail")) p.details[current] = r["detail"];
     advance(p);
   } else if (kind != "arrival") {
     throw IoError(fmt::format("{}: unknown record \"{}\"", where, kind.substr(0, 40)));

@@ -36,6 +36,7 @@ struct StudyParticipant {
   std::vector<std::string> order;  // the session steps' ids in this participant's order
   int step = 0;                    // index into steps(): the step they are at
   std::map<std::string, nlohmann::json> answers;  // questionnaire step id → answers
+  std::map<std::string, nlohmann::json> details;  // step id → its completion's "detail"
   double last_seen = 0;                           // Unix time of the last request (not stored)
   bool done() const { return consent == "declined" || step < 0; }
 };
