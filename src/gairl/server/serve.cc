@@ -114,13 +114,8 @@ int killed_serve_run(const fs::path& out, const GairlRunConfig& cfg) {
   const std::string what = "--resume " + out.string();
   std::error_code ec;
   if (!fs::is_directory(out, ec)) throw ConfigError(what + ": no such folder");
-  int last = -1;
-  for (const auto& entry : fs::directory_iterator(out, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.size() > 4 && name.size() < 10 && name.rfind("run-", 0) == 0 &&
-        name.find_first_not_of("0123456789", 4) == std::string::npos)
-      last = std::max(last, std::stoi(name.substr(4)));
-  }
+  const auto runs = serve_numbered_entries(out, "run-", false);
+  const int last = runs.empty() ? -1 : runs.back().first;
   if (last < 0) throw ConfigError(what + ": no run-N folder there (not a gairl serve folder)");
   const fs::path dir = out / fmt::format("run-{}", last);
   if (!fs::exists(dir / "feedback-web.jsonl"))

@@ -193,6 +193,23 @@ LiveSessionConfig training_session_config(const ServeOptions& o, const GairlRunC
   return sc;
 }
 
+std::vector<std::pair<int, fs::path>> serve_numbered_entries(const fs::path& dir,
+                                                             const std::string& prefix,
+                                                             bool dirs_only) {
+  std::vector<std::pair<int, fs::path>> found;
+  std::error_code ec;
+  const size_t k = prefix.size();
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > k && name.size() < k + 6 && name.rfind(prefix, 0) == 0 &&
+        name.find_first_not_of("0123456789", k) == std::string::npos &&
+        (!dirs_only || e.is_directory()))
+      found.emplace_back(std::stoi(name.substr(k)), e.path());
+  }
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
 std::shared_ptr<WebFeedbackSource> watch_press_source(const ServeOptions& o, const std::string& env,
                                                       const fs::path& log, const std::string& run) {
   const CreditConfig credit{credit_mode_from_string(o.credit)};

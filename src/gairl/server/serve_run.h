@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/server/live_session.h"
@@ -49,6 +51,11 @@ void serve_playback(const ServeOptions& o, Env& env, const Policy* policy, LiveS
 std::shared_ptr<WebFeedbackSource> watch_press_source(const ServeOptions& o, const std::string& env,
                                                       const std::filesystem::path& log,
                                                       const std::string& run);
+
+// The entries `prefix`N (N a number of at most 5 digits) below `dir` (`dirs_only`: folders only),
+// N ascending, with N: a serve folder's run-N, a study step's restart-K.
+std::vector<std::pair<int, std::filesystem::path>> serve_numbered_entries(
+    const std::filesystem::path& dir, const std::string& prefix, bool dirs_only = true);
 
 // One run of a live session (`body`: serve_training or serve_playback) on a thread of its own.
 // The thread ends when the body returns or throws; `on_end` is then called on it (after done()

@@ -5,14 +5,15 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <fstream>
 #include <map>
 
+#include "gairl/core/durable_lines.h"
 #include "gairl/core/error.h"
 #include "gairl/core/json_file.h"
 #include "gairl/envs/registry.h"
 #include "gairl/feedback/feedback_log.h"
 #include "gairl/imitation/dataset.h"
+#include "gairl/server/serve_run.h"
 #include "gairl/server/shown_log.h"
 
 namespace gairl {
@@ -22,29 +23,13 @@ namespace fs = std::filesystem;
 namespace {
 
 // The run-N folders of a serve folder, N ascending.
-// The folders `prefix`N (N a number) below `dir`, N ascending.
-std::vector<fs::path> study_numbered_folders(const fs::path& dir, const std::string& prefix) {
-  std::vector<std::pair<int, fs::path>> found;
-  std::error_code ec;
-  const size_t k = prefix.size();
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.size() > k && name.size() < k + 6 && name.rfind(prefix, 0) == 0 &&
-        name.find_first_not_of("0123456789", k) == std::string::npos && e.is_directory())
-      found.emplace_back(std::stoi(name.substr(k)), e.path());
-  }
-  std::sort(found.begin(), found.end());
-  std::vector<fs::path> out;
-  for (auto& [n, p] : found) out.push_back(std::move(p));
-  return out;
-}
-
 // A session step's runs: its run-N folders, then those of each restart-K folder (a study restarted
 // during the step starts it over there, docs/study.md "Restart"), K ascending.
 std::vector<fs::path> study_run_folders(const fs::path& dir) {
-  std::vector<fs::path> runs = study_numbered_folders(dir, "run-");
-  for (const fs::path& again : study_numbered_folders(dir, "restart-"))
-    for (fs::path& r : study_numbered_folders(again, "run-")) runs.push_back(std::move(r));
+  std::vector<fs::path> runs;
+  for (auto& [n, r] : serve_numbered_entries(dir, "run-")) runs.push_back(std::move(r));
+  for (const auto& [k, again] : serve_numbered_entries(dir, "restart-"))
+    for (auto& [n, r] : serve_numbered_entries(again, "run-")) runs.push_back(std::move(r));
   return runs;
 }
 
@@ -175,11 +160,9 @@ StudyConfig load_study_of(const fs::path& out, const std::string& file) {
   if (f.empty()) {
     f = out / "study.toml";
     tried = "no study.toml there";
-    std::ifstream in(out / "study.jsonl");
-    std::string first;
-    std::getline(in, first);
-    const nlohmann::json h = nlohmann::json::parse(first, nullptr, false);
-    if (!fs::exists(f) && h.is_object() && h.contains("file") && h["file"].is_string()) {
+    const LoadedLines store = load_json_lines(out / "study.jsonl");
+    const nlohmann::json h = store.lines.empty() ? nlohmann::json() : store.lines.front();
+    if (!fs::exists(f) && h.contains("file") && h["file"].is_string()) {
       f = h["file"].get<std::string>();
       tried = "no study.toml there, and the store's study file " + f.string() + " does not exist";
     }
