@@ -3,11 +3,16 @@ one gairl.make("CartPole-v1") with random actions (the per-step cost of the Pyth
 this figure against `gairl env bench`'s C++ one), gairl.vector.make("CartPole-v1", 64), and
 the same 64 envs in bench/python_vector_standin.py (a pure-Python CartPole-v1 in a
 SyncVectorEnv-shaped loop, standing in for gymnasium, which is not installable here).
+Each case is timed in --rounds rounds taken in turn (single, vector, stand-in, single, ...), so
+a load that comes and goes on a shared machine falls on every case alike; a line gives the
+median of its rounds (wall clock), and the ratio is the median of the rounds' vector /
+stand-in ratios.
 Usage: PYTHONPATH=BUILD/python python3 bench/python_bench.py [--cli BUILD/apps/gairl]
 One JSON line per case."""
 
 import argparse
 import json
+import statistics
 import subprocess
 import time
 
@@ -26,7 +31,7 @@ def timed(step_batch, min_seconds):
     return steps / (time.perf_counter() - t0)
 
 
-def single_env(env_id, seconds):
+def single_env(env_id):
     env = gairl.make(env_id)
     env.reset(seed=0)
     actions = np.random.default_rng(0).integers(0, env.action_space.n, 10_000).tolist()
@@ -38,10 +43,10 @@ def single_env(env_id, seconds):
                 env.reset()
         return len(actions)
 
-    return timed(batch, seconds)
+    return batch
 
 
-def vector_env(env_id, num_envs, seconds):
+def vector_env(env_id, num_envs):
     vec = gairl.vector.make(env_id, num_envs, seed=0)
     vec.reset()
     vec.action_space.seed(0)
@@ -52,10 +57,10 @@ def vector_env(env_id, num_envs, seconds):
             vec.step(a)
         return len(actions) * num_envs
 
-    return timed(batch, seconds)
+    return batch
 
 
-def standin_vector_env(num_envs, seconds):
+def standin_vector_env(num_envs):
     vec = StandInSyncVector([StandInCartPole() for _ in range(num_envs)])
     vec.reset(seed=0)
     rng = np.random.default_rng(0)
@@ -66,7 +71,7 @@ def standin_vector_env(num_envs, seconds):
             vec.step(a)
         return len(actions) * num_envs
 
-    return timed(batch, seconds)
+    return batch
 
 
 def cpp_steps_per_s(cli, env_id):
@@ -78,22 +83,34 @@ def cpp_steps_per_s(cli, env_id):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cli", help="the gairl executable, for the C++ figure to compare with")
-    ap.add_argument("--seconds", type=float, default=2.0, help="time per case (default 2)")
+    ap.add_argument("--seconds", type=float, default=2.0,
+                    help="time per case, all rounds together (default 2)")
+    ap.add_argument("--rounds", type=int, default=5, help="rounds per case (default 5)")
     args = ap.parse_args()
-    env_id = "CartPole-v1"
-    py = single_env(env_id, args.seconds)
-    line = {"case": "python single env", "env": env_id, "steps_per_s": round(py)}
+    env_id, n = "CartPole-v1", 64
+    cases = {"single": single_env(env_id), "vector": vector_env(env_id, n),
+             "standin": standin_vector_env(n)}
+    wall = {k: [] for k in cases}
+    for _ in range(max(1, args.rounds)):
+        for name, batch in cases.items():
+            wall[name].append(timed(batch, args.seconds / max(1, args.rounds)))
+
+    def figures(name):
+        return {"steps_per_s": round(statistics.median(wall[name])), "rounds": len(wall[name])}
+
+    py = statistics.median(wall["single"])
+    line = {"case": "python single env", "env": env_id, **figures("single")}
     if args.cli:
         cpp = cpp_steps_per_s(args.cli, env_id)
         line.update(cpp_steps_per_s=cpp, python_overhead_us_per_step=round(1e6 / py - 1e6 / cpp, 2))
     print(json.dumps(line), flush=True)
-    vec = vector_env(env_id, 64, args.seconds)
-    print(json.dumps({"case": "python vector env", "env": env_id, "num_envs": 64,
-                      "steps_per_s": round(vec)}), flush=True)
-    standin = standin_vector_env(64, args.seconds)
+    print(json.dumps({"case": "python vector env", "env": env_id, "num_envs": n,
+                      **figures("vector")}), flush=True)
+    ratios = [v / s for v, s in zip(wall["vector"], wall["standin"])]
     print(json.dumps({"case": "stand-in SyncVectorEnv (pure-Python CartPole-v1, not gymnasium)",
-                      "env": env_id, "num_envs": 64, "steps_per_s": round(standin),
-                      "gairl_vector_ratio": round(vec / standin, 1)}), flush=True)
+                      "env": env_id, "num_envs": n, **figures("standin"),
+                      "gairl_vector_ratio": round(statistics.median(ratios), 1)}),
+          flush=True)
 
 
 if __name__ == "__main__":

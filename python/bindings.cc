@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gairl/core/error.h"
@@ -109,10 +111,19 @@ py::dict space_to_py(const Space& s) {
 
 Action action_from_py(const Space& space, py::handle value, const std::string& what) {
   if (space.is_discrete()) {
-    if (py::isinstance<py::bool_>(value) || !py::hasattr(value, "__index__"))
-      throw InvalidAction(fmt::format("{}: expected an integer in {}, got {}", what,
-                                      space.describe(), py::repr(value).cast<std::string>()));
-    return Action::discrete(value.attr("__index__")().cast<int>());
+    // An int (or NumPy integer: __index__), not a bool; one outside the space is rejected by
+    // Space::check, with its message, when the environment steps.
+    if (!PyBool_Check(value.ptr()) && PyIndex_Check(value.ptr())) {
+      const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()));
+      if (!index) throw py::error_already_set();
+      int overflow = 0;
+      const long long i = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
+      using Limits = std::numeric_limits<int>;
+      if (overflow == 0 && i >= Limits::min() && i <= Limits::max())
+        return Action::discrete(static_cast<int>(i));
+    }
+    throw InvalidAction(fmt::format("{}: expected an integer in {}, got {}", what,
+                                    space.describe(), py::repr(value).cast<std::string>()));
   }
   const auto arr = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(value);
   if (!arr || arr.ndim() != 1 || arr.shape(0) != space.dim())
@@ -151,14 +162,16 @@ class PyEnvCore {
   py::array_t<float> reset_replay(py::handle episode) {
     return vec_to_numpy(env_->reset_replay(to_json(episode, env_->id() + " replay episode")));
   }
+  // Gymnasium's (obs, reward, terminated, truncated, info), info a fresh empty dict.
   py::tuple step(py::handle action) {
-    StepResult r = env_->step(action_from_py(env_->action_space(), action, env_->id() + " action"));
-    return py::make_tuple(vec_to_numpy(r.obs), r.reward, r.terminated, r.truncated);
+    StepResult r = env_->step(action_from_py(env_->action_space(), action, what_action_));
+    return py::make_tuple(vec_to_numpy(r.obs), r.reward, r.terminated, r.truncated, py::dict());
   }
   const Env& env() const { return *env_; }
 
  private:
   std::unique_ptr<Env> env_;
+  std::string what_action_ = env_->id() + " action";  // error context, built once
 };
 
 // num_envs copies of one task stepped together; an episode that ends is reset at once
@@ -173,6 +186,11 @@ class PyVectorCore {
     const nlohmann::json opts = to_json(options, id + " options");
     for (int i = 0; i < num_envs; ++i) envs_.push_back(make_env(id, opts));
     pool_ = std::make_unique<StepPool>(std::min(threads, num_envs));
+    const Space& space = first().action_space();
+    acts_.assign(envs_.size(), space.is_discrete() ? Action::discrete(0)
+                                                   : Action::box(Vec::Zero(space.dim())));
+    final_obs_.assign(envs_.size() * static_cast<size_t>(obs_dim()), 0.f);
+    what_actions_ = first().id() + " actions";
   }
   int threads() const { return pool_->threads(); }
 
@@ -195,24 +213,23 @@ class PyVectorCore {
     return obs;
   }
 
-  // Returns (obs, rewards, terminated, truncated, final_obs); final_obs rows are the last
-  // observations of the episodes that ended (zeros elsewhere).
+  // Gymnasium 0.29's (obs, rewards, terminated, truncated, info): fresh arrays on every call;
+  // info is {} unless some episode ended (final_info_dict).
   py::tuple step(py::handle actions) {
-    std::vector<Action> acts = parse_actions(actions);
+    parse_actions(actions);
     const py::ssize_t n = num_envs(), d = obs_dim();
-    py::array_t<float> obs({n, d}), final_obs({n, d});
+    py::array_t<float> obs({n, d});
     py::array_t<double> rewards(n);
     py::array_t<bool> terminated(n), truncated(n);
     float* o = obs.mutable_data();
-    float* f = final_obs.mutable_data();
+    float* f = final_obs_.data();
     double* r = rewards.mutable_data();
     bool* te = terminated.mutable_data();
     bool* tr = truncated.mutable_data();
     {
       py::gil_scoped_release nogil;
-      std::memset(f, 0, sizeof(float) * n * d);
       pool_->run(static_cast<size_t>(n), [&](size_t i) {
-        StepResult s = envs_[i]->step(acts[i]);
+        StepResult s = envs_[i]->step(acts_[i]);
         r[i] = s.reward;
         te[i] = s.terminated;
         tr[i] = s.truncated;
@@ -223,17 +240,54 @@ class PyVectorCore {
         std::memcpy(o + i * d, s.obs.data(), sizeof(float) * d);
       });
     }
-    return py::make_tuple(obs, rewards, terminated, truncated, final_obs);
+    return py::make_tuple(obs, rewards, terminated, truncated, final_info_dict(te, tr));
   }
 
  private:
-  // Every action is checked before any environment steps, so a bad batch changes nothing.
-  std::vector<Action> parse_actions(py::handle actions) const {
+  // Empty unless an episode ended; then "final_observation" and "final_info" (object arrays: the
+  // ended episode's last observation, a fresh float32 array, and its info {} at those indices,
+  // None elsewhere) and their masks "_final_observation", "_final_info" (two bool arrays).
+  py::dict final_info_dict(const bool* te, const bool* tr) const {
+    py::dict info;
+    const py::ssize_t n = num_envs(), d = obs_dim();
+    bool any = false;
+    for (py::ssize_t i = 0; i < n && !any; ++i) any = te[i] || tr[i];
+    if (!any) return info;
+    py::array_t<bool> mask(n), mask2(n);
+    bool* m = mask.mutable_data();
+    for (py::ssize_t i = 0; i < n; ++i) m[i] = te[i] || tr[i];
+    std::memcpy(mask2.mutable_data(), m, sizeof(bool) * static_cast<size_t>(n));
+    const std::vector<py::ssize_t> shape{n};
+    py::array last_obs(object_dtype_, shape), last_info(object_dtype_, shape);
+    auto** lo = static_cast<PyObject**>(last_obs.mutable_data());
+    auto** li = static_cast<PyObject**>(last_info.mutable_data());
+    for (py::ssize_t i = 0; i < n; ++i) {
+      py::object ob = py::none(), in = py::none();
+      if (m[i]) {
+        py::array_t<float> row(d);
+        std::memcpy(row.mutable_data(), final_obs_.data() + i * d, sizeof(float) * d);
+        ob = std::move(row);
+        in = py::dict();
+      }
+      // NumPy zero-fills a new object array (NULL slots); release whatever is there all the same.
+      PyObject* old_obs = std::exchange(lo[i], ob.release().ptr());
+      PyObject* old_info = std::exchange(li[i], in.release().ptr());
+      Py_XDECREF(old_obs);
+      Py_XDECREF(old_info);
+    }
+    info["final_observation"] = last_obs;
+    info["_final_observation"] = mask;
+    info["final_info"] = last_info;
+    info["_final_info"] = mask2;
+    return info;
+  }
+
+  // Every action is checked before any environment steps, so a bad batch changes nothing. The
+  // actions go into acts_ (kept across calls: no allocation per step).
+  void parse_actions(py::handle actions) {
     const Space& space = first().action_space();
-    const std::string what = first().id() + " actions";
+    const std::string& what = what_actions_;
     const auto n = static_cast<size_t>(num_envs());
-    std::vector<Action> acts;
-    acts.reserve(n);
     if (space.is_discrete()) {
       const py::array arr = py::array::ensure(actions);
       if (!arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) != n ||
@@ -241,24 +295,32 @@ class PyVectorCore {
         throw InvalidAction(fmt::format("{}: expected an integer array of shape ({},), got {}",
                                         what, n, py::repr(actions).cast<std::string>()));
       const auto ints = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(arr);
-      for (size_t i = 0; i < n; ++i) acts.push_back(Action::discrete(static_cast<int>(ints.data()[i])));
-    } else {
-      const auto arr =
-          py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(actions);
-      if (!arr || arr.ndim() != 2 || static_cast<size_t>(arr.shape(0)) != n ||
-          arr.shape(1) != space.dim())
-        throw InvalidAction(fmt::format("{}: expected a float32 array of shape ({}, {}), got {}",
-                                        what, n, space.dim(), py::repr(actions).cast<std::string>()));
-      for (size_t i = 0; i < n; ++i)
-        acts.push_back(Action::box(Eigen::Map<const Vec>(arr.data() + i * space.dim(), space.dim())));
+      for (size_t i = 0; i < n; ++i) {
+        const int64_t v = ints.data()[i];
+        if (v < 0 || v >= space.n())  // also the values an int would not hold
+          throw InvalidAction(fmt::format("{}[{}]: index {} is outside {} (expected 0 … {})", what,
+                                          i, v, space.describe(), space.n() - 1));
+        acts_[i].index = static_cast<int>(v);
+      }
+      return;
     }
+    const auto arr = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(actions);
+    if (!arr || arr.ndim() != 2 || static_cast<size_t>(arr.shape(0)) != n ||
+        arr.shape(1) != space.dim())
+      throw InvalidAction(fmt::format("{}: expected a float32 array of shape ({}, {}), got {}",
+                                      what, n, space.dim(), py::repr(actions).cast<std::string>()));
     for (size_t i = 0; i < n; ++i)
-      if (!space.contains(acts[i])) space.check(acts[i], fmt::format("{}[{}]", what, i));
-    return acts;
+      acts_[i].values = Eigen::Map<const Vec>(arr.data() + i * space.dim(), space.dim());
+    for (size_t i = 0; i < n; ++i)
+      if (!space.contains(acts_[i])) space.check(acts_[i], fmt::format("{}[{}]", what, i));
   }
 
   std::vector<std::unique_ptr<Env>> envs_;
   std::unique_ptr<StepPool> pool_;
+  std::vector<Action> acts_;      // the batch being stepped, one per environment
+  std::vector<float> final_obs_;  // num_envs x obs_dim: the last observations of ended episodes
+  std::string what_actions_;      // error context, built once
+  py::dtype object_dtype_ = py::dtype("O");
 };
 
 }  // namespace

@@ -95,8 +95,7 @@ class GairlEnv(_EnvBase):
         return obs, {}
 
     def step(self, action):
-        obs, reward, terminated, truncated = self._core.step(action)
-        return obs, reward, terminated, truncated, {}
+        return self._core.step(action)  # (obs, reward, terminated, truncated, {}) from C++
 
     def render(self):
         """With render_mode="rgb_array": the current state as the live page draws it, a

@@ -56,18 +56,8 @@ class VectorEnv:
         return obs, {}
 
     def step(self, actions):
-        obs, rewards, terminated, truncated, final_obs = self._core.step(np.asarray(actions))
-        done = terminated | truncated
-        info = {}
-        if done.any():
-            last_obs = np.full(self.num_envs, None, dtype=object)
-            last_info = np.full(self.num_envs, None, dtype=object)
-            for i in np.flatnonzero(done):
-                last_obs[i] = final_obs[i]
-                last_info[i] = {}
-            info = {"final_observation": last_obs, "_final_observation": done.copy(),
-                    "final_info": last_info, "_final_info": done.copy()}
-        return obs, rewards, terminated, truncated, info
+        # The whole step, info included, is built in C++ (python/bindings.cc, PyVectorCore).
+        return self._core.step(actions)
 
     def close(self):
         self.closed = True

@@ -91,3 +91,43 @@ def test_vector_bad_actions_change_nothing():
         box.step(np.zeros((2, 2), dtype=np.float32))
     with pytest.raises(gairl.ConfigError, match="num_envs"):
         gairl.vector.make("CartPole-v1", 0)
+
+
+def test_vector_step_returns_fresh_arrays_and_info():
+    """The arrays of one step are not overwritten by the next (no shared output buffers); an
+    ended episode's final observation is its own float32 array, the two masks separate arrays."""
+    vec = gairl.vector.make("CartPole-v1", 8, seed=3)
+    vec.reset()
+    first = vec.step(np.ones(8, dtype=np.int64))
+    kept = [np.array(a, copy=True) for a in first[:4]]
+    info = {}
+    for _ in range(60):  # pushing right ends every episode within 60 steps
+        *_, info = vec.step(np.ones(8, dtype=np.int64))
+        if info:
+            break
+    assert all(np.array_equal(a, b) for a, b in zip(first[:4], kept))
+    assert info, "no episode ended"
+    done = info["_final_observation"]
+    assert done.dtype == np.bool_ and done.shape == (8,)
+    assert info["_final_info"] is not done and np.array_equal(info["_final_info"], done)
+    finals = info["final_observation"]
+    assert finals.dtype == object and finals.shape == (8,)
+    for i in np.flatnonzero(done):
+        f = finals[i]
+        assert f.dtype == np.float32 and f.shape == (4,) and f.base is None
+        assert abs(f[0]) > 2.4 or abs(f[2]) > 12 * 2 * np.pi / 360  # it really ended
+    assert all(finals[i] is None for i in np.flatnonzero(~done))
+
+
+def test_vector_actions_beyond_int_range_raise():
+    vec = gairl.vector.make("CartPole-v1", 2, seed=0)
+    vec.reset()
+    with pytest.raises(gairl.InvalidAction, match=r"actions\[1\]: index 4294967297 is outside"):
+        vec.step(np.array([0, 2**32 + 1]))
+    env = gairl.make("CartPole-v1")
+    env.reset(seed=0)
+    with pytest.raises(gairl.InvalidAction, match="expected an integer"):
+        env.step(2**40)
+    with pytest.raises(gairl.InvalidAction, match="expected an integer"):
+        env.step(True)
+    assert env.step(np.int64(1))[0].dtype == np.float32
