@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "gairl/core/error.h"
+#include "gairl/core/paths.h"
 #include "gairl/envs/env.h"
 #include "gairl/envs/registry.h"
 #include "python/bindings.h"
@@ -327,6 +328,12 @@ class PyVectorCore {
 
 void bind_envs(py::module_& m) {
   m.def("env_ids", &env_ids, "Every environment id gairl.make accepts.");
+  m.def("add_data_root", [](const std::string& root) { add_data_root(root); }, py::arg("root"),
+        "Searches ROOT (laid out as share/gairl/: web/, mujoco/) for data files after "
+        "$GAIRL_DATA_DIR; the package adds its own share/ folder.");
+  m.def("find_data", [](const std::string& rel) { return find_data(rel).string(); },
+        py::arg("rel"), "Where a data file such as 'web/index.html' is found (IoError naming "
+        "every place searched when none has it).");
   py::class_<PyEnvCore>(m, "EnvCore", "One C++ environment (wrapped by gairl.make's class).")
       .def(py::init<const std::string&, py::handle>(), py::arg("id"), py::arg("options"))
       .def("reset", &PyEnvCore::reset, py::arg("seed") = py::none())

@@ -7,6 +7,13 @@ and the live page (gairl.serve). docs/python.md.
     obs, info = env.reset(seed=0)
 """
 
+import os as _os
+
+from . import _gairl
+# A pip-installed gairl carries the live page's files and the MuJoCo models in gairl/share/
+# (setup.py); the C++ data lookup searches there after $GAIRL_DATA_DIR (src/gairl/core/paths.h).
+_gairl.add_data_root(_os.path.join(_os.path.dirname(_os.path.abspath(__file__)), "share"))
+
 from . import custom, demos, spaces, vector
 from ._gairl import (ConfigError, Error, InvalidAction, InvalidState, IoError, ShapeError,
                      TrainingDiverged, env_ids)

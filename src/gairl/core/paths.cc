@@ -1,8 +1,10 @@
 // Data-file lookup; see paths.h for the search order.
 #include "gairl/core/paths.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fmt/format.h>
+#include <mutex>
 #include <vector>
 
 #include "gairl/core/error.h"
@@ -17,6 +19,27 @@ fs::path executable_dir() {
 }
 
 namespace {
+std::mutex& added_data_roots_mutex() {
+  static std::mutex mu;
+  return mu;
+}
+std::vector<fs::path>& added_data_roots() {
+  static std::vector<fs::path> roots;
+  return roots;
+}
+// $GAIRL_DATA_DIR, then the added roots, then share/gairl beside the executable.
+std::vector<fs::path> leading_data_roots() {
+  std::vector<fs::path> roots;
+  if (const char* env = std::getenv("GAIRL_DATA_DIR"); env && *env) roots.emplace_back(env);
+  {
+    std::lock_guard<std::mutex> lock(added_data_roots_mutex());
+    roots.insert(roots.end(), added_data_roots().begin(), added_data_roots().end());
+  }
+  if (fs::path exe = executable_dir(); !exe.empty())
+    roots.push_back(exe.parent_path() / "share/gairl");
+  return roots;
+}
+
 // Where each data kind lives in the source tree (the installed layout is share/gairl/<kind>/).
 fs::path source_location(const std::string& rel) {
   const fs::path src(GAIRL_SOURCE_DIR);
@@ -31,11 +54,15 @@ fs::path source_location(const std::string& rel) {
 }
 }  // namespace
 
+void add_data_root(const fs::path& root) {
+  std::lock_guard<std::mutex> lock(added_data_roots_mutex());
+  auto& roots = added_data_roots();
+  if (std::find(roots.begin(), roots.end(), root) == roots.end()) roots.push_back(root);
+}
+
 fs::path find_data(const std::string& rel) {
   std::vector<fs::path> candidates;
-  if (const char* env = std::getenv("GAIRL_DATA_DIR"); env && *env) candidates.push_back(fs::path(env) / rel);
-  if (fs::path exe = executable_dir(); !exe.empty())
-    candidates.push_back(exe.parent_path() / "share/gairl" / rel);
+  for (const fs::path& root : leading_data_roots()) candidates.push_back(root / rel);
   candidates.push_back(source_location(rel));
   candidates.push_back(fs::path(GAIRL_INSTALL_DATADIR) / rel);
   std::error_code ec;
@@ -48,10 +75,7 @@ fs::path find_data(const std::string& rel) {
 }
 
 bool is_shipped_data(const fs::path& p) {
-  std::vector<fs::path> roots;
-  if (const char* env = std::getenv("GAIRL_DATA_DIR"); env && *env) roots.push_back(env);
-  if (fs::path exe = executable_dir(); !exe.empty())
-    roots.push_back(exe.parent_path() / "share/gairl");
+  std::vector<fs::path> roots = leading_data_roots();
   roots.push_back(GAIRL_SOURCE_DIR);
   roots.push_back(GAIRL_INSTALL_DATADIR);
   std::error_code ec;
