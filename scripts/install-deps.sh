@@ -36,7 +36,7 @@ if [ "$set_name" = all ]; then
     chromium                      # the browser test of gairl serve (scripts/test-web.sh)
     clang-14 libclang-rt-14-dev   # the libFuzzer targets (fuzz/): clang and its libFuzzer runtime
     python3-pytest                # the Python tests (tests/python/)
-    python3-venv python3-setuptools  # the offline pip install and its test (docs/python.md)
+    python3-venv python3-setuptools python3-pip  # the offline pip install and its test (docs/python.md)
   )
   # node and npm run the browser test (playwright-core); a node from elsewhere (e.g. NodeSource,
   # which bundles npm) is fine. --list names them always (what a fresh machine installs).
