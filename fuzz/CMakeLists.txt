@@ -4,8 +4,8 @@
 # Only the library sources the targets call are compiled (listed below, not the layers' globs),
 # with -O1 -g1: the build is part of `make test` and CI's budget (docs/performance.md). When a
 # source starts calling another file, add that file here. UBSan's vptr check is off: it needs the
-# type_info of every class seen (gairl::Env's is in envs/env.cc, which would pull in the
-# environments).
+# type_info of every class seen. envs/env.cc holds gairl::Env's (server/frame_image.cc's
+# dynamic_cast of an Env needs it); it pulls in no environment.
 cmake_minimum_required(VERSION 3.25)
 project(gairl_fuzz LANGUAGES C CXX)
 
@@ -25,6 +25,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(fmt REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(ZLIB REQUIRED)
 
 # Warnings are shown, not errors: the g++ build holds the code to -Werror, and a warning only
 # clang gives must not stop the tests.
@@ -45,10 +46,10 @@ add_library(gairl_fuzz_code STATIC
   ${src}/feedback/simulated_trainer.cc ${src}/feedback/outcome.cc ${src}/feedback/oracle.cc
   ${src}/feedback/feedback_replay.cc ${src}/feedback/feedback_record.cc
   ${src}/imitation/dataset_metadata.cc ${src}/imitation/dataset.cc ${src}/imitation/hdf5_io.cc
-  ${src}/envs/scene.cc ${src}/envs/task_profile.cc ${src}/envs/custom_envs.cc
+  ${src}/envs/env.cc ${src}/envs/scene.cc ${src}/envs/task_profile.cc ${src}/envs/custom_envs.cc
   ${src}/server/web_feedback.cc ${src}/server/live_session.cc ${src}/server/part_texts.cc
   ${src}/server/live_session_pace.cc ${src}/server/live_session_frame.cc
-  ${src}/server/session_clock.cc ${src}/server/shown_log.cc)
+  ${src}/server/session_clock.cc ${src}/server/shown_log.cc ${src}/server/frame_image.cc)
 target_include_directories(gairl_fuzz_code PUBLIC ${GAIRL_ROOT}/src)
 # core/paths.cc finds shipped data beside the sources (dataset_metadata checks their digests).
 target_compile_definitions(gairl_fuzz_code PRIVATE GAIRL_SOURCE_DIR="${GAIRL_ROOT}"
@@ -61,7 +62,7 @@ set_target_properties(gairl_fuzz_code PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATC
 target_precompile_headers(gairl_fuzz_code PRIVATE <nlohmann/json.hpp> <toml++/toml.h>
                           <Eigen/Core> <fmt/format.h> <filesystem> <map> <string> <vector>)
 target_link_libraries(gairl_fuzz_code PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt
-                      tomlplusplus::tomlplusplus hdf5::hdf5)
+                      tomlplusplus::tomlplusplus hdf5::hdf5 ZLIB::ZLIB)
 
 set(GAIRL_FUZZ_TARGETS settings safetensors feedback_log dataset_metadata feedback_body
     control_body)

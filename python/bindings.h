@@ -40,6 +40,11 @@ Action action_from_py(const Space& space, py::handle value, const std::string& w
 // The Python value of an action: int for Discrete, a float32 array for a Box.
 py::object action_to_py(const Action& a);
 
+// A Python object whose last reference may go on a thread that does not hold the GIL (a
+// trainer's or the serve thread): the deleter takes it (bindings_custom_env.cc).
+using SharedPyObject = std::shared_ptr<py::object>;
+SharedPyObject share_py_object(py::object o);
+
 // A Python gairl.FeedbackSource as the C++ source of a run on `env_id` (bindings_custom_env.cc).
 std::unique_ptr<FeedbackSource> feedback_source_from_py(py::object source, const std::string& env_id);
 // The frame of env's current state as an (height, width, 3) uint8 array (bindings_render.cc).

@@ -5,7 +5,9 @@
 // a C++ FeedbackSource (PyCallbackFeedback) for gairl.run(feedback=…).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -21,20 +23,19 @@
 #include "gairl/envs/registry.h"
 #include "gairl/envs/scene_json.h"
 #include "gairl/feedback/feedback_event.h"
+#include "gairl/server/frame_image.h"
 #include "python/bindings.h"
 
 namespace gairl::py_bind {
-namespace {
 
-// A Python object whose last reference may go on a thread that does not hold the GIL (a
-// trainer's thread): the deleter takes it.
-using SharedPyObject = std::shared_ptr<py::object>;
 SharedPyObject share_py_object(py::object o) {
   return SharedPyObject(new py::object(std::move(o)), [](py::object* p) {
     py::gil_scoped_acquire gil;
     delete p;
   });
 }
+
+namespace {
 
 std::string py_type_name(py::handle o) {
   return py::str(o.get_type().attr("__name__")).cast<std::string>();
@@ -65,7 +66,7 @@ Space space_from_py(py::handle value, const std::string& what) {
 // stream calls the Python reset() without a seed, which continues the Python environment's own
 // stream (Gymnasium's rule). The same seed gives the same episodes on every run, and the Python
 // environment builds its generator only when seeded (NumPy's default_rng(seed) costs ~18 us).
-class PyCallbackEnv final : public Env {
+class PyCallbackEnv final : public Env, public FramePicture {
  public:
   PyCallbackEnv(EnvSpec spec, Space obs, Space act, py::object env)
       : Env(std::move(spec), std::move(obs), std::move(act)),
@@ -73,7 +74,9 @@ class PyCallbackEnv final : public Env {
         reset_(env_.attr("reset")),
         step_(env_.attr("step")),
         scene_(py::hasattr(env_, "scene") ? py::object(env_.attr("scene"))
-                                          : py::object(py::none())) {}
+                                          : py::object(py::none())),
+        render_(scene_.is_none() && renders_rgb_arrays(env_) ? py::object(env_.attr("render"))
+                                                             : py::object(py::none())) {}
 
   ~PyCallbackEnv() override {
     py::gil_scoped_acquire gil;
@@ -81,7 +84,7 @@ class PyCallbackEnv final : public Env {
       if (py::hasattr(env_, "close")) env_.attr("close")();
     } catch (const py::error_already_set&) {  // a destructor must not throw; close() is a courtesy
     }
-    reset_ = step_ = scene_ = env_ = py::object();
+    reset_ = step_ = scene_ = render_ = env_ = py::object();
   }
 
   // The environment's scene() (a dict in Scene::to_json's form, docs/python.md) when it has
@@ -91,6 +94,13 @@ class PyCallbackEnv final : public Env {
     if (scene_.is_none()) return Scene{};
     const std::string what = id() + ": scene()";
     return scene_from_json(to_json(scene_(), what), what);
+  }
+
+  // Without scene(): its render() frame (rgb_array), which the live page shows instead.
+  std::optional<RgbImage> frame_picture() const override {
+    if (render_.is_none()) return std::nullopt;
+    py::gil_scoped_acquire gil;
+    return render_frame();
   }
 
  protected:
@@ -145,7 +155,41 @@ class PyCallbackEnv final : public Env {
     return v;
   }
 
-  py::object env_, reset_, step_, scene_;
+  // An environment without scene() shows its render() frames when it renders RGB arrays: it has
+  // render() and its render_mode (if it has one) is "rgb_array".
+  static bool renders_rgb_arrays(const py::object& env) {
+    if (!py::hasattr(env, "render")) return false;
+    if (!py::hasattr(env, "render_mode")) return true;
+    const py::object mode = env.attr("render_mode");
+    return py::isinstance<py::str>(mode) && mode.cast<std::string>() == "rgb_array";
+  }
+
+  // render()'s frame, checked: an (H, W, 3) uint8 array (GIL held).
+  RgbImage render_frame() const {
+    const py::object f = render_();
+    const std::string expected = "expected an (H, W, 3) uint8 array of RGB pixels "
+                                 "(render_mode=\"rgb_array\")";
+    if (!py::isinstance<py::array>(f))
+      throw ConfigError(fmt::format("{}: render() returned {}; {}", id(),
+                                    py::repr(f).cast<std::string>().substr(0, 80), expected));
+    const auto a = py::reinterpret_borrow<py::array>(f);
+    if (a.ndim() != 3 || a.shape(2) != 3 || !a.dtype().is(py::dtype::of<uint8_t>())) {
+      std::string shape;
+      for (py::ssize_t k = 0; k < a.ndim(); ++k)
+        shape += (k ? ", " : "") + std::to_string(a.shape(k));
+      throw ConfigError(fmt::format("{}: render() returned an array of shape ({}) and dtype {}; {}",
+                                    id(), shape, py::str(a.dtype()).cast<std::string>(), expected));
+    }
+    const auto c = py::array_t<uint8_t, py::array::c_style>::ensure(f);  // a copy if strided
+    RgbImage img;
+    img.height = static_cast<int>(std::min<py::ssize_t>(c.shape(0), INT32_MAX));
+    img.width = static_cast<int>(std::min<py::ssize_t>(c.shape(1), INT32_MAX));
+    if (img.height <= kFrameImageLimit && img.width <= kFrameImageLimit)
+      img.pixels.assign(c.data(), c.data() + c.size());
+    return img;  // a side above the limit: frame_image_scene_json refuses it by its size
+  }
+
+  py::object env_, reset_, step_, scene_, render_;
   std::optional<std::mt19937_64> last_engine_;  // the generator as the last reset left it
 };
 

@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/rl/policy.h"
 #include "gairl/rl/run_output.h"
+#include "gairl/server/web_feedback.h"
 #include "python/bindings.h"
 
 namespace gairl::py_bind {
@@ -193,8 +195,18 @@ void bind_dataset(py::module_& m) {
 void bind_feedback_log(py::module_& m) {
   m.def("load_feedback_log", [](const std::string& path) {
     const LoadedFeedbackLog log = load_feedback_log(path);
+    // A web log's presses of serve's own source: their tag, from the control record before each.
+    std::map<int64_t, std::string> tags;
+    for (const nlohmann::json& c : log.controls)
+      if (c.value("control", "") == kSourceControl && c.contains("press") &&
+          c["press"].is_number_integer() && c.contains("tag") && c["tag"].is_string())
+        tags[c["press"].get<int64_t>()] = c["tag"].get<std::string>();
     py::list events;
-    for (const FeedbackEvent& e : log.events) events.append(from_json(gairl::to_json(e)));
+    for (const FeedbackEvent& e : log.events) {
+      nlohmann::json j = gairl::to_json(e);
+      if (auto it = tags.find(e.press); it != tags.end()) j["tag"] = it->second;
+      events.append(from_json(j));
+    }
     py::dict out;
     out["header"] = from_json(gairl::to_json(log.header));
     out["events"] = events;

@@ -5,6 +5,8 @@
 // press and answered only once the feedback log holds it on disk. Every call into the session is
 // made with the GIL released (a Python environment's step and scene() take it on the session's
 // threads).
+#include <fmt/format.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <exception>
@@ -20,6 +22,53 @@
 
 namespace gairl::py_bind {
 namespace {
+
+// gairl.serve(feedback=…): the Python source as serve's extra source. An exception the Python
+// code raises ends the session as an InvalidState naming the source (not a Python error lost
+// on the session's thread).
+class PyServeFeedback final : public FeedbackSource {
+ public:
+  PyServeFeedback(std::unique_ptr<FeedbackSource> inner, std::string tag)
+      : inner_(std::move(inner)), tag_(std::move(tag)) {}
+  void observe(const ShownStep& step) override {
+    py::gil_scoped_acquire gil;
+    try {
+      inner_->observe(step);
+    } catch (py::error_already_set& e) {
+      throw InvalidState(fmt::format("gairl.serve: the feedback source {} failed on episode {} "
+                                     "step {}: {}",
+                                     tag_, step.episode, step.step, e.what()));
+    }
+  }
+  std::vector<FeedbackEvent> take_feedback() override { return inner_->take_feedback(); }
+  void start_part2() override {
+    py::gil_scoped_acquire gil;
+    try {
+      inner_->start_part2();
+    } catch (py::error_already_set& e) {
+      throw InvalidState(fmt::format("gairl.serve: the feedback source {} failed in "
+                                     "start_part2(): {}",
+                                     tag_, e.what()));
+    }
+  }
+
+ private:
+  std::unique_ptr<FeedbackSource> inner_;
+  std::string tag_;
+};
+
+// The tag of a Python feedback source in the web log: its `name`, else its class's name.
+std::string serve_feedback_tag(py::handle source) {
+  const py::object name = py::getattr(source, "name", py::none());
+  if (!name.is_none()) {
+    if (!py::isinstance<py::str>(name) || name.cast<std::string>().empty())
+      throw ConfigError(fmt::format("gairl.serve feedback: the source's name must be a non-empty "
+                                    "string, got {}",
+                                    py::repr(name).cast<std::string>()));
+    return name.cast<std::string>();
+  }
+  return py::str(source.get_type().attr("__name__")).cast<std::string>();
+}
 
 ServeOptions serve_options_from_py(py::dict d) {
   ServeOptions o;
@@ -43,6 +92,15 @@ ServeOptions serve_options_from_py(py::dict d) {
   o.exit_when_done = d["exit_when_done"].cast<bool>();
   o.seed = d["seed"].cast<uint64_t>();
   o.handle_signals = false;  // Python keeps its own Ctrl-C; stop() ends the session
+  if (!d["feedback"].is_none()) {
+    o.feedback_tag = serve_feedback_tag(d["feedback"]);
+    o.feedback = [src = share_py_object(d["feedback"]),
+                  tag = o.feedback_tag](const std::string& env) {
+      py::gil_scoped_acquire gil;
+      return std::unique_ptr<FeedbackSource>(
+          std::make_unique<PyServeFeedback>(feedback_source_from_py(*src, env), tag));
+    };
+  }
   return o;
 }
 

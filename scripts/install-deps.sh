@@ -19,6 +19,7 @@ PACKAGES=(
   libmujoco-dev
   libbox2d-dev
   libhdf5-dev
+  zlib1g-dev                    # PNG frames of render()-only Python environments on the live page
   libboost-dev                  # Boost.Beast + Asio (header-only): the server of gairl serve
   libcpp-httplib-dev            # the server tests' HTTP client
   nlohmann-json3-dev

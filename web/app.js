@@ -36,6 +36,7 @@
   const canvas = $('scene'), ctx = canvas.getContext('2d');
   const curve = $('curve'), cctx = curve.getContext('2d');
   let pending = null;     // the newest frame received, not yet painted
+  let framesReceived = 0; // frames received so far (a decoded picture paints only if newest)
   let scale = 2;          // value of N (from the status)
   let paused = false, mode = 'train';
   let shownPart;          // 1 or 2: the part of the step on screen
@@ -364,7 +365,14 @@
     on('status', applyStatus);
     on('run', (s) => { page.episodes = []; page.state = null; page.metrics = {}; page.parts = []; drawCurve(); applyStatus(s); });
     on('frame', (f) => {
-      pending = f;
+      // A frame with a picture is painted once decoded, unless a newer frame came meanwhile.
+      const seq = ++framesReceived;
+      if (f.scene && f.scene.image) {
+        GairlScene.decodeImage(f.scene).then(() => { if (seq === framesReceived) pending = f; },
+                                             (err) => message('frame not drawn: ' + err));
+      } else {
+        pending = f;
+      }
       page.received.push(f.episode + ':' + f.step);
       if (page.received.length > 4000) page.received.splice(0, 2000);
     });

@@ -1,5 +1,6 @@
-// Draws a frame's scene (the environment's 2-D primitives, src/gairl/envs/scene.h) on a canvas:
-// the view box is fitted into the canvas with its aspect ratio kept, y pointing up. Also the
+// Draws a frame's scene (the environment's 2-D primitives, src/gairl/envs/scene.h, or a Python
+// environment's render() picture) on a canvas: the view box is fitted into the canvas with its
+// aspect ratio kept, y pointing up. Also the
 // page's number formats for people (GairlFormat): "—" for what is absent, rounded figures,
 // durations as m:ss, log lines with their JSON objects and long decimals made readable.
 'use strict';
@@ -27,6 +28,11 @@
     ctx.beginPath();
     ctx.rect(ox, oy, (xmax - xmin) * s, (ymax - ymin) * s);
     ctx.clip();
+    // A render() frame (scene.image, decoded by decodeImage): stretched over the view box.
+    if (scene.image && scene.image.bitmap) {
+      ctx.imageSmoothingEnabled = false;
+      ctx.drawImage(scene.image.bitmap, ox, oy, (xmax - xmin) * s, (ymax - ymin) * s);
+    }
     ctx.lineJoin = 'round';
     for (const sh of scene.shapes) {
       const pts = sh.points || [];
@@ -82,7 +88,16 @@
     return { scale: s, ox, oy };
   }
 
-  global.GairlScene = { drawScene, css };
+  // A scene's picture ({width, height, png: base64}, src/gairl/envs/scene_image.h) decoded into
+  // scene.image.bitmap; resolves at once for a scene without one.
+  function decodeImage(scene) {
+    const im = scene && scene.image;
+    if (!im || im.bitmap) return Promise.resolve(scene);
+    const bytes = Uint8Array.from(atob(im.png), (c) => c.charCodeAt(0));
+    return createImageBitmap(new Blob([bytes], { type: 'image/png' })).then((b) => { im.bitmap = b; return scene; });
+  }
+
+  global.GairlScene = { drawScene, css, decodeImage };
 
   const absent = (v) => v === null || v === undefined || (typeof v === 'number' && !Number.isFinite(v));
   // A figure to `digits` decimals with thousands separators; "—" when absent.

@@ -121,8 +121,9 @@ class Dataset:
 
 class FeedbackLog(list):
     """A feedback log (feedback.jsonl) as a list of event dicts (run, episode, step, value,
-    source, time_given, time_received, weight, press, received_episode, received_step); header, torn_tail and
-    warning as gairl's loader reports them."""
+    source, time_given, time_received, weight, press, received_episode, received_step, and tag
+    for gairl.serve's own source's presses); header, torn_tail and warning as gairl's loader
+    reports them."""
 
     def __init__(self, loaded):
         super().__init__(loaded["events"])
@@ -132,11 +133,11 @@ class FeedbackLog(list):
 
 
 # The columns of load_feedback_log(path, as_array=True), in the events' order; the two strings
-# ("run", "source") are sized to the longest value.
+# ("run", "source", "tag") are sized to the longest value; "tag" is "" for events without one.
 FEEDBACK_FIELDS = [("run", "U"), ("episode", np.int32), ("step", np.int32), ("value", np.float64),
                    ("source", "U"), ("time_given", np.float64), ("time_received", np.float64),
                    ("weight", np.float64), ("press", np.int64), ("received_episode", np.int32),
-                   ("received_step", np.int32)]
+                   ("received_step", np.int32), ("tag", "U")]
 
 
 class FeedbackArray(np.ndarray):
@@ -153,9 +154,9 @@ def _feedback_array(loaded):
     dtype = []
     for name, kind in FEEDBACK_FIELDS:
         if kind == "U":
-            kind = f"U{max([len(e[name]) for e in events], default=0) or 1}"
+            kind = f"U{max([len(e.get(name, '')) for e in events], default=0) or 1}"
         dtype.append((name, kind))
-    rows = [tuple(e[name] for name, _ in FEEDBACK_FIELDS) for e in events]
+    rows = [tuple(e.get(name, "") for name, _ in FEEDBACK_FIELDS) for e in events]
     out = np.array(rows, dtype=dtype).view(FeedbackArray)
     out.header, out.torn_tail, out.warning = (loaded["header"], loaded["torn_tail"],
                                               loaded["warning"])

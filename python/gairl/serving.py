@@ -77,12 +77,19 @@ class ServeHandle:
 def serve(config=None, overrides=None, *, env=None, bind="127.0.0.1", port=8765, fps=15,
           pace="session", minutes=10, part1_share=0.4, wait_start=False, out=None, resume=None,
           replay=None, watch=None, simulated=False, credit="deep_tamer", max_watchers=32,
-          episodes=0, exit_when_done=False, seed=0):
+          episodes=0, exit_when_done=False, seed=0, feedback=None):
     """`gairl serve` in the background: the keyword arguments are ServeOptions' fields
     (src/gairl/server/serve.h; `gairl serve --help`), overrides a dict as --set. env: your own
     environment (a Gymnasium environment, a factory or a gairl.CustomEnv) trained and shown on
     the page, registered for as long as the session runs; its scene() (if any) is what the page
-    draws. port=0 takes a free port. Returns a ServeHandle once the page is served."""
+    draws (or its render() frames, with render_mode="rgb_array"). feedback: a
+    gairl.FeedbackSource asked on every shown step beside the page; its presses are credited,
+    logged (tagged with its `name`, else its class name) and trained on as the page's. port=0
+    takes a free port. Returns a ServeHandle once the page is served."""
+    if feedback is not None and not callable(getattr(feedback, "feedback", None)):
+        raise _gairl.ConfigError(f"gairl.serve feedback: expected a gairl.FeedbackSource (an "
+                                 f"object with feedback(obs, action, episode, step, info)), "
+                                 f"got {feedback!r}")
     overrides = dict(overrides or {})
     registration = custom.registered(env)
     env_id = None if env is None else custom.as_custom_env(env).id
@@ -96,6 +103,6 @@ def serve(config=None, overrides=None, *, env=None, bind="127.0.0.1", port=8765,
                    wait_start=bool(wait_start), out=_path(out), resume=_path(resume),
                    replay=_path(replay), watch=watch or "", simulated=bool(simulated),
                    credit=credit, max_watchers=int(max_watchers), episodes=int(episodes),
-                   exit_when_done=bool(exit_when_done), seed=int(seed),
+                   exit_when_done=bool(exit_when_done), seed=int(seed), feedback=feedback,
                    overrides=[f"{k}={_toml_value(v)}" for k, v in overrides.items()])
     return ServeHandle(options, registration)

@@ -47,7 +47,7 @@ gairl_layer(imitation DEPS gairl_rl hdf5::hdf5)
 gairl_layer(feedback DEPS gairl_nn gairl_envs gairl_core)
 gairl_layer(pipeline DEPS gairl_imitation gairl_feedback Threads::Threads)
 gairl_layer(experiment DEPS gairl_pipeline Threads::Threads)
-gairl_layer(server DEPS gairl_experiment)
+gairl_layer(server DEPS gairl_experiment ZLIB::ZLIB)
 # Only http_transport.cc includes Beast/Asio. It is compiled on its own, outside the unity batches
 # (so the batch of the other server files builds beside it on the second core), and at -O0 in
 # the sanitizer build: ASan + UBSan at -O1 -g1 took it 42 s of CPU, at -O0 -g1 20 s.

@@ -33,7 +33,7 @@ def test_feedback_log_as_structured_array(tmp_path):
     # The same events as the list of dicts, field by field.
     as_list = gairl.load_feedback_log(path)
     for row, event in zip(arr, as_list):
-        assert {name: row[name].item() for name in arr.dtype.names} == event
+        assert {name: row[name].item() for name in arr.dtype.names} == dict(event, tag="")
     assert arr.header == as_list.header and arr.torn_tail and "feedback.jsonl" in arr.warning
     bad = arr[arr["value"] < 0]  # a selection keeps the log's attributes
     assert len(bad) == 1 and bad.header["env"] == "CartPole-v1"

@@ -7,6 +7,8 @@
 
 #include <filesystem>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "gairl/core/error.h"
 
@@ -176,6 +178,83 @@ TEST_F(WebFeedbackTest, FramesMustBeConsecutive) {
   s->shown(5, StepId{0, 0}, 0.1);
   EXPECT_THROW(s->shown(7, StepId{0, 1}, 0.2), InvalidState);
   EXPECT_EQ(s->frames_shown(), 6);
+}
+
+// A scripted extra source: +1 on every step it is shown, and -1 on step 2 named from step 4.
+class ScriptedExtraSource : public FeedbackSource {
+ public:
+  void observe(const ShownStep& s) override {
+    seen.push_back(s.id());
+    FeedbackEvent e;
+    e.episode = s.episode;
+    e.step = s.step;
+    e.value = 1;
+    e.weight = weight;
+    ready.push_back(e);
+    if (s.step == 4) {
+      e.step = 2;
+      e.value = -1;
+      ready.push_back(e);
+    }
+  }
+  std::vector<FeedbackEvent> take_feedback() override { return std::exchange(ready, {}); }
+  std::vector<StepId> seen;
+  std::vector<FeedbackEvent> ready;
+  double weight = 1.0;
+};
+
+TEST_F(WebFeedbackTest, AnExtraSourcesPressesAreMadeAsPagePressesWithItsTag) {
+  auto s = source(CreditMode::kShown);
+  auto extra = std::make_unique<ScriptedExtraSource>();
+  ScriptedExtraSource* script = extra.get();
+  s->set_extra_source(std::move(extra), "Scripted");
+  for (int k = 0; k < 5; ++k) {
+    ShownStep step;
+    step.episode = 3;
+    step.step = k;
+    s->observe(step);
+    EXPECT_EQ(s->last_observed_step().id(), (StepId{3, k}));
+    s->shown(k, StepId{3, k}, 0.5 * (k + 1));
+    const std::vector<PressResult> r = s->ask_extra_source(step, 0.5 * (k + 1), 1.7e9 + k);
+    ASSERT_EQ(r.size(), k == 4 ? 2u : 1u);
+    EXPECT_EQ(r[0].press, k);  // numbered with the page's presses
+    ASSERT_EQ(r[0].weights.size(), 1u);
+    EXPECT_EQ(r[0].weights[0].id, (StepId{3, k}));  // credit "shown": the step it named
+  }
+  EXPECT_EQ(script->seen.size(), 5u);
+  const LoadedFeedbackLog log = load_feedback_log(log_path());
+  ASSERT_EQ(log.events.size(), 6u);
+  ASSERT_EQ(log.controls.size(), 6u);  // each press tagged by the control record before it
+  for (size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(log.events[k].source, FeedbackOrigin::kSimulated);
+    EXPECT_EQ(log.events[k].press, static_cast<int64_t>(k));
+    EXPECT_EQ(log.controls[k], (nlohmann::json{{"control", "source"},
+                                               {"press", k},
+                                               {"tag", "Scripted"},
+                                               {"source", "simulated"}}));
+  }
+  EXPECT_EQ(log.events.back().step_id(), (StepId{3, 2}));
+  EXPECT_EQ(log.events.back().value, -1.0);
+  EXPECT_EQ(log.events.back().time_given, 2.5);  // made when step 4 was shown
+  const WebFeedbackStats st = s->stats();
+  EXPECT_EQ(st.presses, 6);
+  EXPECT_EQ(st.tagged, 6);
+  EXPECT_EQ(s->take_feedback().size(), 6u);  // the run learns from them as from the page's
+
+  // A weight of its own is refused (serve's credit shares presses out), naming the source.
+  script->weight = 0.5;
+  ShownStep next;
+  next.episode = 3;
+  next.step = 5;
+  s->shown(5, StepId{3, 5}, 3.0);
+  try {
+    s->ask_extra_source(next, 3.0, 1.7e9);
+    FAIL() << "a weighted press was taken";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("Scripted: a press to gairl.serve takes no weight"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

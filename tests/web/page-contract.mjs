@@ -92,6 +92,20 @@ export async function checkContract(context, check, root, shot) {
     check(await page.isVisible('#part-card') && (await text('part-title')) === 'Part 2: a new agent', 'contract: the part note shows');
     check((await text('log')).includes('expert 0.491, generator 0.131'), `contract: the log in words (${await text('log')})`);
 
+    // A Python environment's render() frame (scene.image, a PNG): drawn over the view box.
+    const png = 'iVBORw0KGgoAAAANSUhEUgAAAAIAAAABCAIAAAB7QOjdAAAAD0lEQVR4nGN4JiIiskADAAfDAetWR9D6AAAAAElFTkSuQmCC';
+    const drawn = await page.evaluate(() => window.gairlPage.framesDrawn);
+    s.send('frame', { id: 8, episode: 1000000003, display_episode: 3, step: 42, phase: 'part2', part: 2, alpha: 1, return: 42,
+      scene: { view: [0, 2, 0, 1], background: [1, 1, 1, 1], shapes: [], image: { width: 2, height: 1, png } } });
+    await page.waitForFunction((n) => window.gairlPage.framesDrawn > n, drawn, { timeout: 5000 });
+    const pixels = await page.evaluate(() => {
+      const c = document.getElementById('scene'), s = Math.min(c.width / 2, c.height);
+      const ox = (c.width - 2 * s) / 2, oy = (c.height - s) / 2, g = c.getContext('2d');
+      const at = (x) => Array.from(g.getImageData(Math.floor(ox + x * s), Math.floor(oy + s / 2), 1, 1).data.slice(0, 3));
+      return [at(0.5), at(1.5)];
+    });
+    check(JSON.stringify(pixels) === '[[230,20,20],[20,160,40]]', `contract: a render() frame's pixels (${JSON.stringify(pixels)})`);
+
     if (shot) await page.screenshot({ path: shot });
     s.send('status', status({ status: 'waiting' }));
     await page.waitForSelector('#start-box:not(.hidden)', { timeout: 5000 });

@@ -249,11 +249,16 @@ bool LiveSession::show(const LiveStep& s, const DisplayFrame* display) {
   if (source && display) source->remember(StepId{s.episode, s.step}, display->pair);
   if (source) source->shown(id, StepId{s.episode, s.step}, t);
   nlohmann::json frame = frame_json(s, display, id, t);
-  std::lock_guard lk(mu_);
-  record_frame_locked(s, std::move(frame));
-  notify_watchers();
+  {
+    std::lock_guard lk(mu_);
+    record_frame_locked(s, std::move(frame));
+    notify_watchers();
+  }
+  if (source && source->has_extra_source()) ask_extra_source(*source, s, display, t);
   return true;
 }
+
+double LiveSession::wall_time() { return wall_clock(); }
 
 nlohmann::json LiveSession::feedback(const nlohmann::json& body) {
   const std::string what = "POST /api/feedback";
@@ -291,14 +296,7 @@ nlohmann::json LiveSession::feedback(const nlohmann::json& body) {
   nlohmann::json steps = nlohmann::json::array();
   for (const StepWeight& w : p.weights)
     steps.push_back({{"episode", w.id.episode}, {"step", w.id.step}, {"weight", w.weight}});
-  const WebFeedbackStats st = source->stats();
-  nlohmann::json counts = {{"presses", st.presses},
-                           {"goal", st.goal},
-                           {"good", st.good},
-                           {"bad", st.bad},
-                           {"fail", st.fail},
-                           {"events", st.events},
-                           {"credited_steps", st.events}};
+  const nlohmann::json counts = press_counts_json(source->stats());
   publish("feedback", {{"press", p.press}, {"value", r.value}, {"counts", counts}});
   return {{"ok", true},
           {"press", p.press},

@@ -163,6 +163,13 @@ class LiveSession {
   // an episode's end as an "episode" record.
   void record_frame_locked(const LiveStep& s, nlohmann::json frame);
   void notify_watchers();  // hub_cv_ and the message hook; hub_mu_ not held
+  // show()'s, after the frame went out: serve's own feedback source (gairl.serve(feedback=…))
+  // judges the step shown at `t`; its presses are made and published as the page's.
+  void ask_extra_source(WebFeedbackSource& source, const LiveStep& s, const DisplayFrame* display,
+                        double t);
+  // The counts a "feedback" message and POST /api/feedback's answer carry.
+  static nlohmann::json press_counts_json(const WebFeedbackStats& st);
+  static double wall_time();  // s, Unix time (a press's time_received)
 
   LiveSessionConfig config_;
   const Clock::time_point epoch_;

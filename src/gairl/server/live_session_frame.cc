@@ -1,7 +1,9 @@
 // LiveSession, show()'s frame: the step counted into its episode, the frame message built and
-// published, an episode's end recorded for the learning curve.
+// published, an episode's end recorded for the learning curve; serve's own feedback source asked
+// about the step shown (gairl.serve(feedback=…)).
 #include <cmath>
 
+#include "gairl/server/frame_image.h"
 #include "gairl/server/live_session.h"
 #include "gairl/server/part_texts.h"
 
@@ -44,7 +46,7 @@ nlohmann::json LiveSession::frame_json(const LiveStep& s, const DisplayFrame* di
                           {"terminated", s.terminated},
                           {"truncated", s.truncated},
                           {"t", t},
-                          {"scene", s.env.scene().to_json()},
+                          {"scene", frame_scene_json(s.env)},
                           {"part", display ? display->part : part_of_phase(s.phase)},
                           {"display_episode", display ? display->episode : s.episode}};
   if (display) {
@@ -70,6 +72,38 @@ void LiveSession::record_frame_locked(const LiveStep& s, nlohmann::json frame) {
     if (episodes_.size() > config_.max_episodes) episodes_.erase(episodes_.begin());
     publish("episode", episode);  // under mu_ too: a new watcher's snapshot has it or will get it
   }
+}
+
+nlohmann::json LiveSession::press_counts_json(const WebFeedbackStats& st) {
+  return {{"presses", st.presses}, {"goal", st.goal},     {"good", st.good},
+          {"bad", st.bad},         {"fail", st.fail},     {"events", st.events},
+          {"credited_steps", st.events}};
+}
+
+void LiveSession::ask_extra_source(WebFeedbackSource& source, const LiveStep& s,
+                                   const DisplayFrame* display, double t) {
+  ShownStep step;
+  if (display) {  // session pace: the display's own step
+    step.run = source.run_id();
+    step.obs = display->pair.obs;
+    step.action = s.env.action_space().decode(display->pair.action.data());
+    step.next_obs = display->next_obs;
+    step.reward = s.reward;
+    step.terminated = s.terminated;
+    step.truncated = s.truncated;
+  } else {  // display pace: the run's step, observed by the source just before it is shown
+    step = source.last_observed_step();
+    // A step the run did not hand to feedback (Part 2 with feedback.part2 = false): none.
+    if (step.id() != StepId{s.episode, s.step}) return;
+  }
+  step.episode = s.episode;
+  step.step = s.step;
+  step.shown_time = t;
+  for (const PressResult& p : source.ask_extra_source(step, t, wall_time()))
+    publish("feedback", {{"press", p.press},
+                         {"value", p.value},
+                         {"tag", source.extra_tag()},
+                         {"counts", press_counts_json(source.stats())}});
 }
 
 }  // namespace gairl

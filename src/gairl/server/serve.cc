@@ -148,6 +148,9 @@ void check_serve_options(const ServeOptions& o) {
     throw ConfigError("--wait-start waits to start training; --replay and --watch train nothing");
   if (!o.resume.empty() && (!o.replay.empty() || !o.watch.empty()))
     throw ConfigError("--resume continues a training session; --replay and --watch train nothing");
+  if (o.feedback && (!o.replay.empty() || !o.watch.empty()))
+    throw ConfigError(o.feedback_tag + ": a feedback source trains a session; replay and watch "
+                                       "train nothing");
   if (!o.resume.empty() && !o.out.empty() && fs::path(o.out) != fs::path(o.resume))
     throw ConfigError("--resume DIR continues the session in DIR; leave out --out");
 }

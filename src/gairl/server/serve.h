@@ -5,11 +5,13 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace gairl {
 
+class FeedbackSource;
 class LiveSession;
 
 struct ServeOptions {
@@ -44,6 +46,11 @@ struct ServeOptions {
                                       // page up with the result until Ctrl-C)
   uint64_t seed = 0;                  // replay/watch: first episode's seed (episode i: seed+i)
   bool handle_signals = true;         // SIGINT/SIGTERM stop the session cleanly
+  // A feedback source of the caller's beside the page (gairl.serve(feedback=…) in Python): made
+  // for each training run (its task's id given), asked on every shown step; its presses are
+  // credited, logged with the tag `feedback_tag` and trained on as the page's. Training only.
+  std::function<std::unique_ptr<FeedbackSource>(const std::string& env)> feedback;
+  std::string feedback_tag;
   // Called with the page's address (token included) once the server listens; default: printed.
   std::function<void(const std::string& url, int port)> on_ready;
   // Called with the session before the server listens (before on_ready), and with nullptr just

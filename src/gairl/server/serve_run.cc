@@ -60,6 +60,7 @@ std::shared_ptr<WebFeedbackSource> web_source(const ServeOptions& o, const Gairl
       o.simulated ? simulated_source(
                         cfg, stream_seed(static_cast<uint64_t>(cfg.seed), Stream::kFeedbackSource))
                   : nullptr);
+  if (o.feedback) source->set_extra_source(o.feedback(cfg.env), o.feedback_tag);
   int64_t next = 0;
   for (const FeedbackEvent& e : recorded) next = std::max(next, e.press + 1);
   source->continue_presses(next);

@@ -36,6 +36,7 @@ void WebFeedbackSource::observe(const ShownStep& step) {
   {
     std::lock_guard lk(mu_);
     last_observed_ = step.id();
+    if (extra_) last_step_ = step;
   }
   if (simulated_) simulated_->observe(step);
 }
@@ -72,6 +73,50 @@ void WebFeedbackSource::shown(int64_t frame, StepId id, double time) {
   if (frames_.size() > kFrames) frames_.pop_front();
 }
 
+void WebFeedbackSource::set_extra_source(std::unique_ptr<FeedbackSource> extra, std::string tag) {
+  extra_ = std::move(extra);
+  extra_tag_ = std::move(tag);
+}
+
+void WebFeedbackSource::start_part2() {
+  if (extra_) extra_->start_part2();
+}
+
+ShownStep WebFeedbackSource::last_observed_step() const {
+  std::lock_guard lk(mu_);
+  return last_step_;
+}
+
+std::vector<PressResult> WebFeedbackSource::ask_extra_source(const ShownStep& step, double now,
+                                                             double wall_now) {
+  extra_->observe(step);
+  std::vector<PressResult> out;
+  for (const FeedbackEvent& e : extra_->take_feedback()) {
+    if (e.weight != 1.0)
+      throw ConfigError(fmt::format("{}: a press to gairl.serve takes no weight ({}): serve's "
+                                    "credit ({}) shares a press out over the shown steps",
+                                    extra_tag_, e.weight, to_string(credit_.mode)));
+    PressRequest r;
+    r.value = e.value;
+    r.client_time = now;
+    r.origin = e.source;
+    r.tag = extra_tag_;
+    {
+      std::lock_guard lk(mu_);
+      auto it = std::find_if(frames_.rbegin(), frames_.rend(),
+                             [&e](const Frame& f) { return f.id == e.step_id(); });
+      if (it == frames_.rend())
+        throw ConfigError(fmt::format(
+            "{}: a press on episode {} step {}, which is not among the {} frames shown last",
+            extra_tag_, e.episode, e.step, frames_.size()));
+      r.frame = it->frame;
+      r.client_shown_time = it->time;  // the press is made `now`, naming that step's frame
+    }
+    out.push_back(press(r, now, wall_now));
+  }
+  return out;
+}
+
 int64_t WebFeedbackSource::frames_shown() const {
   std::lock_guard lk(mu_);
   return frames_.empty() ? 0 : frames_.back().frame + 1;
@@ -88,14 +133,23 @@ PressResult WebFeedbackSource::press(const PressRequest& r, double now, double w
     std::lock_guard lk(mu_);
     result.weights = credit_press(r, now);
     result.press = next_press_++;
+    result.value = r.value;
     result.received_at = frames_.back().id;
     events = press_events(r, result, wall_now);
   }
+  // A press of serve's own source: a control record naming it first (readers of events skip
+  // it, so the press record stays as every reader knows it).
+  if (!r.tag.empty())
+    (void)log_->append_control({{"control", kSourceControl},
+                                {"press", result.press},
+                                {"tag", r.tag},
+                                {"source", to_string(r.origin)}});
   // Durable before acknowledged (and before the run can learn from it).
   log_->append(events);
   std::lock_guard lk(mu_);
   for (FeedbackEvent& e : events) queue_.push_back(e);
   count_press(r.value, events.size());
+  if (!r.tag.empty()) ++stats_.tagged;
   RecentPress recent{r.value, {}};
   for (const StepWeight& w : result.weights)
     if (auto it = pairs_.find(w.id); it != pairs_.end())
@@ -177,7 +231,7 @@ std::vector<FeedbackEvent> WebFeedbackSource::press_events(const PressRequest& r
     e.episode = w.id.episode;
     e.step = w.id.step;
     e.value = r.value;
-    e.source = FeedbackOrigin::kPerson;
+    e.source = r.origin;
     e.time_given = r.client_time;
     e.time_received = wall_now;
     e.weight = std::min(1.0, w.weight);

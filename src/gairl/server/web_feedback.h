@@ -21,6 +21,10 @@
 
 namespace gairl {
 
+// The web log's control record that tags the press after it with the source that gave it
+// (gairl.serve(feedback=…)): {"control": "source", "press": k, "tag": name, "source": origin}.
+inline constexpr const char* kSourceControl = "source";
+
 // One key press as the page reports it (POST /api/feedback).
 struct PressRequest {
   double value = 0;        // R_h: +N, +1, -1 or -N
@@ -29,10 +33,16 @@ struct PressRequest {
   // s, page clock when `frame` appeared; with it the press is placed on the server's clock
   // exactly (server display time of `frame` + the delay the page measured).
   std::optional<double> client_shown_time;
+  // Who pressed: the page (a person), or serve's own feedback source: its events' origin, and
+  // its tag, which a control record {"control": "source", "press", "tag", "source"} just before
+  // the press's record gives in the web log.
+  FeedbackOrigin origin = FeedbackOrigin::kPerson;
+  std::string tag;
 };
 
 struct PressResult {
   int64_t press = 0;                // index of the press in the run
+  double value = 0;                 // its R_h
   std::vector<StepWeight> weights;  // the steps it was credited to
   StepId received_at;               // the latest step shown when it arrived
 };
@@ -48,6 +58,7 @@ struct WebFeedbackStats {
   int64_t delivered = 0;   // events handed to the run (person and simulated)
   int64_t simulated = 0;   // events from the mixed-in simulated trainer
   int64_t uncredited = 0;  // presses refused because no shown step could take the credit
+  int64_t tagged = 0;      // presses of serve's own feedback source (in `presses` too)
 };
 
 class WebFeedbackSource : public FeedbackSource {
@@ -64,6 +75,8 @@ class WebFeedbackSource : public FeedbackSource {
   // Run thread: the events acknowledged since the last call, received_at set to the step just
   // observed (so the run's feedback.jsonl replays exactly with FeedbackReplay).
   std::vector<FeedbackEvent> take_feedback() override;
+  // Run thread: Part 2 begins; told to the extra source (set_extra_source), if any.
+  void start_part2() override;
 
   // Run thread: frame `frame` (consecutive from 0) showing step `id` appeared at `time` (s,
   // server steady clock).
@@ -73,6 +86,22 @@ class WebFeedbackSource : public FeedbackSource {
   // ±N, ±1, a non-finite time, or a frame never shown or no longer remembered. IoError if the log
   // cannot be written. `now` is the server steady clock, `wall_now` Unix time (time_received).
   PressResult press(const PressRequest& request, double now, double wall_now);
+
+  // gairl.serve(feedback=…): a source of the caller's beside the page, asked on every shown
+  // frame; its presses are made as the page's (credited, logged with `tag`, trained on). Set
+  // before the run starts.
+  void set_extra_source(std::unique_ptr<FeedbackSource> extra, std::string tag);
+  bool has_extra_source() const { return extra_ != nullptr; }
+  const std::string& extra_tag() const { return extra_tag_; }
+  // The run's step observed last (display pace: the step the next frame shows); kept only while
+  // an extra source is set.
+  ShownStep last_observed_step() const;
+  // Run or display thread, right after shown() of the frame showing `step` at `now` (server
+  // clock): the extra source judges it (no lock held meanwhile); each press it returns, on that
+  // step or an earlier shown one, is made as a page press at `now` naming that step's frame.
+  // ConfigError naming the tag for a weight (serve's credit shares presses out) or a step no
+  // longer among the remembered frames.
+  std::vector<PressResult> ask_extra_source(const ShownStep& step, double now, double wall_now);
 
   // HTTP thread: a control record (a speed change, pause or resume; FeedbackLog::append_control)
   // into the web log, in order with the presses. False when the log takes none (version 1).
@@ -121,6 +150,9 @@ class WebFeedbackSource : public FeedbackSource {
   CreditConfig credit_;
   std::unique_ptr<FeedbackLog> log_;
   std::unique_ptr<FeedbackSource> simulated_;
+  std::unique_ptr<FeedbackSource> extra_;  // set_extra_source's
+  std::string extra_tag_;
+  ShownStep last_step_;  // observe()'s, while extra_ is set (mu_)
 
   std::mutex press_mu_;       // one press at a time: credit, log, queue
   mutable std::mutex mu_;     // the state below; never held across a disk write
