@@ -37,6 +37,35 @@ TEST(ReplayBuffer, StoresFieldsAndOverwritesOldestWhenFull) {
   EXPECT_EQ(t.truncated[1], 1);
 }
 
+// append() adds the other buffer's transitions oldest first, also after its ring wrapped, with
+// every field and flag; another shape or the buffer itself is refused.
+TEST(ReplayBuffer, AppendAddsTheOthersTransitionsOldestFirst) {
+  ReplayBuffer wrapped(3, 2, 1), partial(4, 2, 1);
+  for (int i = 0; i < 5; ++i) add_step(wrapped, static_cast<float>(i), i == 3, i == 4);  // 2, 3, 4
+  add_step(partial, 7);
+  ReplayBuffer b(10, 2, 1);
+  b.append(wrapped);
+  b.append(partial);
+  ASSERT_EQ(b.size(), 4);
+  EXPECT_EQ(b.total_added(), 4);
+  TransitionBatch t;
+  b.gather({0, 1, 2, 3}, t);
+  const float want[4] = {2, 3, 4, 7};
+  for (int j = 0; j < 4; ++j) {
+    EXPECT_FLOAT_EQ(t.obs(1, j), want[j]) << j;
+    EXPECT_FLOAT_EQ(t.next_obs(0, j), want[j] + 0.5f) << j;
+    EXPECT_FLOAT_EQ(t.actions(0, j), want[j] * 10) << j;
+    EXPECT_FLOAT_EQ(t.env_reward[j], want[j] * 100) << j;
+    EXPECT_EQ(t.terminated[j], want[j] == 3 ? 1 : 0) << j;
+    EXPECT_EQ(t.truncated[j], want[j] == 4 ? 1 : 0) << j;
+  }
+  ReplayBuffer other_shape(3, 3, 1);
+  add_step(b, 8);
+  EXPECT_THROW(other_shape.append(b), ShapeError);
+  EXPECT_THROW(b.append(b), InvalidState);
+  EXPECT_EQ(b.size(), 5);
+}
+
 TEST(ReplayBuffer, SamplesOnlyFilledSlotsUniformly) {
   ReplayBuffer b(100, 2, 1);
   for (int i = 0; i < 10; ++i) add_step(b, static_cast<float>(i));

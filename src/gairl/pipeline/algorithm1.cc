@@ -44,6 +44,9 @@ Part1Result gairl_part1(Algorithm1& a, const std::function<void(const GailRound&
   gail.set_step_hook([&](const GeneratedStep& s) {
     a.channel.observe(s.episode, s.step, s.obs, s.action, s.result.obs, s.result.reward,
                       s.result.terminated, s.result.truncated);
+    if (a.part1_transitions)  // part2.prefill = "demos+part1"
+      a.part1_transitions->add(s.obs, action_space.encode(s.action).data(), s.result.reward,
+                               s.result.obs, s.result.terminated, s.result.truncated);
     // Lines 6–8, every feedback.train_every steps: B1 ← the feedback that arrived; H ← RMSprop.
     if (a.channel.batch_due()) update_h(a, a.b1, "part1");
     if (a.o.on_step)
@@ -146,6 +149,8 @@ Part2Result gairl_part2(Algorithm1& a, const RewardModel& d_frozen, const Part2S
   p.policy_every = std::max<int64_t>(1, a.o.policy_every);
   p.keep_best = a.o.keep_best_part2;
   p.episode_offset = episode_offset;
+  if (a.part1_transitions) p.prefill.push_back(a.part1_transitions);  // the oldest first
+  if (a.demo_transitions) p.prefill.push_back(a.demo_transitions);
   if (a.c.feedback.part2) p.observers.push_back(&feedback);  // lines 16–20 (feedback.part2)
   // Lines 15–16 and 21–23: "while policy improves" (here: for part2.total_steps env steps),
   // "sample agent trajectories τ_i from π_i", "update π_i using DQN/TD3 with reward c_gairl",

@@ -23,6 +23,7 @@
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/pipeline/part2.h"
 #include "gairl/pipeline/run_stages.h"
+#include "gairl/rl/replay_buffer.h"
 #include "gairl/rl/reward_model.h"
 
 namespace gairl {
@@ -37,6 +38,10 @@ struct Algorithm1 {
   FeedbackSource& source;    // who gives R_h: the simulated trainer, a replayed log or a person
   FeedbackChannel& channel;  // shows the agent's steps to `source`, gathers its R_h
   const GairlRunOptions& o;  // the live page's hooks: on_step, on_metrics
+  // part2.prefill (not in the paper): the demonstrations' transitions, and a buffer Part 1 adds
+  // its generator's steps to; null where the setting leaves them out.
+  const ReplayBuffer* demo_transitions = nullptr;
+  ReplayBuffer* part1_transitions = nullptr;
 };
 
 // Lines 1–2: R_h = +1 for every demonstrated pair [s_d, a_d], stored in B1 and in B2.
@@ -71,7 +76,8 @@ struct Part2Stage {
   const JobStop* stop = nullptr;   // polled every step: the run is ending by another's error
 };
 
-// Part 2, lines 15–23, on `d_frozen`, D as Part 1 left it (line 14).
+// Part 2, lines 15–23, on `d_frozen`, D as Part 1 left it (line 14). With part2.prefill (not the
+// paper's form) the agent's buffer starts with Part 1's steps, then the demonstrations'.
 Part2Result gairl_part2(Algorithm1& a, const RewardModel& d_frozen, const Part2Stage& s);
 
 }  // namespace gairl

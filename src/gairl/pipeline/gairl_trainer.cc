@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <tuple>
 #include <vector>
 
@@ -120,6 +121,23 @@ GairlRunResult run_summary(const StageRunner& run, const RunDemos& demos,
   return out;
 }
 
+// part2.prefill (not the paper's form): what the GAIRL agent's replay buffer starts with — the
+// demonstrations' transitions, and for "demos+part1" a ring Part 1 adds its generator's steps to
+// (as many as Part 1's budget and one more TRPO batch, at most the agent's buffer_size).
+struct Part2PrefillBuffers {
+  std::optional<ReplayBuffer> demos, part1;
+  void attach(Algorithm1& a, const RunDemos& d, const ExpertData& x, const Env& probe) {
+    const GairlRunConfig& c = a.c;
+    if (c.part2.prefill == Part2Prefill::kNone) return;
+    a.demo_transitions = &demos.emplace(demo_transitions(d.dataset, x));
+    if (c.part2.prefill != Part2Prefill::kDemosPart1) return;
+    const int64_t n = std::min<int64_t>(part2_buffer_size(c, probe.action_space()),
+                                        c.gail.total_steps + c.gail.trpo.timesteps_per_batch);
+    a.part1_transitions = &part1.emplace(static_cast<int>(n), probe.observation_space().flat_dim(),
+                                         probe.action_space().flat_dim());
+  }
+};
+
 }  // namespace
 
 GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
@@ -158,6 +176,8 @@ GairlRunResult run_gairl(const GairlRunConfig& c, const GairlRunOptions& o) {
                           run.resuming() ? nullptr : flog.get(), c.feedback.fps,
                           c.feedback.train_every);
   Algorithm1 alg{c, gail, h, b1, b2, source, channel, o};
+  Part2PrefillBuffers prefill;
+  prefill.attach(alg, demos, expert, *probe);
 
   // ---- Part 1 (Algorithm 1, lines 3–14), its points on the GAIRL and GAIL agents' curves ----
   std::unique_ptr<Env> eval_env = make_env(c.env);

@@ -14,7 +14,7 @@
 //   demo_quality = "suboptimal"   "optimal" or "suboptimal"
 //   demo_episodes = 10    alpha = the task's (task_profile)   alpha1 = 0.05
 //   [feedback] FeedbackSettings   [hrn] HumanRewardNetConfig   [gail] GailConfig (Part 1)
-//   [part2] OffPolicyConfig       [dqn] DqnConfig   [td3] Td3Config   [bc] BcConfig
+//   [part2] Part2Settings         [dqn] DqnConfig   [td3] Td3Config   [bc] BcConfig
 //   [eval] PipelineEvalConfig
 #pragma once
 
@@ -80,6 +80,29 @@ struct FeedbackSettings : SimulatedTrainerSettings {
   void validate(const SettingsContext& c) const;
 };
 
+// What the GAIRL agent's replay buffer holds before Part 2's first step: nothing (the paper's
+// form), the demonstrations' transitions, or those and Part 1's generator steps. Their rewards
+// are c_gairl's like every other transition's: the loop relabels each batch when it samples it.
+enum class Part2Prefill { kNone, kDemos, kDemosPart1 };
+inline SettingNames<Part2Prefill> setting_names(Part2Prefill) {
+  static constexpr SettingName<Part2Prefill> names[] = {{Part2Prefill::kNone, "none"},
+                                                        {Part2Prefill::kDemos, "demos"},
+                                                        {Part2Prefill::kDemosPart1, "demos+part1"}};
+  return names;
+}
+
+// [part2]: the off-policy loop's keys (OffPolicyConfig, shared with the DQND/DQNH baselines and
+// GAIL's extra steps) and `prefill`, which only the GAIRL agent's buffer takes.
+struct Part2Settings : OffPolicyConfig {
+  Part2Prefill prefill = Part2Prefill::kNone;
+  template <class V>
+  void visit(V& v) {
+    OffPolicyConfig::visit(v);
+    v("prefill", prefill);
+  }
+  void validate(const SettingsContext& c) const { OffPolicyConfig::validate(c); }
+};
+
 struct PipelineEvalConfig {
   int final_episodes = 100;   // episodes of the final evaluation (the paper's metric: mean return
                               // per 100 episodes)
@@ -110,8 +133,8 @@ struct GairlRunConfig {
   FeedbackSettings feedback;
   HumanRewardNetConfig hrn;
   GailConfig gail;        // Part 1; gail.total_steps is Part 1's budget
-  OffPolicyConfig part2;  // Part 2 and the DQND/DQNH agents; total_steps each; also GAIL's
-                          // extra TRPO steps after Part 1
+  Part2Settings part2;  // Part 2 and the DQND/DQNH agents; total_steps each; also GAIL's
+                        // extra TRPO steps after Part 1
   DqnConfig dqn;
   Td3Config td3;
   BcConfig bc;

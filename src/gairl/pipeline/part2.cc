@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -58,6 +59,26 @@ double step_reward(const RewardModel& model, const Vec& obs, const Vec& action_f
   r[0] = env_reward;
   model.reward(RewardBatch{o, a, n, r}, out);
   return out[0];
+}
+
+int part2_buffer_size(const GairlRunConfig& c, const Space& action_space) {
+  return action_space.is_discrete() ? c.dqn.buffer_size : c.td3.buffer_size;
+}
+
+ReplayBuffer demo_transitions(const Dataset& d, const ExpertData& x) {
+  ReplayBuffer b(x.size(), static_cast<int>(x.obs.rows()), static_cast<int>(x.actions.rows()));
+  int col = 0;
+  for (const Episode& e : d.episodes) {
+    for (int t = 0; t < e.steps(); ++t, ++col) {
+      if (col >= x.size())
+        throw InvalidState("part2.prefill: the demonstrations hold more steps than their pairs");
+      b.add(x.obs.col(col), x.actions.col(col).data(), e.rewards[t], e.observations.col(t + 1),
+            e.terminations[t] != 0, e.truncations[t] != 0);
+    }
+  }
+  if (col != x.size())
+    throw InvalidState("part2.prefill: the demonstrations hold fewer steps than their pairs");
+  return b;
 }
 
 namespace {
@@ -129,8 +150,12 @@ Part2Result run_part2(const Part2Context& p) {
   loop_cfg.eval_freq = c.eval.curve_freq;
   loop_cfg.eval_episodes = c.eval.curve_episodes;
   loop_cfg.eval_seed = c.eval.seed;
-  ReplayBuffer buffer(replay_capacity(agent->buffer_size(), loop_cfg),
-                      env->observation_space().flat_dim(), env->action_space().flat_dim());
+  int64_t prefilled = 0;
+  for (const ReplayBuffer* b : p.prefill) prefilled += b->size();
+  const int64_t capacity = std::min<int64_t>(
+      agent->buffer_size(), replay_capacity(agent->buffer_size(), loop_cfg) + prefilled);
+  ReplayBuffer buffer(static_cast<int>(capacity), env->observation_space().flat_dim(),
+                      env->action_space().flat_dim());
   OffPolicyLoop loop(loop_cfg, *agent, *env, *eval_env, p.reward, buffer, rng);
   for (LoopObserver* o : p.observers) loop.add_observer(o);
   Part2CurveObserver curve(p);
@@ -145,8 +170,13 @@ Part2Result run_part2(const Part2Context& p) {
   }
   if (p.from && ck)
     loop.load_state(p.from->tensors, p.from->state, ck->file.string());
-  else
+  else {
+    for (const ReplayBuffer* b : p.prefill) buffer.append(*b);
+    if (prefilled > 0 && p.log)
+      p.log(fmt::format("  {:<6} replay buffer starts with {} transitions (part2.prefill)", p.name,
+                        prefilled));
     loop.begin(stream_seed(p.seed, Stream::kEnvResets));
+  }
   try {
     loop.run();
   } catch (const TrainingDiverged& e) {
@@ -160,6 +190,7 @@ Part2Result run_part2(const Part2Context& p) {
   r.final = final_eval(
       *eval_env, [&a](const Vec& o) { return a.act(o); }, c.eval);
   r.env_steps = loop.env_steps();
+  r.prefilled = prefilled;
   r.policy = agent->policy();
   if (best.best()) {
     const Policy& kept = *best.best();

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "gairl/imitation/dataset.h"
+#include "gairl/imitation/expert_data.h"
 #include "gairl/pipeline/agent_jobs.h"
 #include "gairl/pipeline/gairl_trainer.h"
 #include "gairl/pipeline/run_stages.h"
@@ -39,6 +41,15 @@ nlohmann::json final_eval_json(const FinalEval& e);
 double step_reward(const RewardModel& model, const Vec& obs, const Vec& action_flat,
                    const Vec& next_obs, double env_reward);
 
+// The replay capacity the Part 2 agent is configured with: [dqn] buffer_size for discrete
+// actions, [td3] buffer_size for continuous ones.
+int part2_buffer_size(const GairlRunConfig& c, const Space& action_space);
+
+// part2.prefill: the demonstrations as transitions, in their order: `x`'s pairs (what D sees:
+// one-hot or clipped actions) with `d`'s rewards, next observations and end flags (`x` is
+// expert_data(d, …)).
+ReplayBuffer demo_transitions(const Dataset& d, const ExpertData& x);
+
 // What one off-policy agent's training is given. The references must outlive run_part2.
 struct Part2Context {
   const GairlRunConfig& config;
@@ -65,6 +76,10 @@ struct Part2Context {
   // the last: the final evaluation runs on it, and the last policy's is reported beside it.
   // The live server's session pace sets it; `gairl run` keeps the last (the paper's form).
   bool keep_best = false;
+  // part2.prefill (the GAIRL agent): transitions the replay buffer holds before the first step,
+  // these buffers' in order; the buffer's capacity grows by their number (up to the agent's
+  // buffer_size). A run continued from a checkpoint has them in the checkpoint's buffer.
+  std::vector<const ReplayBuffer*> prefill = {};
 };
 
 // Which Part 2 policy a keep_best run kept: the curve evaluation that chose it (its env step
@@ -82,6 +97,7 @@ struct Part2Result {
   std::optional<Policy> policy;   // the final policy (kept for the GAIRL agent): the last, or
                                   // with keep_best the best one `final` evaluated
   std::optional<Part2Kept> kept;  // keep_best and a curve evaluation happened
+  int64_t prefilled = 0;          // transitions the buffer held before the first step
 };
 // Part2Result::kept as an agent's summary entry "kept" holds it: {"policy": "best", "env_steps"
 // (the run's, Part 1's `offset` added), "curve_return", "last": {episodes, mean, std}}.

@@ -87,6 +87,7 @@ nlohmann::json GairlAgent::train(StageRunner& run, const AgentCheckpoints& ck,
                 {"accuracy", part1_.accuracy},
                 {"feedback_events", part1_.feedback.events}};
   if (r.kept) a["kept"] = part2_kept_json(*r.kept, in_.part1_steps);
+  if (r.prefilled > 0) a["prefilled"] = r.prefilled;  // part2.prefill's transitions
   // The GAIRL agent's final policy (gairl eval / gairl serve --replay load it).
   r.policy->extra["agent"] = "gairl";
   r.policy->save(run.dir() / "policies" / "gairl");

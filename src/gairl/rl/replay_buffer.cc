@@ -37,6 +37,22 @@ void ReplayBuffer::add(const Vec& obs, const float* action, double env_reward, c
   ++total_added_;
 }
 
+void ReplayBuffer::append(const ReplayBuffer& other) {
+  if (&other == this) throw InvalidState("replay buffer: append() of the buffer to itself");
+  if (other.obs_dim() != obs_dim() || other.act_dim() != act_dim())
+    throw ShapeError(fmt::format(
+        "replay buffer: appending transitions of {} observation / {} action values to a buffer of "
+        "{} / {}",
+        other.obs_dim(), other.act_dim(), obs_dim(), act_dim()));
+  // The oldest slot is 0 until the ring is full, then the one to be overwritten next.
+  const int first = other.size_ < other.capacity_ ? 0 : other.next_;
+  for (int k = 0; k < other.size_; ++k) {
+    const int i = (first + k) % other.capacity_;
+    add(other.obs_.col(i), other.act_.col(i).data(), other.reward_[i], other.next_obs_.col(i),
+        other.terminated_[i] != 0.0f, other.truncated_[i] != 0.0f);
+  }
+}
+
 void ReplayBuffer::sample(int n, Rng& rng, TransitionBatch& out) const {
   if (size_ == 0) throw InvalidState("replay buffer: sample() called while empty");
   out.indices.resize(n);

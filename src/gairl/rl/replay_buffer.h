@@ -37,6 +37,9 @@ class ReplayBuffer {
   // Stores one transition, overwriting the oldest once full. `action` holds act_dim values.
   void add(const Vec& obs, const float* action, double env_reward, const Vec& next_obs,
            bool terminated, bool truncated);
+  // Adds every transition `other` holds, oldest first (as if they were added here in the order
+  // they were added there). ShapeError when its dimensions differ.
+  void append(const ReplayBuffer& other);
 
   // `n` transitions drawn uniformly with replacement from the filled slots (as SB3 samples),
   // into `out` (resized on the first call only). InvalidState when the buffer is empty.
