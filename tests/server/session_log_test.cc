@@ -20,6 +20,7 @@
 #include "gairl/feedback/feedback_replay.h"
 #include "gairl/server/live_session.h"
 #include "gairl/server/part_texts.h"
+#include "gairl/server/serve_run.h"
 #include "gairl/server/serve.h"
 #include "gairl/server/session_result.h"
 #include "gairl/server/web_feedback.h"
@@ -184,6 +185,36 @@ TEST_F(SessionLogTest, EachPartIsExplainedAsItStarts) {
   EXPECT_NE(part_text_json({false, 0.05, 0.5}, 2)["text"].get<std::string>().find("TD3"),
             std::string::npos);
   EXPECT_THROW(part_text_json({}, 3), InvalidState);
+}
+
+// part2.prefill: Part 2's text says what the agent's buffer starts with instead of "from
+// scratch", and `gairl serve` hands the run's setting to the texts.
+TEST(SessionLogPrefill, Part2sTextSaysWhatItsBufferStartsWith) {
+  const std::string plain = part_text_json({true, 0.05, 1.0}, 2)["text"];
+  const std::string demos = part_text_json({true, 0.05, 1.0, "demos"}, 2)["text"];
+  const std::string both = part_text_json({true, 0.05, 1.0, "demos+part1"}, 2)["text"];
+  EXPECT_NE(plain.find("from scratch"), std::string::npos);
+  for (const std::string& t : {demos, both}) {
+    EXPECT_EQ(t.find("from scratch"), std::string::npos) << t;
+    EXPECT_NE(t.find("replay buffer already holds the demonstrations' steps"), std::string::npos)
+        << t;
+    EXPECT_NE(t.find("α = 1"), std::string::npos) << t;
+  }
+  EXPECT_NE(demos.find("part2.prefill = \"demos\""), std::string::npos) << demos;
+  EXPECT_EQ(demos.find("Part 1's generator steps"), std::string::npos) << demos;
+  EXPECT_NE(both.find("and Part 1's generator steps (part2.prefill = \"demos+part1\")"),
+            std::string::npos)
+      << both;
+  // Part 1's text is the same either way.
+  EXPECT_EQ(part_text_json({true, 0.05, 1.0, "demos"}, 1), part_text_json({true, 0.05, 1.0}, 1));
+  GairlRunConfig cfg = default_gairl_config();
+  cfg.alpha = 1;
+  cfg.part2.prefill = Part2Prefill::kDemos;
+  const LiveSessionConfig sc = training_session_config(ServeOptions{}, cfg, "session");
+  ASSERT_EQ(sc.parts.size(), 2u);
+  EXPECT_EQ(sc.parts[1]["text"], demos);
+  cfg.part2.prefill = Part2Prefill::kNone;
+  EXPECT_EQ(training_session_config(ServeOptions{}, cfg, "session").parts[1]["text"], plain);
 }
 
 nlohmann::json session_summary_example() {

@@ -13,6 +13,9 @@ struct PartTextFacts {
   bool discrete = true;  // Part 2's agent is DQN (discrete actions) or TD3 (continuous)
   double alpha1 = 0.05;  // α₁: H's weight in Part 1's reward
   double alpha = 1.0;    // α: H's weight in Part 2's reward c_gairl = c_gail + α·H
+  // part2.prefill's name: "none" (the paper's form: Part 2's agent starts with an empty replay
+  // buffer), "demos" or "demos+part1" (Part 2's text says what its buffer starts with).
+  std::string prefill = "none";
 };
 
 // [{"part": 1, "title": …, "text": …}, {"part": 2, …}].

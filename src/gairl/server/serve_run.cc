@@ -186,8 +186,8 @@ LiveSessionConfig training_session_config(const ServeOptions& o, const GairlRunC
   sc.fps = o.fps;
   sc.mode = "train";
   sc.env = cfg.env;
-  sc.parts =
-      part_texts_json({make_env(cfg.env)->action_space().is_discrete(), cfg.alpha1, cfg.alpha});
+  sc.parts = part_texts_json({make_env(cfg.env)->action_space().is_discrete(), cfg.alpha1,
+                              cfg.alpha, std::string(setting_name(cfg.part2.prefill))});
   sc.pace = pace;
   sc.plan = SessionPlan{o.minutes, o.part1_share, {cfg.gail.total_steps, cfg.part2.total_steps}};
   return sc;
