@@ -2,6 +2,7 @@
 // the feedback log and whole GAIRL runs, converted to and from NumPy arrays and Python dicts.
 #include <fmt/format.h>
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -216,12 +217,35 @@ void bind_feedback_log(py::module_& m) {
   }, py::arg("path"), "Reads a feedback log (JSON Lines).");
 }
 
+// gairl.run's progress callback: every progress line of the run (python/gairl/data.py) goes to
+// progress(stage, steps, line), with the GIL, on the thread that wrote it; a curve evaluation's
+// line ("  dqnd   step    1500  return …", part2.cc and stage_agents.cc) gives the agent and its
+// env steps, any other line its stage (the text before ':') and steps None. Ctrl-C, or an
+// exception of the callback, throws PyRunStop there: the run ends as a killed one does, its
+// folder resumable (its finished stages and agent checkpoints kept).
+struct PyRunStop {};
+
+void py_run_progress(PyCallbackGuard& guard, const py::object& callback, const std::string& line) {
+  guard.call([&] {
+    char name[64];
+    long long steps = 0;
+    if (std::sscanf(line.c_str(), " %63s step %lld return", name, &steps) == 2) {
+      callback(std::string(name), steps, line);
+    } else {
+      const size_t colon = line.find(':');
+      callback(line.substr(0, colon == std::string::npos ? 0 : colon), py::none(), line);
+    }
+  });
+  if (guard.failed()) throw PyRunStop{};
+}
+
 // `gairl run` (apps/cmd_run.cc): the run folder is locked as there; without `resume` a folder
-// that already holds a run is refused by run_gairl itself, with it a killed run continues
-// (gairl.sweep's workers, python/gairl/_sweep_worker.py, pass --resume and --gairl-only so).
+// that already holds a run is refused by run_gairl itself, with it a killed (or interrupted) run
+// continues, settings checked (gairl.sweep's workers, python/gairl/_sweep_worker.py, pass
+// --resume and --gairl-only so). progress: a bool (stage lines on stderr) or a callable.
 void bind_run(py::module_& m) {
   m.def("run", [](const std::string& config, const std::vector<std::string>& overrides,
-                  const std::string& out, int jobs, bool progress, py::object feedback,
+                  const std::string& out, int jobs, py::object progress, py::object feedback,
                   bool resume, bool gairl_only) {
     const GairlRunConfig cfg = load_gairl_config(config, overrides);
     // A Python gairl.FeedbackSource replaces the config's (feedback.source = "external").
@@ -230,9 +254,13 @@ void bind_run(py::module_& m) {
     const std::filesystem::path dir =
         out.empty() ? default_run_dir(cfg.env, "gairl", static_cast<uint64_t>(cfg.seed))
                     : std::filesystem::path(out);
+    PyCallbackGuard guard;
     GairlRunOptions opt;
     opt.out_dir = dir;
-    opt.progress = progress;
+    if (PyCallable_Check(progress.ptr()))
+      opt.log = [&](const std::string& line) { py_run_progress(guard, progress, line); };
+    else
+      opt.progress = progress.cast<bool>();
     opt.jobs = jobs;
     opt.source = source.get();
     opt.resume = resume;
@@ -243,11 +271,13 @@ void bind_run(py::module_& m) {
       RunFolderLock lock(dir);
       try {
         summary = run_gairl(cfg, opt).summary;
+      } catch (const PyRunStop&) {
       } catch (...) {
         lock.release_if_unused();  // a run refused before it wrote anything leaves no folder
         throw;
       }
     }
+    guard.raise_pending("run_dir", dir.string());
     py::dict result = py::reinterpret_borrow<py::dict>(from_json(summary));
     result["run_dir"] = dir.string();
     return result;

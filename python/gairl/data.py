@@ -184,23 +184,35 @@ def _toml_value(v):
 
 
 def run(config=None, overrides=None, out=None, jobs=1, progress=False, env=None, demos=None,
-        feedback=None):
+        feedback=None, resume=False):
     """`gairl run`: the whole GAIRL experiment of a TOML config (None: the built-in default)
     with overrides ({"alpha": 0.5, "part2.total_steps": 20000}, as --set), into the folder `out`
     (None: runs/{env}__gairl__{seed}__{time}). Returns summary.json's content plus "run_dir".
     The GIL is released while it trains. env: your own environment (a Gymnasium environment, a
     callable returning one, or a gairl.CustomEnv), registered for the run under its id; demos:
     a dataset folder (e.g. from gairl.demos.record); feedback: a gairl.FeedbackSource in place
-    of the simulated trainer."""
+    of the simulated trainer.
+
+    progress: False (quiet), True (gairl's stage lines on stderr) or a callable
+    progress(stage, steps, line) called with each progress line: an agent's curve evaluation
+    gives its name ("gairl", "dqnd", "bc", …) and env steps, other lines their stage and None.
+    Ctrl-C, or an exception raised by the callback, ends the run at its next progress line as a
+    killed run ends, and is raised with .run_dir set: run(..., out=e.run_dir, resume=True)
+    continues it (finished agents kept, the others from their last checkpoint); resume with
+    other settings is refused (ConfigError naming the first key that differs)."""
     overrides = dict(overrides or {})
     if demos is not None:
         overrides["demos"] = os.fspath(demos)
     if feedback is not None:
         overrides["feedback.source"] = "external"
+    if resume and out is None:
+        raise ValueError("gairl.run: resume=True needs out (the folder to continue)")
+    if not callable(progress):
+        progress = bool(progress)
     with custom.registered(env) as env_id:
         if env_id is not None:
             overrides["env"] = env_id
         sets = [f"{k}={_toml_value(v)}" for k, v in overrides.items()]
         return _gairl.run("" if config is None else os.fspath(config), sets,
-                          "" if out is None else os.fspath(out), int(jobs), bool(progress),
-                          feedback)
+                          "" if out is None else os.fspath(out), int(jobs), progress,
+                          feedback, bool(resume))

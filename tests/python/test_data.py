@@ -100,14 +100,19 @@ TINY = {"gail.total_steps": 2048, "gail.g_steps": 1, "gail.trpo.timesteps_per_ba
         "feedback.train_every": 100, "hrn.updates_per_feedback": 5}  # tests/pipeline/tiny_run.h
 
 
-def test_run_gives_the_golden_numbers(tmp_path):
-    summary = gairl.run(overrides=TINY, out=tmp_path / "run")
+def assert_golden(summary):
+    """The tiny run's pinned numbers (tests/data/golden/tiny-run.json): agents and feedback."""
     with open(REPO / "tests" / "data" / "golden" / "tiny-run.json", encoding="utf-8") as f:
         golden = json.load(f)
     for name, want in golden["agents"].items():
         for key in ("env_steps", "eval", "test_runs"):
             assert summary["agents"][name][key] == want[key], f"{name}.{key}"
     assert summary["feedback"] == golden["feedback"]
+
+
+def test_run_gives_the_golden_numbers(tmp_path):
+    summary = gairl.run(overrides=TINY, out=tmp_path / "run")
+    assert_golden(summary)
     log = gairl.load_feedback_log(tmp_path / "run" / "feedback.jsonl")
     assert len(log) == summary["feedback"]["events"] and not log.torn_tail
     assert gairl.Policy.load(tmp_path / "run" / "policies" / "gairl").env_id == "CartPole-v1"
