@@ -82,9 +82,13 @@ test:
 	@cmake --build $(BUILD_DIR) -j $(JOBS) --target gairl gairl_all_tests
 	$(call STAGE,ctest)
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
-	$(call STAGE,web)
-	@scripts/test-web.sh $(BUILD_DIR)
-	@$(MAKE) --no-print-directory test-asan
+	$(call STAGE,web-beside-asan)
+	@echo "test: the browser tests run beside the ASan build (log: $(BUILD_DIR)/web-test.log)"
+	@scripts/test-web.sh $(BUILD_DIR) > $(BUILD_DIR)/web-test.log 2>&1 & web=$$!; \
+	  $(MAKE) --no-print-directory test-asan ASAN_NICE="nice -n 10"; asan=$$?; \
+	  wait $$web; webrc=$$?; echo "ci-stage web-log $$(date +%s.%N)"; cat $(BUILD_DIR)/web-test.log; \
+	  [ $$webrc = 0 ] || echo "test: the browser tests failed (exit $$webrc)" >&2; \
+	  [ $$asan = 0 ] && [ $$webrc = 0 ]
 	@$(MAKE) --no-print-directory test-fuzz
 	@$(MAKE) --no-print-directory test-tsan
 	$(call STAGE,end)
@@ -112,13 +116,16 @@ test-web: build
 #    Discriminator and Gail test.
 ASAN_SKIP := ^Discriminator\.EntropyBonusKeepsLogitsSmaller$$
 ASAN_NN ?= 0
+# `make test` runs the browser tests (mostly waiting on their sessions' clocks) beside the ASan
+# build and lowers the build's priority, so that the pages' timing is the browser's, not the build's.
+ASAN_NICE ?=
 test-asan: deps
 	$(call STAGE,asan-configure)
 	@cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DGAIRL_SANITIZE=ON -DGAIRL_APPS=OFF \
 	  -DGAIRL_BENCH=OFF -DGAIRL_NATIVE=OFF -DCMAKE_CXX_FLAGS="-O1 -g1" \
 	  -DGAIRL_ASAN_NN=$(if $(filter 1,$(ASAN_NN)),ON,OFF) >/dev/null
 	$(call STAGE,asan-build)
-	@cmake --build $(ASAN_DIR) -j $(JOBS) --target gairl_all_tests
+	@$(ASAN_NICE) cmake --build $(ASAN_DIR) -j $(JOBS) --target gairl_all_tests
 	$(call STAGE,asan-ctest)
 	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) -LE learns -E '$(ASAN_SKIP)'
@@ -157,6 +164,10 @@ TSAN_REUSED := core;nn;envs;rl;imitation;experiment
 # after the start control, no thread of its own): 8 s in Release, 138 s under TSan; Release and
 # ASan run it.
 TSAN_SKIP := ServeSession.WaitStart*
+# The server tests run as JOBS shards at once (scripts/gtest-shards.sh; one process took 60 s of
+# the run's 67 s), except those that time a press under load, which run alone afterwards: a
+# second TSan process beside them made the 300-tricklers test miss its 1 s on the loaded machine.
+TSAN_ALONE := HttpHardeningTest.*
 TSAN_FROM := build/$(BUILD)
 test-tsan: deps
 	$(call STAGE,tsan-release)
@@ -169,8 +180,11 @@ test-tsan: deps
 	$(call STAGE,tsan-build)
 	@cmake --build $(TSAN_DIR) -j $(JOBS) --target gairl_server_tests gairl_pipeline_tests
 	$(call STAGE,tsan-run)
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" scripts/gtest-shards.sh $(JOBS) \
+	  $(TSAN_DIR)/server-shards $(TSAN_DIR)/tests/gairl_server_tests \
+	  --gtest_filter='-*Learns*:$(TSAN_SKIP):$(TSAN_ALONE)'
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-	  $(TSAN_DIR)/tests/gairl_server_tests --gtest_filter='-*Learns*:$(TSAN_SKIP)'
+	  $(TSAN_DIR)/tests/gairl_server_tests --gtest_filter='$(TSAN_ALONE)'
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
 	  $(TSAN_DIR)/tests/gairl_pipeline_tests --gtest_filter='AgentJobs.*:GairlJobs.*'
 
