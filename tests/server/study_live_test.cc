@@ -170,6 +170,9 @@ TEST_F(StudyLiveTest, TwoParticipantsLiveAtOnceAndNeitherTokenReachesTheOthersSe
   ASSERT_EQ(r->status, 200) << r->body;
   r = post("/api/live/control", {{"action", "pause"}}, ta);
   ASSERT_EQ(r->status, 200) << r->body;
+  // A session's feedback counts appear when its run begins, on the session's own thread: bob's
+  // may not have begun yet on a loaded machine (his state's "feedback" is null until then).
+  ASSERT_TRUE(eventually([&] { return !get("/api/live/state", tb)["feedback"].is_null(); }));
   const nlohmann::json sa = get("/api/live/state", ta), sb = get("/api/live/state", tb);
   EXPECT_EQ(sa["feedback"]["presses"], 1);
   EXPECT_EQ(sb["feedback"]["presses"], 0);
