@@ -158,6 +158,11 @@ TEST_F(StudyLiveTest, TwoParticipantsLiveAtOnceAndNeitherTokenReachesTheOthersSe
   // Not alice's current step: 409.
   EXPECT_EQ(post("/api/live/join", {{"step", "train"}}, ta)->status, 409);
   nlohmann::json la = join("practice", ta), lb = join("practice", tb);
+  // A practice session's keys and press counts appear in its state when its run begins, on the
+  // session's own thread, a moment after the join (null before: failed twice in fresh-clone CI
+  // runs, where the tests run two at a time).
+  for (const std::string& t : {ta, tb})
+    ASSERT_TRUE(eventually([&] { return !get("/api/live/state", t)["feedback"].is_null(); })) << t;
   EXPECT_EQ(la["status"], "running");
   EXPECT_EQ(la["mode"], "practice");
   EXPECT_EQ(join("practice", ta), la);  // idempotent
@@ -170,9 +175,6 @@ TEST_F(StudyLiveTest, TwoParticipantsLiveAtOnceAndNeitherTokenReachesTheOthersSe
   ASSERT_EQ(r->status, 200) << r->body;
   r = post("/api/live/control", {{"action", "pause"}}, ta);
   ASSERT_EQ(r->status, 200) << r->body;
-  // A session's feedback counts appear when its run begins, on the session's own thread: bob's
-  // may not have begun yet on a loaded machine (his state's "feedback" is null until then).
-  ASSERT_TRUE(eventually([&] { return !get("/api/live/state", tb)["feedback"].is_null(); }));
   const nlohmann::json sa = get("/api/live/state", ta), sb = get("/api/live/state", tb);
   EXPECT_EQ(sa["feedback"]["presses"], 1);
   EXPECT_EQ(sb["feedback"]["presses"], 0);
