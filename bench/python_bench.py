@@ -2,7 +2,8 @@
 one gairl.make("CartPole-v1") with random actions (the per-step cost of the Python layer is
 this figure against `gairl env bench`'s C++ one), gairl.vector.make("CartPole-v1", 64), and
 the same 64 envs in bench/python_vector_standin.py (a pure-Python CartPole-v1 in a
-SyncVectorEnv-shaped loop, standing in for gymnasium, which is not installable here).
+SyncVectorEnv-shaped loop, standing in for gymnasium, which is not installable here) and, where
+gymnasium is importable, gymnasium.vector.SyncVectorEnv of gymnasium's own CartPole-v1.
 Each case is timed in --rounds rounds taken in turn (single, vector, stand-in, single, ...), so
 a load that comes and goes on a shared machine falls on every case alike; a line gives the
 median of its rounds (wall clock), and the ratio is the median of the rounds' vector /
@@ -74,6 +75,26 @@ def standin_vector_env(num_envs):
     return batch
 
 
+def gymnasium_vector_env(num_envs):
+    """gymnasium.vector.SyncVectorEnv of gymnasium's own CartPole-v1, or None when gymnasium is not
+    importable (it is not on Debian 12 here)."""
+    try:
+        import gymnasium
+    except ImportError:
+        return None
+    vec = gymnasium.vector.SyncVectorEnv([lambda: gymnasium.make("CartPole-v1")] * num_envs)
+    vec.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = [rng.integers(0, 2, num_envs) for _ in range(200)]
+
+    def batch():
+        for a in actions:
+            vec.step(a)
+        return len(actions) * num_envs
+
+    return batch
+
+
 def cpp_steps_per_s(cli, env_id):
     out = subprocess.run([cli, "env", "bench", "--env", env_id], capture_output=True, text=True,
                          check=True).stdout
@@ -90,6 +111,9 @@ def main():
     env_id, n = "CartPole-v1", 64
     cases = {"single": single_env(env_id), "vector": vector_env(env_id, n),
              "standin": standin_vector_env(n)}
+    gym = gymnasium_vector_env(n)
+    if gym is not None:
+        cases["gymnasium"] = gym
     wall = {k: [] for k in cases}
     for _ in range(max(1, args.rounds)):
         for name, batch in cases.items():
@@ -111,6 +135,14 @@ def main():
                       "env": env_id, "num_envs": n, **figures("standin"),
                       "gairl_vector_ratio": round(statistics.median(ratios), 1)}),
           flush=True)
+    if "gymnasium" in cases:
+        ratios = [v / g for v, g in zip(wall["vector"], wall["gymnasium"])]
+        print(json.dumps({"case": "gymnasium.vector.SyncVectorEnv (gymnasium's CartPole-v1)",
+                          "env": env_id, "num_envs": n, **figures("gymnasium"),
+                          "gairl_vector_ratio": round(statistics.median(ratios), 1)}), flush=True)
+    else:
+        print(json.dumps({"case": "gymnasium.vector.SyncVectorEnv", "skipped":
+                          "gymnasium is not importable (not in Debian 12's archive)"}), flush=True)
 
 
 if __name__ == "__main__":
