@@ -47,18 +47,24 @@ def single_env(env_id):
     return batch
 
 
-def vector_env(env_id, num_envs):
-    vec = gairl.vector.make(env_id, num_envs, seed=0)
-    vec.reset()
-    vec.action_space.seed(0)
-    actions = [vec.action_space.sample() for _ in range(200)]
-
+def stepping(vec, actions, num_envs):
+    """One batch of a vector env's cases: every pre-drawn action of `actions` in turn (the env
+    resets its own ended episodes); returns the env steps taken."""
     def batch():
         for a in actions:
             vec.step(a)
         return len(actions) * num_envs
 
     return batch
+
+
+def vector_env(env_id, num_envs):
+    vec = gairl.vector.make(env_id, num_envs, seed=0)
+    vec.reset()
+    vec.action_space.seed(0)
+    actions = [vec.action_space.sample() for _ in range(200)]
+
+    return stepping(vec, actions, num_envs)
 
 
 def standin_vector_env(num_envs):
@@ -67,12 +73,7 @@ def standin_vector_env(num_envs):
     rng = np.random.default_rng(0)
     actions = [rng.integers(0, 2, num_envs).tolist() for _ in range(200)]
 
-    def batch():
-        for a in actions:
-            vec.step(a)
-        return len(actions) * num_envs
-
-    return batch
+    return stepping(vec, actions, num_envs)
 
 
 def gymnasium_vector_env(num_envs):
@@ -87,12 +88,7 @@ def gymnasium_vector_env(num_envs):
     rng = np.random.default_rng(0)
     actions = [rng.integers(0, 2, num_envs) for _ in range(200)]
 
-    def batch():
-        for a in actions:
-            vec.step(a)
-        return len(actions) * num_envs
-
-    return batch
+    return stepping(vec, actions, num_envs)
 
 
 def cpp_steps_per_s(cli, env_id):
